@@ -1,0 +1,56 @@
+// Incremental certified solving: measurements arrive one at a time or in
+// batches; solve() re-solves the grown graph, warm-started from the previous
+// certified solution. No transport here (see daemon/ for LCM).
+#pragma once
+
+#include <cstddef>
+#include <deque>
+#include <memory>
+#include <variant>
+
+#include "cplslam/measurement_graph.h"
+#include "cplslam/solver.h"
+
+namespace cplslam {
+
+class IncrementalSolver {
+ public:
+  explicit IncrementalSolver(SolverOptions options = {});
+  ~IncrementalSolver();
+  IncrementalSolver(const IncrementalSolver&) = delete;
+  IncrementalSolver& operator=(const IncrementalSolver&) = delete;
+
+  // Adds a measurement. Validation errors throw InvalidMeasurementError and
+  // leave the solver unchanged. A measurement naming no pose that is already
+  // in the graph waits (in arrival order) until one of its poses appears; it is
+  // never dropped or reordered. The very first pose measurement starts the graph.
+  void add(const PoseMeasurement& m);
+  void add(const LandmarkMeasurement& m);
+
+  // Measurements waiting for a pose to connect them to the graph.
+  std::size_t num_pending() const { return pending_.size(); }
+  // Measurements in the graph that the last solve() did not include yet.
+  std::size_t num_unsolved() const { return unsolved_; }
+  bool has_solution() const { return static_cast<bool>(solution_); }
+
+  // Re-solves the graph of all applied measurements and certifies the result.
+  // Throws EmptyGraphError when nothing has been applied yet.
+  const Solution& solve();
+  const Solution& solution() const { return *solution_; }
+  const MeasurementGraph& graph() const { return graph_; }
+
+ private:
+  using Pending = std::variant<PoseMeasurement, LandmarkMeasurement>;
+  bool try_apply(const Pending& m);
+  void drain_pending();
+
+  SolverOptions options_;
+  MeasurementGraph graph_;
+  std::deque<Pending> pending_;
+  std::size_t unsolved_ = 0;
+  std::unique_ptr<Solution> solution_;
+  struct WarmStart;
+  std::unique_ptr<WarmStart> warm_;
+};
+
+}  // namespace cplslam

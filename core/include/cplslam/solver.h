@@ -1,0 +1,71 @@
+// The certified batch CPL-SLAM solver (Algorithm 3 of the paper).
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "cplslam/measurement_graph.h"
+#include "cplslam/pose2.h"
+
+namespace cplslam {
+
+enum class Initialization { kChordal, kOdometry };
+
+struct SolverOptions {
+  Initialization init = Initialization::kChordal;
+  int r0 = 2;          // initial rank of the Riemannian staircase
+  int max_rank = 10;   // give up (uncertified) above this rank
+  // Certificate: S + eta I must be positive definite, with
+  // eta = eta_rel * tr(Lambda) / n, so the lower bound is (1 - eta_rel) tr(Lambda).
+  double eta_rel = 1e-6;
+  // Certified only when (F(rounded) - lower bound) / F(rounded) <= this.
+  double max_relative_gap = 1e-5;
+  // Riemannian trust region stopping rules.
+  double grad_tol_rel = 1e-9;   // ||grad|| <= grad_tol_rel * ||grad at start|| ...
+  double grad_tol_abs = 1e-7;   // ... or <= grad_tol_abs (whichever is larger)
+  int max_rtr_iterations = 500;
+  int max_tcg_iterations = 1000;
+  bool verbose = false;
+};
+
+struct Certificate {
+  bool certified = false;
+  double objective = 0;      // F of the rounded solution (the paper's objective)
+  double relaxed_objective = 0;  // tr(M Y Y^H) = tr(Lambda) at the final Y
+  double lower_bound = 0;    // tr(Lambda) - n eta: no feasible point has smaller F
+  double relative_gap = 0;   // (objective - lower_bound) / objective
+  double eta = 0;
+  double lambda_min = 0;     // estimate of lambda_min(S); >= -eta when certified
+  int rank = 0;              // rank r of the final staircase level
+};
+
+struct SolveStatistics {
+  int rtr_iterations = 0;     // outer trust-region iterations, all levels
+  int tcg_iterations = 0;     // inner CG iterations, all levels
+  int rank_escalations = 0;
+  int data_matrix_products = 0;
+  double time_build = 0, time_init = 0, time_optimize = 0, time_certify = 0,
+         time_recover = 0;  // seconds
+};
+
+struct Solution {
+  // Indexed like MeasurementGraph::pose_ids() / landmark_ids().
+  std::vector<PoseId> pose_ids;
+  std::vector<Pose2> poses;
+  std::vector<LandmarkId> landmark_ids;
+  std::vector<Point2> landmarks;
+  Certificate certificate;
+  SolveStatistics stats;
+};
+
+// Solves the graph to global optimality and certifies the result.
+// Throws EmptyGraphError / DisconnectedGraphError on an unsolvable graph.
+Solution solve(const MeasurementGraph& graph, const SolverOptions& options = {});
+
+// The paper's objective F (MLE) evaluated by a direct sum over measurements,
+// for any poses/landmarks indexed like the graph.
+double evaluate_objective(const MeasurementGraph& graph, const std::vector<Pose2>& poses,
+                          const std::vector<Point2>& landmarks);
+
+}  // namespace cplslam
