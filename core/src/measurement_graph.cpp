@@ -1,0 +1,182 @@
+// Id compaction, validation and connectivity of the pose/landmark graph.
+#include "cplslam/measurement_graph.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "cplslam/errors.h"
+
+namespace cplslam {
+namespace {
+
+void require_finite(double value, const char* name) {
+  if (!std::isfinite(value)) {
+    throw InvalidMeasurementError(std::string("non-finite value in ") + name);
+  }
+}
+
+void require_positive_weight(double value, const char* name) {
+  if (!std::isfinite(value) || !(value > 0)) {
+    throw InvalidMeasurementError(std::string("weight ") + name +
+                                  " must be positive and finite, got " + std::to_string(value));
+  }
+}
+
+// Union-find with path halving and union by size.
+class DisjointSets {
+ public:
+  explicit DisjointSets(std::size_t n) : parent_(n), size_(n, 1) {
+    std::iota(parent_.begin(), parent_.end(), std::size_t{0});
+  }
+  std::size_t find(std::size_t x) {
+    while (parent_[x] != x) {
+      parent_[x] = parent_[parent_[x]];
+      x = parent_[x];
+    }
+    return x;
+  }
+  void unite(std::size_t a, std::size_t b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return;
+    if (size_[a] < size_[b]) std::swap(a, b);
+    parent_[b] = a;
+    size_[a] += size_[b];
+  }
+  std::size_t size_of_root(std::size_t root) const { return size_[root]; }
+
+ private:
+  std::vector<std::size_t> parent_;
+  std::vector<std::size_t> size_;
+};
+
+struct Component {
+  std::size_t size;
+  std::size_t first_node;  // smallest node index: poses first, then landmarks
+};
+
+// Components of the union graph; node k < n_poses is pose k, else landmark k - n_poses.
+std::vector<Component> components(const MeasurementGraph& g) {
+  const std::size_t np = g.num_poses(), nl = g.num_landmarks();
+  DisjointSets sets(np + nl);
+  for (const auto& m : g.pose_measurements()) {
+    sets.unite(*g.pose_index(m.from), *g.pose_index(m.to));
+  }
+  for (const auto& m : g.landmark_measurements()) {
+    sets.unite(*g.pose_index(m.pose), np + *g.landmark_index(m.landmark));
+  }
+  std::vector<Component> out;
+  for (std::size_t k = 0; k < np + nl; ++k) {
+    if (sets.find(k) == k) out.push_back({sets.size_of_root(k), k});
+  }
+  // Largest first; ties by first appearance so the order is deterministic.
+  std::sort(out.begin(), out.end(), [](const Component& a, const Component& b) {
+    return a.size != b.size ? a.size > b.size : a.first_node < b.first_node;
+  });
+  return out;
+}
+
+}  // namespace
+
+void MeasurementGraph::add_pose_measurement(const PoseMeasurement& m) {
+  // Validate everything before touching the graph, so a rejected
+  // measurement leaves it unchanged.
+  if (m.from == m.to) throw InvalidMeasurementError("self-loop on pose " + std::to_string(m.from));
+  require_finite(m.dx, "dx");
+  require_finite(m.dy, "dy");
+  require_finite(m.dtheta, "dtheta");
+  require_positive_weight(m.kappa, "kappa");
+  require_positive_weight(m.tau, "tau");
+  intern_pose(m.from);
+  intern_pose(m.to);
+  pose_meas_.push_back(m);
+}
+
+void MeasurementGraph::add_landmark_measurement(const LandmarkMeasurement& m) {
+  require_finite(m.dx, "dx");
+  require_finite(m.dy, "dy");
+  require_positive_weight(m.nu, "nu");
+  intern_pose(m.pose);
+  intern_landmark(m.landmark);
+  landmark_meas_.push_back(m);
+}
+
+void MeasurementGraph::set_pose_guess(PoseId id, const Pose2& pose) {
+  require_finite(pose.x, "x");
+  require_finite(pose.y, "y");
+  require_finite(pose.theta, "theta");
+  if (!pose_guess_.emplace(id, pose).second) {
+    throw InvalidMeasurementError("duplicate initial guess for pose " + std::to_string(id));
+  }
+}
+
+void MeasurementGraph::set_landmark_guess(LandmarkId id, const Point2& position) {
+  require_finite(position.x, "x");
+  require_finite(position.y, "y");
+  if (!landmark_guess_.emplace(id, position).second) {
+    throw InvalidMeasurementError("duplicate initial guess for landmark " + std::to_string(id));
+  }
+}
+
+std::optional<std::size_t> MeasurementGraph::pose_index(PoseId id) const {
+  const auto it = pose_index_.find(id);
+  if (it == pose_index_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::optional<std::size_t> MeasurementGraph::landmark_index(LandmarkId id) const {
+  const auto it = landmark_index_.find(id);
+  if (it == landmark_index_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::size_t MeasurementGraph::intern_pose(PoseId id) {
+  const auto [it, inserted] = pose_index_.emplace(id, pose_ids_.size());
+  if (inserted) pose_ids_.push_back(id);
+  return it->second;
+}
+
+std::size_t MeasurementGraph::intern_landmark(LandmarkId id) {
+  const auto [it, inserted] = landmark_index_.emplace(id, landmark_ids_.size());
+  if (inserted) landmark_ids_.push_back(id);
+  return it->second;
+}
+
+std::vector<std::size_t> MeasurementGraph::component_sizes() const {
+  std::vector<std::size_t> sizes;
+  for (const Component& c : components(*this)) sizes.push_back(c.size);
+  return sizes;
+}
+
+void MeasurementGraph::check_solvable() const {
+  if (num_poses() == 0) throw EmptyGraphError("graph is empty: no pose measurements");
+  const std::vector<Component> comps = components(*this);
+  if (comps.size() <= 1) return;
+
+  // Name every size (up to a limit, so a graph of isolated nodes stays
+  // readable), then show one node cut off from the largest component.
+  constexpr std::size_t kMaxListed = 20;
+  auto node_name = [this](std::size_t node) {
+    return node < num_poses() ? "pose " + std::to_string(pose_ids_[node])
+                              : "landmark " + std::to_string(landmark_ids_[node - num_poses()]);
+  };
+  std::string msg = "graph is disconnected: " + std::to_string(comps.size()) +
+                    " components of sizes ";
+  std::vector<std::size_t> sizes;
+  for (std::size_t k = 0; k < comps.size(); ++k) {
+    sizes.push_back(comps[k].size);
+    if (k < kMaxListed) {
+      msg += (k ? ", " : "") + std::to_string(comps[k].size);
+    }
+  }
+  if (comps.size() > kMaxListed) {
+    msg += ", ... (" + std::to_string(comps.size() - kMaxListed) + " more)";
+  }
+  msg += " (" + node_name(comps[1].first_node) + " is not connected to " +
+         node_name(comps[0].first_node) + ")";
+  throw DisconnectedGraphError(msg, std::move(sizes));
+}
+
+}  // namespace cplslam
