@@ -1,0 +1,79 @@
+// cplslamd assembled: transport -> validator -> queue -> solver worker ->
+// transport, plus the status heartbeat and the log. Three threads: receive
+// (in LcmTransport), solver, status.
+#pragma once
+
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "cplslam/solver.h"
+#include "daemon/channels.h"
+#include "daemon/daemon_stats.h"
+#include "daemon/measurement_queue.h"
+#include "daemon/message_validator.h"
+#include "daemon/update_log.h"
+
+namespace lcm {
+class LCM;
+}
+
+namespace cplslam::daemon {
+
+class LcmTransport;
+class SolverWorker;
+
+struct DaemonOptions {
+  std::string lcm_url;        // "" = LCM's default (honours LCM_DEFAULT_URL)
+  Channels channels;
+  std::string log_path;       // "" = no log, "-" = standard output
+  double status_period = 1.0;  // seconds between status_t heartbeats; <= 0 disables them
+  SolverOptions solver;
+};
+
+class Daemon {
+ public:
+  // Opens the log and LCM (its own instance from options.lcm_url, or `shared`
+  // when given). Throws std::runtime_error with a clear message on failure.
+  explicit Daemon(DaemonOptions options, lcm::LCM* shared = nullptr);
+  ~Daemon();
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  void start();
+  // Stops receiving, lets the solver finish its current solve and (unless
+  // `abandon`) apply what is still queued, publishes the last map and a final
+  // status, flushes the log. Blocks until done; idempotent.
+  void stop(bool abandon = false);
+  // From any thread (e.g. on a second signal): skip the final drain.
+  void abandon();
+
+  StatsSnapshot stats() const { return stats_.snapshot(); }
+  std::size_t queue_depth() const { return queue_.size(); }
+
+ private:
+  void on_message(MessageKind kind, const void* data, std::size_t size,
+                  const std::string& channel);
+  void status_loop();
+  void publish_status();
+
+  DaemonOptions options_;
+  UpdateLog log_;
+  DaemonStats stats_;
+  MeasurementQueue queue_;
+  MessageValidator validator_;  // receive thread only
+  std::unique_ptr<LcmTransport> transport_;
+  std::unique_ptr<SolverWorker> worker_;
+  std::thread solver_thread_;
+  std::thread status_thread_;
+  std::mutex status_mutex_;
+  std::condition_variable status_wake_;
+  bool stopping_ = false;
+  bool started_ = false;
+  bool stopped_ = false;
+  std::mutex stop_mutex_;
+};
+
+}  // namespace cplslam::daemon

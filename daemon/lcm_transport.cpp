@@ -1,0 +1,104 @@
+#include "daemon/lcm_transport.h"
+
+#include <chrono>
+#include <iostream>
+#include <stdexcept>
+#include <utility>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <cplslam/certified_map_t.hpp>
+#include <cplslam/status_t.hpp>
+
+namespace cplslam::daemon {
+
+LcmTransport::LcmTransport(const std::string& url, Channels channels)
+    : owned_(std::make_unique<lcm::LCM>(url)), lcm_(owned_.get()), channels_(std::move(channels)) {
+  if (!lcm_->good()) {
+    throw std::runtime_error("cannot initialise LCM with URL '" +
+                             (url.empty() ? std::string("<LCM default>") : url) + "'");
+  }
+}
+
+LcmTransport::LcmTransport(lcm::LCM& shared, Channels channels)
+    : lcm_(&shared), channels_(std::move(channels)) {
+  if (!lcm_->good()) throw std::runtime_error("the shared LCM instance is not usable");
+}
+
+LcmTransport::~LcmTransport() { stop(); }
+
+namespace {
+
+// LCM treats a subscription's channel as a regular expression; ours are plain names.
+std::string regex_escape(const std::string& name) {
+  static const std::string special = R"(\^$.|?*+()[]{})";
+  std::string out;
+  for (const char c : name) {
+    if (special.find(c) != std::string::npos) out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+}  // namespace
+
+void LcmTransport::on_pose(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  handler_(MessageKind::kPose, rbuf->data, rbuf->data_size, channel);
+}
+void LcmTransport::on_landmark(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  handler_(MessageKind::kLandmark, rbuf->data, rbuf->data_size, channel);
+}
+void LcmTransport::on_batch(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  handler_(MessageKind::kBatch, rbuf->data, rbuf->data_size, channel);
+}
+
+void LcmTransport::start(Handler handler) {
+  if (running_) return;
+  handler_ = std::move(handler);
+  // Raw subscriptions: the bytes reach the validator, so undecodable ones are counted.
+  using Method = void (LcmTransport::*)(const lcm::ReceiveBuffer*, const std::string&);
+  const std::pair<const std::string*, Method> inputs[] = {
+      {&channels_.pose, &LcmTransport::on_pose},
+      {&channels_.landmark, &LcmTransport::on_landmark},
+      {&channels_.batch, &LcmTransport::on_batch}};
+  for (const auto& [channel, method] : inputs) {
+    lcm::Subscription* sub = lcm_->subscribe(regex_escape(*channel), method, this);
+    if (sub == nullptr) throw std::runtime_error("cannot subscribe to LCM channel " + *channel);
+    subscriptions_.push_back(sub);
+  }
+  running_ = true;
+  receiver_ = std::thread(&LcmTransport::receive_loop, this);
+}
+
+void LcmTransport::receive_loop() {
+  while (running_) {
+    // A short timeout, so stop() is noticed promptly.
+    if (lcm_->handleTimeout(50) < 0) {
+      std::cerr << "cplslamd: LCM receive error; retrying\n";
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  }
+}
+
+void LcmTransport::stop() {
+  if (running_.exchange(false) && receiver_.joinable()) receiver_.join();
+  if (receiver_.joinable()) receiver_.join();
+  for (lcm::Subscription* sub : subscriptions_) lcm_->unsubscribe(sub);
+  subscriptions_.clear();
+}
+
+void LcmTransport::publish(const certified_map_t& map) {
+  std::lock_guard<std::mutex> lock(publish_mutex_);
+  if (lcm_->publish(channels_.map, &map) != 0) {
+    std::cerr << "cplslamd: failed to publish certified_map_t on " << channels_.map << '\n';
+  }
+}
+
+void LcmTransport::publish(const status_t& status) {
+  std::lock_guard<std::mutex> lock(publish_mutex_);
+  if (lcm_->publish(channels_.status, &status) != 0) {
+    std::cerr << "cplslamd: failed to publish status_t on " << channels_.status << '\n';
+  }
+}
+
+}  // namespace cplslam::daemon

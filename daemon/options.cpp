@@ -1,0 +1,132 @@
+#include "daemon/options.h"
+
+#include <cmath>
+#include <cstddef>
+#include <stdexcept>
+
+namespace cplslam::daemon {
+namespace {
+
+double parse_double(const std::string& flag, const std::string& value) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != value.size() || value.empty() || !std::isfinite(v)) {
+    throw std::invalid_argument(flag + ": expected a number, got '" + value + "'");
+  }
+  return v;
+}
+
+int parse_int(const std::string& flag, const std::string& value) {
+  std::size_t used = 0;
+  int v = 0;
+  try {
+    v = std::stoi(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != value.size() || value.empty()) {
+    throw std::invalid_argument(flag + ": expected an integer, got '" + value + "'");
+  }
+  return v;
+}
+
+}  // namespace
+
+std::string usage() {
+  const Channels c;
+  return "Usage: cplslamd [options]\n"
+         "\n"
+         "Certified incremental planar graph-SLAM back-end. Receives measurements over LCM,\n"
+         "re-solves the graph after every coalesced batch, proves the solution globally\n"
+         "optimal (or says it could not) and publishes the map with its certificate.\n"
+         "\n"
+         "Options:\n"
+         "  --lcm-url URL            LCM URL (default: LCM's default, which honours the\n"
+         "                           LCM_DEFAULT_URL environment variable)\n"
+         "  --pose-channel NAME      pose_measurement_t input      (default " + c.pose + ")\n"
+         "  --landmark-channel NAME  landmark_measurement_t input  (default " + c.landmark + ")\n"
+         "  --batch-channel NAME     measurement_batch_t input     (default " + c.batch + ")\n"
+         "  --map-channel NAME       certified_map_t output        (default " + c.map + ")\n"
+         "  --status-channel NAME    status_t heartbeat output     (default " + c.status + ")\n"
+         "  --log FILE               append a JSON Lines log (one line per update and per\n"
+         "                           rejected message); '-' for standard output (default: none)\n"
+         "  --status-period SECONDS  heartbeat period; 0 disables it (default 1)\n"
+         "  --r0 R                   initial staircase rank (default 2)\n"
+         "  --max-rank R             give up (uncertified) above this rank (default 10)\n"
+         "  -h, --help               show this help\n"
+         "\n"
+         "SIGINT/SIGTERM: stop receiving, finish the current solve, apply what is queued,\n"
+         "publish the last map, flush the log and exit 0. A second signal skips applying\n"
+         "what is queued (the solve in progress still completes).\n";
+}
+
+CommandLine parse_command_line(const std::vector<std::string>& args) {
+  CommandLine cl;
+  DaemonOptions& o = cl.options;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    std::string flag = args[i];
+    std::string value;
+    bool has_inline_value = false;
+    if (flag.rfind("--", 0) == 0) {
+      const std::size_t eq = flag.find('=');
+      if (eq != std::string::npos) {
+        value = flag.substr(eq + 1);
+        flag = flag.substr(0, eq);
+        has_inline_value = true;
+      }
+    }
+    if (flag == "-h" || flag == "--help") {
+      cl.help = true;
+      continue;
+    }
+    auto next = [&]() -> std::string {
+      if (has_inline_value) return value;
+      if (i + 1 >= args.size()) throw std::invalid_argument(flag + ": missing value");
+      return args[++i];
+    };
+    auto channel = [&]() {
+      std::string v = next();
+      if (v.empty()) throw std::invalid_argument(flag + ": channel name must not be empty");
+      return v;
+    };
+    if (flag == "--lcm-url") {
+      o.lcm_url = next();
+    } else if (flag == "--pose-channel") {
+      o.channels.pose = channel();
+    } else if (flag == "--landmark-channel") {
+      o.channels.landmark = channel();
+    } else if (flag == "--batch-channel") {
+      o.channels.batch = channel();
+    } else if (flag == "--map-channel") {
+      o.channels.map = channel();
+    } else if (flag == "--status-channel") {
+      o.channels.status = channel();
+    } else if (flag == "--log") {
+      o.log_path = next();
+      if (o.log_path.empty()) throw std::invalid_argument("--log: missing file name");
+    } else if (flag == "--status-period") {
+      o.status_period = parse_double(flag, next());
+      if (o.status_period < 0) throw std::invalid_argument("--status-period: must be >= 0");
+    } else if (flag == "--r0") {
+      o.solver.r0 = parse_int(flag, next());
+      if (o.solver.r0 < 1) throw std::invalid_argument("--r0: must be >= 1");
+    } else if (flag == "--max-rank") {
+      o.solver.max_rank = parse_int(flag, next());
+      if (o.solver.max_rank < 1) throw std::invalid_argument("--max-rank: must be >= 1");
+    } else {
+      throw std::invalid_argument("unknown option '" + args[i] + "' (see --help)");
+    }
+  }
+  if (o.solver.max_rank < o.solver.r0) {
+    throw std::invalid_argument("--max-rank (" + std::to_string(o.solver.max_rank) +
+                                ") must be >= --r0 (" + std::to_string(o.solver.r0) + ")");
+  }
+  return cl;
+}
+
+}  // namespace cplslam::daemon

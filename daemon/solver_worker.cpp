@@ -1,0 +1,161 @@
+#include "daemon/solver_worker.h"
+
+#include <chrono>
+#include <exception>
+#include <string>
+#include <utility>
+#include <variant>
+
+#include "cplslam/errors.h"
+#include "daemon/messages.h"
+
+namespace cplslam::daemon {
+namespace {
+
+double ms_between(Clock::time_point from, Clock::time_point to) {
+  return std::chrono::duration<double, std::milli>(to - from).count();
+}
+
+}  // namespace
+
+SolverWorker::SolverWorker(const SolverOptions& options, MeasurementQueue& queue,
+                           DaemonStats& stats, UpdateLog& log, MapSink publish)
+    : solver_(options), queue_(queue), stats_(stats), log_(log), publish_(std::move(publish)) {}
+
+bool SolverWorker::connected(const MeasurementRecord& r) const {
+  const MeasurementGraph& g = solver_.graph();
+  if (const auto* p = std::get_if<PoseMeasurement>(&r.measurement)) {
+    return g.pose_index(p->from).has_value() || g.pose_index(p->to).has_value();
+  }
+  return g.pose_index(std::get<LandmarkMeasurement>(r.measurement).pose).has_value();
+}
+
+void SolverWorker::publish(const certified_map_t& map) {
+  if (publish_) publish_(map);
+  stats_.count_map(map.certified, map.map_sequence);
+}
+
+bool SolverWorker::update(std::vector<MeasurementRecord> records) {
+  UpdateRecord u;
+  u.measurements = static_cast<std::int64_t>(records.size());
+
+  for (MeasurementRecord& r : records) {
+    try {
+      std::visit([this](const auto& m) { solver_.add(m); }, r.measurement);
+    } catch (const std::exception& e) {
+      // The validator accepted it, so this is a check only the solver makes.
+      Rejection rej;
+      rej.reason = RejectReason::kOther;
+      rej.message = "measurement (source " + std::to_string(r.source) + ", sequence " +
+                    std::to_string(r.sequence) + ") rejected by the solver: " + e.what();
+      rej.has_key = true;
+      rej.source = r.source;
+      rej.sequence = r.sequence;
+      stats_.count_accepted(-1);
+      stats_.count_rejection(rej);
+      log_.log_rejection(rej, "solver");
+      continue;
+    }
+    waiting_.push_back(std::move(r));
+  }
+  // Whatever got connected is in the graph now, in arrival order.
+  std::vector<MeasurementRecord> still_waiting;
+  for (MeasurementRecord& r : waiting_) {
+    (connected(r) ? unpublished_ : still_waiting).push_back(std::move(r));
+  }
+  waiting_ = std::move(still_waiting);
+
+  const MeasurementGraph& g = solver_.graph();
+  const auto m = static_cast<std::int64_t>(g.pose_measurements().size() +
+                                           g.landmark_measurements().size());
+  const auto pending = static_cast<std::int64_t>(solver_.num_pending());
+  stats_.count_update();
+  u.pending = pending;
+  u.m = m;
+  u.n_poses = static_cast<std::int64_t>(g.num_poses());
+  u.n_landmarks = static_cast<std::int64_t>(g.num_landmarks());
+
+  const bool nothing_new = solver_.has_solution() ? solver_.num_unsolved() == 0 : m == 0;
+  if (nothing_new) {
+    stats_.set_graph(u.n_poses, u.n_landmarks, m, pending);
+    u.queue_depth = static_cast<std::int64_t>(queue_.size());
+    log_.log_update(u);
+    return false;
+  }
+
+  const auto t0 = Clock::now();
+  const Solution* solution = nullptr;
+  try {
+    solution = &solver_.solve();
+  } catch (const std::exception& e) {
+    stats_.count_solve_failure();
+    stats_.set_graph(u.n_poses, u.n_landmarks, m, pending);
+    u.error = e.what();
+    u.solve_ms = ms_between(t0, Clock::now());
+    u.queue_depth = static_cast<std::int64_t>(queue_.size());
+    log_.log_update(u);
+    return false;
+  }
+  const auto t1 = Clock::now();
+
+  MapInfo info;
+  info.map_sequence = next_map_sequence_++;
+  info.num_measurements = static_cast<std::int32_t>(m);
+  info.solve_us = std::chrono::duration_cast<std::chrono::microseconds>(t1 - t0).count();
+  if (!unpublished_.empty()) {
+    const MeasurementRecord& newest = unpublished_.back();
+    info.newest = {newest.source, newest.sequence, newest.utime};
+  } else if (last_map_) {
+    info.newest = {last_map_->newest_source, last_map_->newest_sequence, last_map_->newest_utime};
+  }
+  info.utime = now_utime();
+  certified_map_t map = to_certified_map(*solution, info);
+  publish(map);
+  const auto published = Clock::now();
+
+  stats_.set_graph(map.num_poses, map.num_landmarks, m, pending);
+  u.map_sequence = map.map_sequence;
+  u.n_poses = map.num_poses;
+  u.n_landmarks = map.num_landmarks;
+  u.included = static_cast<std::int64_t>(unpublished_.size());
+  if (!unpublished_.empty()) {
+    u.latency_newest_ms = ms_between(unpublished_.back().received, published);
+    u.latency_oldest_ms = ms_between(unpublished_.front().received, published);
+  }
+  u.solve_ms = ms_between(t0, t1);
+  u.certify_ms = solution->stats.time_certify * 1e3;
+  u.rank = solution->certificate.rank;
+  u.escalations = solution->stats.rank_escalations;
+  u.iterations = solution->stats.rtr_iterations;
+  u.certified = solution->certificate.certified;
+  u.objective = solution->certificate.objective;
+  u.relative_gap = solution->certificate.relative_gap;
+  u.queue_depth = static_cast<std::int64_t>(queue_.size());
+  log_.log_update(u);
+
+  unpublished_.clear();
+  last_map_ = std::move(map);
+  return true;
+}
+
+void SolverWorker::run() {
+  bool published_after_close = false;
+  for (;;) {
+    if (abandon_) break;
+    const bool closed = queue_.closed();
+    std::vector<MeasurementRecord> records = queue_.take_all(std::chrono::milliseconds(100));
+    if (!records.empty()) {
+      if (abandon_) break;
+      const bool published = update(std::move(records));
+      if (closed && published) published_after_close = true;
+      continue;
+    }
+    if (closed) break;
+  }
+  if (!published_after_close && last_map_) {
+    last_map_->utime = now_utime();
+    publish(*last_map_);
+  }
+}
+
+}  // namespace cplslam::daemon

@@ -1,0 +1,69 @@
+// The JSON Lines log: one object per line, flushed per line, written from the
+// receive thread (rejections) and the solver thread (updates) under a mutex.
+// Every line has "event" and "utime" [us since epoch].
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <mutex>
+#include <ostream>
+#include <string>
+
+#include "daemon/message_validator.h"
+
+namespace cplslam::daemon {
+
+// One solver update (event "update").
+struct UpdateRecord {
+  std::int64_t map_sequence = -1;  // -1: no map published (nothing new to solve, or failure)
+  std::int64_t n_poses = 0;
+  std::int64_t n_landmarks = 0;
+  std::int64_t m = 0;              // measurements in the graph
+  std::int64_t measurements = 0;   // measurements taken from the queue for this update
+  std::int64_t included = 0;       // measurements newly in the map (incl. formerly pending)
+  std::int64_t pending = 0;        // waiting for a pose to connect them
+  std::int64_t queue_depth = 0;    // queued when the map was published
+  double latency_newest_ms = -1;   // arrival -> publish, newest included measurement (-1: none)
+  double latency_oldest_ms = -1;   // arrival -> publish, oldest included measurement (-1: none)
+  double solve_ms = 0;             // wall time of the solve
+  double certify_ms = 0;
+  int rank = 0;
+  int escalations = 0;
+  int iterations = 0;
+  bool certified = false;
+  double objective = 0;
+  double relative_gap = 0;
+  std::string error;               // non-empty if the solve failed
+};
+
+class UpdateLog {
+ public:
+  UpdateLog() = default;
+  // path "" disables the log, "-" writes to standard output. Throws
+  // std::runtime_error naming the path if it cannot be opened.
+  explicit UpdateLog(const std::string& path);
+  // Writes to a caller-owned stream (tests).
+  explicit UpdateLog(std::ostream* out);
+
+  bool enabled() const { return out_ != nullptr; }
+
+  void log_update(const UpdateRecord& u);
+  void log_rejection(const Rejection& r, const std::string& channel);
+  // Free-form lifecycle event ("start", "stop", ...) with a message.
+  void log_event(const std::string& event, const std::string& message);
+  void flush();
+
+ private:
+  void write_line(const std::string& line);
+
+  std::mutex mutex_;
+  std::ofstream file_;
+  std::ostream* out_ = nullptr;
+};
+
+// JSON helpers (exposed for tests): a quoted, escaped string; a number, or
+// null when not finite.
+std::string json_string(const std::string& s);
+std::string json_number(double v);
+
+}  // namespace cplslam::daemon
