@@ -1,0 +1,26 @@
+# Replay tests (included by tests/CMakeLists.txt). Everything in
+# tests/replay/*_test.cpp goes into one binary, replay_tests.
+if(TARGET cplslam_replay_lib)
+  set(replay_test_libs cplslam_replay_lib)
+  if(TARGET cplslam_replay_mrpt)
+    find_package(mrpt-obs QUIET)
+    find_package(mrpt-poses QUIET)
+    find_package(mrpt-graphs QUIET)
+    list(APPEND replay_test_libs cplslam_replay_mrpt mrpt::obs mrpt::poses)
+    if(TARGET mrpt::graphs)
+      list(APPEND replay_test_libs mrpt::graphs)
+    endif()
+  endif()
+  if(TARGET cplslam_replay_lcm)
+    list(APPEND replay_test_libs cplslam_replay_lcm)
+  endif()
+  cplslam_test_binary(replay_tests replay ${replay_test_libs})
+  if(TARGET replay_tests)
+    if(TARGET mrpt::graphs)
+      target_compile_definitions(replay_tests PRIVATE CPLSLAM_REPLAY_HAVE_MRPT_GRAPHS=1)
+    endif()
+    target_compile_definitions(replay_tests PRIVATE
+      CPLSLAM_REPLAY_DATA_DIR="${CMAKE_SOURCE_DIR}/replay/data"
+      CPLSLAM_MRPT_DATASET_DIR="/usr/share/mrpt/datasets")
+  endif()
+endif()
