@@ -3,8 +3,25 @@ add_library(cplslam_core
   src/measurement.cpp
   src/measurement_graph.cpp
   src/graph_reader.cpp
+  src/sparse_cholesky.cpp
+  src/problem_matrices.cpp
+  src/data_matrix.cpp
+  src/preconditioner.cpp
+  src/trust_region.cpp
+  src/certificate.cpp
+  src/initialization.cpp
+  src/rounding.cpp
+  src/staircase.cpp
+  src/objective.cpp
+  src/solver.cpp
 )
 target_include_directories(cplslam_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${SPECTRA_INCLUDE_DIR})
 target_link_libraries(cplslam_core PUBLIC Eigen3::Eigen PRIVATE cholmod_external)
+
+# Batch command-line solver (does file output, so it lives outside the library).
+add_executable(cplslam-solve tools/cplslam_solve.cpp tools/solution_writer.cpp)
+target_include_directories(cplslam-solve PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tools)
+target_link_libraries(cplslam-solve PRIVATE cplslam_core)
+install(TARGETS cplslam-solve RUNTIME DESTINATION bin)

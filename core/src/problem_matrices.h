@@ -1,0 +1,62 @@
+// The blocks of the quadratic form Gamma~ of Eq. (11), with the gauge fixed by
+// removing the first pose's translation c_0 (it is set to 0):
+//
+//   F(beta, z) = beta^H Lambda beta + 2 Re(beta^H Theta z) + z^H Q z     (Eq. 12)
+//
+// beta = [s_1..s_n', c_1..c_{n-1}] (landmarks first, as in the paper), z the
+// unit-complex rotations. Lambda is real SPD for a connected graph, Theta is
+// complex sparse and Q = L(G~z) + Sigma~z is complex Hermitian sparse.
+#pragma once
+
+#include <Eigen/SparseCore>
+#include <complex>
+#include <cstddef>
+
+#include "cplslam/measurement_graph.h"
+
+namespace cplslam {
+
+using SpIndex = long;  // CHOLMOD's SuiteSparse_long
+using RealSparse = Eigen::SparseMatrix<double, Eigen::ColMajor, SpIndex>;
+using ComplexSparse = Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, SpIndex>;
+
+struct ProblemMatrices {
+  std::size_t num_poses = 0;      // n
+  std::size_t num_landmarks = 0;  // n'
+  std::size_t num_beta = 0;       // N = n' + n - 1
+
+  RealSparse lambda_lower;  // N x N, lower triangle of Lambda (reduced)
+  ComplexSparse theta;      // N x n
+  ComplexSparse theta_adjoint;  // n x N, Theta^H (kept for fast products)
+  ComplexSparse q;          // n x n, full Hermitian Q = L(G~z) + Sigma~z
+  ComplexSparse rotation_laplacian;  // n x n, full L(G~z): chordal initialization
+  double scale = 1;         // largest diagonal entry of Gamma~, for tolerances
+
+  // Row of beta holding landmark l / pose k's translation (k >= 1).
+  std::size_t landmark_row(std::size_t l) const { return l; }
+  std::size_t pose_row(std::size_t k) const { return num_landmarks + k - 1; }
+};
+
+// Assembles the blocks from the graph (compact indices). Pose 0 is the anchor.
+ProblemMatrices build_problem_matrices(const MeasurementGraph& graph);
+
+// Lower triangle of the augmented Hermitian matrix
+//   [[Lambda, Theta], [Theta^H, Q + diag(d)]]     (size N + n)
+// whose Schur complement onto z is M + diag(d) (Eq. 14 with a shifted
+// rotation block). Used by the Appendix C preconditioner (d = delta) and by the
+// certificate (d = eta - lambda). set_shift() rewrites only the diagonal.
+class AugmentedMatrix {
+ public:
+  explicit AugmentedMatrix(const ProblemMatrices& p);
+  void set_shift(const Eigen::VectorXd& d);
+  const ComplexSparse& lower() const { return lower_; }
+  std::size_t num_beta() const { return num_beta_; }
+
+ private:
+  ComplexSparse lower_;
+  std::size_t num_beta_;
+  Eigen::VectorXd q_diagonal_;                 // diag(Q)
+  std::vector<SpIndex> z_diagonal_positions_;  // value index of each z diagonal
+};
+
+}  // namespace cplslam

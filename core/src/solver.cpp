@@ -1,0 +1,104 @@
+// Algorithm 3 of the paper (CPL-SLAM): build M (Eq. 14, implicitly),
+// initialize, run the Riemannian staircase (Algorithm 1, staircase.cpp), round
+// (Algorithm 2), recover translations and landmarks (Eq. 13), certify.
+#include "cplslam/solver.h"
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+
+#include "certificate.h"
+#include "data_matrix.h"
+#include "initialization.h"
+#include "preconditioner.h"
+#include "problem_matrices.h"
+#include "rounding.h"
+#include "solve_pipeline.h"
+#include "staircase.h"
+
+namespace cplslam {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+Solution solve(const MeasurementGraph& graph, const SolverOptions& options) {
+  return solve_from(graph, options, nullptr, nullptr);
+}
+
+Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
+                    const Eigen::MatrixXcd* warm_start, Eigen::MatrixXcd* final_y) {
+  graph.check_solvable();
+  Solution sol;
+  auto t0 = std::chrono::steady_clock::now();
+  const ProblemMatrices problem = build_problem_matrices(graph);
+  const DataMatrix m(problem);
+  const auto precon = make_preconditioner(problem, PreconditionerKind::kAuto);
+  CertificateChecker checker(problem);
+  sol.stats.time_build = seconds_since(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  const Eigen::Index n = static_cast<Eigen::Index>(graph.num_poses());
+  Eigen::MatrixXcd y0;
+  if (warm_start != nullptr && warm_start->rows() == n && warm_start->cols() >= 1) {
+    y0 = *warm_start;
+    if (y0.cols() < options.r0) y0.conservativeResizeLike(Eigen::MatrixXcd::Zero(n, options.r0));
+  } else {
+    const Eigen::VectorXcd z0 = options.init == Initialization::kChordal
+                                    ? chordal_initialization(graph, problem)
+                                    : odometry_initialization(graph);
+    y0 = Eigen::MatrixXcd::Zero(n, std::max(1, options.r0));
+    y0.col(0) = z0;  // Y0 = [z0 0] (Algorithm 1, line 2)
+  }
+  sol.stats.time_init = seconds_since(t0);
+
+  StaircaseOptions so;
+  so.max_rank = std::max(options.max_rank, static_cast<int>(y0.cols()));
+  so.eta_rel = options.eta_rel;
+  so.grad_tol_rel = options.grad_tol_rel;
+  so.trust_region.max_iterations = options.max_rtr_iterations;
+  so.trust_region.max_inner_iterations = options.max_tcg_iterations;
+  const StaircaseResult st = riemannian_staircase(m, *precon, checker, y0, so);
+  sol.stats.time_optimize = st.time_optimize;
+  sol.stats.time_certify = st.time_certify;
+  sol.stats.rtr_iterations = st.rtr_iterations;
+  sol.stats.tcg_iterations = st.tcg_iterations;
+  sol.stats.rank_escalations = st.escalations;
+
+  t0 = std::chrono::steady_clock::now();
+  const Eigen::VectorXcd z = round_solution(st.y);
+  const Eigen::VectorXcd beta = m.recover_beta(z);
+  sol.pose_ids = graph.pose_ids();
+  sol.landmark_ids = graph.landmark_ids();
+  sol.poses.resize(graph.num_poses());
+  sol.landmarks.resize(graph.num_landmarks());
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Complex c = k == 0 ? Complex(0) : beta(static_cast<Eigen::Index>(problem.pose_row(k)));
+    sol.poses[k] = Pose2::from_complex(c, z(k));
+  }
+  for (std::size_t l = 0; l < graph.num_landmarks(); ++l) {
+    const Complex s = beta(static_cast<Eigen::Index>(problem.landmark_row(l)));
+    sol.landmarks[l] = {s.real(), s.imag()};
+  }
+  Certificate& cert = sol.certificate;
+  cert.objective = evaluate_objective(graph, sol.poses, sol.landmarks);
+  cert.relaxed_objective = st.relaxed_objective;
+  cert.eta = st.eta;
+  cert.lambda_min = st.lambda_min;
+  cert.rank = st.rank;
+  cert.lower_bound = st.relaxed_objective - static_cast<double>(n) * st.eta;
+  const double gap = cert.objective - cert.lower_bound;
+  // Relative to F; for an (almost) noiseless graph F ~ 0, so measure against
+  // the certificate's own resolution n * eta as well.
+  cert.relative_gap = gap / std::max(std::abs(cert.objective), static_cast<double>(n) * st.eta);
+  cert.certified = st.certified && cert.relative_gap <= options.max_relative_gap;
+  sol.stats.time_recover = seconds_since(t0);
+  sol.stats.data_matrix_products = static_cast<int>(m.num_products());
+  if (final_y != nullptr) *final_y = st.y;
+  return sol;
+}
+
+}  // namespace cplslam

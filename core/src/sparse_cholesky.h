@@ -1,0 +1,57 @@
+// RAII wrapper of CHOLMOD's sparse Cholesky (cholmod_l_* API), for real
+// symmetric or complex Hermitian matrices given by their lower triangle.
+//
+// Why not Eigen's CholmodSupport: Eigen 3.4 maps a solve's result with the
+// factor's scalar type, so a real factor applied to a complex right-hand side
+// silently returns wrong numbers. Here a real factor solves complex right-hand
+// sides by stacking real and imaginary parts as 2r real columns.
+#pragma once
+
+#include <cholmod.h>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <complex>
+
+namespace cplslam {
+
+template <typename Scalar>
+class SparseCholesky {
+ public:
+  using Index = SuiteSparse_long;
+  using SparseMatrix = Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>;
+  using DenseMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+
+  SparseCholesky();
+  ~SparseCholesky();
+  SparseCholesky(const SparseCholesky&) = delete;
+  SparseCholesky& operator=(const SparseCholesky&) = delete;
+
+  // Fill-reducing ordering and symbolic factorization of the pattern of
+  // `lower` (compressed, lower triangle only). Needed once per pattern.
+  void analyze(const SparseMatrix& lower);
+  // Numeric factorization of `lower` (same pattern as analyzed). Returns true
+  // iff the matrix is numerically positive definite (CHOLMOD reached the last
+  // column). Analyzes first if needed.
+  bool factorize(const SparseMatrix& lower);
+  bool is_factorized() const { return factorized_; }
+  Index rows() const;
+
+  // X = A^-1 B for a right-hand side of this factor's scalar type.
+  DenseMatrix solve(const DenseMatrix& rhs) const;
+  // X = A^-1 B for a complex right-hand side (real factors only split it).
+  Eigen::MatrixXcd solve_complex(const Eigen::MatrixXcd& rhs) const;
+
+  // Non-zeros of the factor (for statistics and memory estimates).
+  double factor_nonzeros() const;
+
+ private:
+  mutable cholmod_common common_;
+  cholmod_factor* factor_ = nullptr;
+  bool factorized_ = false;
+};
+
+extern template class SparseCholesky<double>;
+extern template class SparseCholesky<std::complex<double>>;
+
+}  // namespace cplslam

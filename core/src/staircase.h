@@ -1,0 +1,48 @@
+// Algorithm 1 of the paper: the Riemannian staircase, with the certificate of
+// Lemma 3 deciding each step. At rank r, RTR finds a second-order critical Y of
+// (r-SDP); if S + eta I > 0 the bound is proved and we stop; otherwise the
+// minimum eigenvector v of S (lambda_min < -eta) is a direction of negative
+// curvature at [Y 0] in OB(r+1, n), and we escape the saddle along [0 v].
+#pragma once
+
+#include <Eigen/Core>
+
+#include "certificate.h"
+#include "data_matrix.h"
+#include "preconditioner.h"
+#include "trust_region.h"
+
+namespace cplslam {
+
+struct StaircaseOptions {
+  int max_rank = 10;
+  double eta_rel = 1e-6;  // eta = eta_rel * tr(Lambda) / n (+ tiny floor)
+  double grad_tol_rel = 1e-9;
+  TrustRegionOptions trust_region;
+};
+
+struct StaircaseResult {
+  Eigen::MatrixXcd y;        // final iterate, n x rank
+  Eigen::MatrixXcd my;       // M y
+  Eigen::VectorXd lambda;    // Re ddiag(M y y^H)
+  double relaxed_objective = 0;  // tr(Lambda)
+  double eta = 0;
+  bool certified = false;    // S + eta I > 0 was proved
+  double lambda_min = 0;     // lambda_min(S) estimate (upper bound when certified)
+  int rank = 0;
+  int escalations = 0;
+  int rtr_iterations = 0;
+  int tcg_iterations = 0;
+  double time_optimize = 0, time_certify = 0;
+};
+
+// eta used for a certificate at a given relaxed objective (documented in
+// StaircaseOptions): eta_rel * tr(Lambda) / n, at least 1e-13 * scale(Gamma~).
+double certificate_eta(double relaxed_objective, std::size_t n, double problem_scale, double eta_rel);
+
+// Runs the staircase from y0 in OB(r0, n) (zero columns allowed).
+StaircaseResult riemannian_staircase(const DataMatrix& m, const Preconditioner& precon,
+                                     CertificateChecker& checker, const Eigen::MatrixXcd& y0,
+                                     const StaircaseOptions& options);
+
+}  // namespace cplslam

@@ -1,0 +1,18 @@
+// Writing solutions: g2o vertices (VERTEX_SE2 / VERTEX_XY, the input's ids)
+// and TUM trajectories (timestamp = pose id) for evo.
+#pragma once
+
+#include <ostream>
+#include <string>
+
+#include "cplslam/solver.h"
+
+namespace cplslam {
+
+void write_g2o_vertices(std::ostream& out, const Solution& solution);
+void write_tum_trajectory(std::ostream& out, const Solution& solution);
+// JSON object with the certificate, sizes, iterations and times.
+void write_json_summary(std::ostream& out, const MeasurementGraph& graph, const Solution& solution,
+                        double time_parse, double time_total);
+
+}  // namespace cplslam
