@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Installs the Debian packages cplslam needs (only if some are missing) and
 # builds the project into build/. Idempotent; safe to run repeatedly.
-#   Usage: scripts/setup.sh            (BUILD_DIR and BUILD_TYPE may be overridden)
+#   Usage: scripts/setup.sh
+#   Environment: BUILD_DIR (default build/), BUILD_TYPE (default Release),
+#                CPLSLAM_CMAKE_ARGS (extra configure arguments, word-split),
+#                SKIP_BUILD=1 (only install packages).
 set -euo pipefail
 
 # Every Debian package the project needs. Add new dependencies here.
@@ -35,13 +38,17 @@ if [ "${#missing[@]}" -gt 0 ]; then
     echo "setup: need root (or sudo) to install: ${missing[*]}" >&2
     exit 1
   fi
-  "${SUDO[@]}" apt-get update
+  "${SUDO[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update
   "${SUDO[@]}" env DEBIAN_FRONTEND=noninteractive \
     apt-get install -y --no-install-recommends "${missing[@]}"
 else
   echo "setup: all required packages are installed"
 fi
 
+if [ "${SKIP_BUILD:-0}" = 1 ]; then
+  exit 0
+fi
 jobs="$(nproc 2>/dev/null || echo 2)"
-cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE"
+# shellcheck disable=SC2086  # extra arguments are meant to be word-split
+cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" ${CPLSLAM_CMAKE_ARGS:-}
 cmake --build "$BUILD_DIR" -j"$jobs"

@@ -8,4 +8,5 @@ export BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
 
 bash "$ROOT/scripts/setup.sh"
 cmake --build "$BUILD_DIR" -j"$(nproc 2>/dev/null || echo 2)"
-ctest --test-dir "$BUILD_DIR" --output-on-failure
+# An empty test list means a broken build configuration, not success.
+ctest --test-dir "$BUILD_DIR" --output-on-failure --no-tests=error
