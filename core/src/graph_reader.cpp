@@ -48,6 +48,7 @@ class Reader {
                            << " more lines with unknown tag " << tag << "\n";
       }
     }
+    if (options_.warnings) warn_unused_vertices();
     return std::move(graph_);
   }
 
@@ -202,6 +203,32 @@ class Reader {
     } catch (const InvalidMeasurementError& e) {
       fail(e.what());
     }
+  }
+
+  // A VERTEX without any measurement is not part of the graph (and so not of
+  // the solution): say so rather than drop it silently.
+  void warn_unused_vertices() const {
+    auto report = [this](const auto& vertex_lines, auto index_of, const char* kind) {
+      std::size_t unused = 0, first_line = 0;
+      std::int64_t first_id = 0;
+      for (const auto& [vid, line] : vertex_lines) {
+        if (index_of(vid)) continue;
+        ++unused;
+        if (first_line == 0 || line < first_line) {
+          first_line = line;
+          first_id = vid;
+        }
+      }
+      if (unused > 0) {
+        *options_.warnings << name_ << ":" << first_line << ": " << kind << " " << first_id
+                           << " has an initial guess but no measurement; ignored";
+        if (unused > 1) *options_.warnings << " (" << unused << " such " << kind << "s)";
+        *options_.warnings << "\n";
+      }
+    };
+    report(pose_vertex_line_, [this](PoseId i) { return graph_.pose_index(i).has_value(); }, "pose");
+    report(landmark_vertex_line_,
+           [this](LandmarkId i) { return graph_.landmark_index(i).has_value(); }, "landmark");
   }
 
   void unknown_tag(std::string_view tag) {

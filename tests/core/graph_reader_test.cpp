@@ -284,6 +284,28 @@ TEST(GraphReaderErrors, ManyUnknownTagLinesAreSummarized) {
   EXPECT_EQ(warnings.str(), expected);
 }
 
+TEST(GraphReader, WarnsAboutGuessesWithoutMeasurements) {
+  std::ostringstream warnings;
+  ReadOptions options;
+  options.warnings = &warnings;
+  const MeasurementGraph g = parse(
+      "VERTEX_SE2 0 0 0 0\n"
+      "VERTEX_SE2 1 1 0 0\n"
+      "VERTEX_SE2 9 5 0 0\n"
+      "VERTEX_XY 3 1 1\n"
+      "VERTEX_SE2 8 5 0 0\n"
+      "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n",
+      options);
+  EXPECT_EQ(g.num_poses(), 2u);
+  EXPECT_EQ(g.pose_guesses().size(), 4u);  // kept, but not poses of the graph
+  EXPECT_EQ(warnings.str(),
+            "in.g2o:3: pose 9 has an initial guess but no measurement; ignored (2 such poses)\n"
+            "in.g2o:4: landmark 3 has an initial guess but no measurement; ignored\n");
+  warnings.str("");
+  parse("VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n", options);
+  EXPECT_EQ(warnings.str(), "");
+}
+
 TEST(GraphReaderErrors, DuplicateVertex) {
   EXPECT_EQ(parse_error("VERTEX_SE2 5 0 0 0\n\nVERTEX_SE2 5 1 0 0\n"),
             "in.g2o:3: duplicate VERTEX_SE2 for pose 5 (first defined on line 1)");
@@ -358,6 +380,9 @@ const DatasetCounts kDatasets[] = {
     {"manhattan.g2o", 5453, 0, 0, 3500, 0},     {"victoriaPark.g2o", 6968, 0, 3640, 6969, 151},
 };
 
+// Test names show the file, not the struct's bytes.
+void PrintTo(const DatasetCounts& d, std::ostream* os) { *os << d.file; }
+
 bool have_datasets() { return fs::is_directory(CPLSLAM_DATASET_DIR); }
 std::string dataset(const std::string& file) { return std::string(CPLSLAM_DATASET_DIR) + "/" + file; }
 
@@ -386,7 +411,11 @@ TEST_P(DatasetTest, ParsedCountsEqualTagLineCounts) {
   EXPECT_EQ(tags["VERTEX_SE2"], expected.vertex_se2);
   EXPECT_EQ(tags["LANDMARK2"], expected.landmark2);
 
-  const MeasurementGraph g = read_graph_file(path);
+  std::ostringstream warnings;
+  ReadOptions options;
+  options.warnings = &warnings;
+  const MeasurementGraph g = read_graph_file(path, options);
+  EXPECT_EQ(warnings.str(), "");
   EXPECT_EQ(g.pose_measurements().size(), tags["EDGE_SE2"] + tags["EDGE2"]);
   EXPECT_EQ(g.landmark_measurements().size(), tags["LANDMARK2"] + tags["EDGE_SE2_XY"]);
   EXPECT_EQ(g.pose_guesses().size(), tags["VERTEX_SE2"] + tags["VERTEX2"]);
