@@ -1,7 +1,7 @@
 # cplslamd: the LCM daemon. The logic lives in cplslam_daemon_lib so tests can
 # drive it in-process; main.cpp only parses flags and handles signals.
 # cplslam_daemon_base has no dependency on the solver (validation, queue,
-# counters, log, messages, flags) and is what the unit tests link.
+# counters, log, messages, flags, LCM transport) and is what the unit tests link.
 find_package(Threads REQUIRED)
 
 add_library(cplslam_daemon_base STATIC
@@ -10,15 +10,26 @@ add_library(cplslam_daemon_base STATIC
   daemon_stats.cpp
   messages.cpp
   update_log.cpp
+  options.cpp
+  lcm_transport.cpp
 )
 target_include_directories(cplslam_daemon_base PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(cplslam_daemon_base PUBLIC cplslam_core cplslam_lcmtypes Threads::Threads)
 
+# Until core builds IncrementalSolver, the solver-dependent targets cannot link.
+get_target_property(core_sources cplslam_core SOURCES)
+string(FIND "${core_sources}" "incremental" incremental_pos)
+if(incremental_pos EQUAL -1)
+  message(WARNING "cplslam_core has no IncrementalSolver source yet: "
+                  "building only cplslam_daemon_base, not cplslamd")
+  set(CPLSLAM_HAVE_INCREMENTAL_SOLVER OFF PARENT_SCOPE)
+  return()
+endif()
+set(CPLSLAM_HAVE_INCREMENTAL_SOLVER ON PARENT_SCOPE)
+
 add_library(cplslam_daemon_lib STATIC
   solver_worker.cpp
-  lcm_transport.cpp
   daemon.cpp
-  options.cpp
 )
 target_link_libraries(cplslam_daemon_lib PUBLIC cplslam_daemon_base)
 

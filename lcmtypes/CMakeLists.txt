@@ -50,6 +50,10 @@ add_dependencies(cplslam_lcmtypes cplslam_lcmtypes_gen)
 # SYSTEM: lcm-gen output is not -Wpedantic clean (void* vs function pointer compare).
 target_include_directories(cplslam_lcmtypes SYSTEM INTERFACE ${cpp_dir})
 target_link_libraries(cplslam_lcmtypes INTERFACE PkgConfig::LCM)
+# GCC reports lcm-gen's decode() (msg_hash read after an early-return path it
+# cannot follow) where it is inlined, which SYSTEM does not silence.
+target_compile_options(cplslam_lcmtypes INTERFACE
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 define_property(TARGET PROPERTY CPLSLAM_LCMTYPES_PYTHON_DIR
   BRIEF_DOCS "Folder to put on PYTHONPATH for 'import cplslam'"
   FULL_DOCS "Generated Python modules of the cplslam LCM types live in <dir>/cplslam.")

@@ -1,0 +1,35 @@
+# Daemon tests. Unit tests (tests/daemon/*_test.cpp) need no solver; the
+# in-process daemon tests (tests/daemon/inprocess/) and the two-process
+# multicast test need cplslamd's solver side (IncrementalSolver in core).
+if(NOT TARGET cplslam_daemon_base)
+  return()
+endif()
+
+cplslam_test_binary(daemon_tests daemon cplslam_daemon_base)
+if(TARGET daemon_tests)
+  target_include_directories(daemon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/daemon)
+endif()
+
+if(NOT TARGET cplslam_daemon_lib)
+  return()
+endif()
+
+cplslam_test_binary(daemon_inprocess_tests daemon/inprocess cplslam_daemon_lib)
+if(TARGET daemon_inprocess_tests)
+  target_include_directories(daemon_inprocess_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/daemon)
+endif()
+
+# Test publisher/checker for the two-process test.
+add_executable(cplslam_test_publisher ${CMAKE_CURRENT_SOURCE_DIR}/daemon/tools/test_publisher.cpp)
+target_link_libraries(cplslam_test_publisher PRIVATE cplslam_lcmtypes)
+target_include_directories(cplslam_test_publisher PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/daemon)
+
+# cplslamd and the publisher as two processes over UDP multicast (ttl=0), inside
+# a private network namespace the script creates and deletes. Needs root and
+# `ip netns`; skipped (exit 77) otherwise.
+add_test(NAME daemon_multicast_two_process
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/multicast_two_process.sh
+          $<TARGET_FILE:cplslamd> $<TARGET_FILE:cplslam_test_publisher>
+          ${CMAKE_CURRENT_BINARY_DIR}/daemon_multicast)
+set_tests_properties(daemon_multicast_two_process PROPERTIES
+  LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)
