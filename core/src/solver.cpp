@@ -5,7 +5,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <iostream>
 
 #include "certificate.h"
 #include "data_matrix.h"
@@ -36,7 +35,9 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   auto t0 = std::chrono::steady_clock::now();
   const ProblemMatrices problem = build_problem_matrices(graph);
   const DataMatrix m(problem);
-  const auto precon = make_preconditioner(problem, PreconditionerKind::kAuto);
+  const auto precon = make_preconditioner(problem, options.rotation_block_preconditioner
+                                                        ? PreconditionerKind::kRotationBlock
+                                                        : PreconditionerKind::kAugmented);
   CertificateChecker checker(problem);
   sol.stats.time_build = seconds_since(t0);
 
@@ -89,11 +90,12 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   cert.eta = st.eta;
   cert.lambda_min = st.lambda_min;
   cert.rank = st.rank;
-  cert.lower_bound = st.relaxed_objective - static_cast<double>(n) * st.eta;
-  const double gap = cert.objective - cert.lower_bound;
-  // Relative to F; for an (almost) noiseless graph F ~ 0, so measure against
-  // the certificate's own resolution n * eta as well.
-  cert.relative_gap = gap / std::max(std::abs(cert.objective), static_cast<double>(n) * st.eta);
+  // M >= 0 (F is a sum of squares), so 0 is a lower bound too.
+  cert.lower_bound = std::max(0.0, st.relaxed_objective - static_cast<double>(n) * st.eta);
+  // Relative to F; for a (nearly) noiseless graph F ~ 0, so the denominator is
+  // at least the certificate's resolution n * eta_floor.
+  const double resolution = static_cast<double>(n) * certificate_eta(0, graph.num_poses(), problem.scale, 0);
+  cert.relative_gap = (cert.objective - cert.lower_bound) / std::max(std::abs(cert.objective), resolution);
   cert.certified = st.certified && cert.relative_gap <= options.max_relative_gap;
   sol.stats.time_recover = seconds_since(t0);
   sol.stats.data_matrix_products = static_cast<int>(m.num_products());

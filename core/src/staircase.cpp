@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "oblique_manifold.h"
 
@@ -46,7 +47,7 @@ bool escape_saddle(const DataMatrix& m, const Eigen::MatrixXcd& y, double f, con
 }  // namespace
 
 double certificate_eta(double relaxed_objective, std::size_t n, double problem_scale, double eta_rel) {
-  return std::max(eta_rel * std::abs(relaxed_objective) / static_cast<double>(n), 1e-13 * problem_scale);
+  return std::max(eta_rel * std::abs(relaxed_objective) / static_cast<double>(n), 1e-15 * problem_scale);
 }
 
 StaircaseResult riemannian_staircase(const DataMatrix& m, const Preconditioner& precon,
@@ -61,8 +62,10 @@ StaircaseResult riemannian_staircase(const DataMatrix& m, const Preconditioner& 
   TrustRegionOptions tr = options.trust_region;
   // Gradient tolerance relative to the size of the multipliers (~ F / n per row).
   const auto grad_tolerance = [&](double f) {
+    // Floor: the round-off of MY - Lambda Y, about eps * scale per entry.
     return std::max(options.grad_tol_rel * std::abs(f) / std::sqrt(static_cast<double>(n)),
-                    1e-15 * m.problem().scale);
+                    1e1 * std::numeric_limits<double>::epsilon() * m.problem().scale *
+                        std::sqrt(static_cast<double>(n)));
   };
   int refinements = 0;
   while (true) {

@@ -17,7 +17,7 @@ namespace cplslam {
 struct StaircaseOptions {
   int max_rank = 10;
   double eta_rel = 1e-6;  // eta = eta_rel * tr(Lambda) / n (+ tiny floor)
-  double grad_tol_rel = 1e-9;
+  double grad_tol_rel = 1e-6;
   TrustRegionOptions trust_region;
 };
 
@@ -37,7 +37,7 @@ struct StaircaseResult {
 };
 
 // eta used for a certificate at a given relaxed objective (documented in
-// StaircaseOptions): eta_rel * tr(Lambda) / n, at least 1e-13 * scale(Gamma~).
+// StaircaseOptions): eta_rel * tr(Lambda) / n, at least 1e-15 * scale(Gamma~).
 double certificate_eta(double relaxed_objective, std::size_t n, double problem_scale, double eta_rel);
 
 // Runs the staircase from y0 in OB(r0, n) (zero columns allowed).

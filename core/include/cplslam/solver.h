@@ -18,15 +18,20 @@ struct SolverOptions {
   int max_rank = 10;   // give up (uncertified) above this rank
   // Certificate: S + eta I must be positive definite, with
   // eta = eta_rel * tr(Lambda) / n, so the lower bound is (1 - eta_rel) tr(Lambda).
+  // (A floor of 1e-15 * the largest diagonal entry of Gamma~ keeps the test
+  // above Cholesky's round-off for noiseless graphs.)
   double eta_rel = 1e-6;
   // Certified only when (F(rounded) - lower bound) / F(rounded) <= this.
   double max_relative_gap = 1e-5;
-  // Riemannian trust region stopping rules.
-  double grad_tol_rel = 1e-9;   // ||grad|| <= grad_tol_rel * ||grad at start|| ...
-  double grad_tol_abs = 1e-7;   // ... or <= grad_tol_abs (whichever is larger)
+  // Trust region stops at ||grad F(Y)|| <= grad_tol_rel * F / sqrt(n), i.e. a
+  // relative accuracy of the multipliers (each ~ F / n); floored at round-off.
+  double grad_tol_rel = 1e-6;
   int max_rtr_iterations = 500;
   int max_tcg_iterations = 1000;
-  bool verbose = false;
+  // tCG preconditioner: false uses the exact M^-1 through the sparse
+  // augmented matrix (Appendix C), measured fastest on every benchmark, with
+  // or without landmarks; true uses the cheaper rotation block of Gamma~.
+  bool rotation_block_preconditioner = false;
 };
 
 struct Certificate {
