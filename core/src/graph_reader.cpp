@@ -10,8 +10,9 @@
 #include <cstring>
 #include <map>
 #include <string_view>
+#include <sys/stat.h>
 #include <system_error>
-#include <unordered_map>
+#include <vector>
 
 #include "cplslam/errors.h"
 
@@ -25,6 +26,19 @@ constexpr std::size_t kMaxTokens = 16;
 constexpr std::size_t kMaxWarningsPerTag = 10;
 
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+
+struct Vertex {
+  std::int64_t id;
+  std::size_t line;
+};
+
+// Line of the (only) earlier definition of `id`; a rare, error-path search.
+std::size_t first_line(const std::vector<Vertex>& vertices, std::int64_t id) {
+  for (const Vertex& v : vertices) {
+    if (v.id == id) return v.line;
+  }
+  return 0;
+}
 
 class Reader {
  public:
@@ -176,16 +190,16 @@ class Reader {
     expect_fields(tag, 4);
     const PoseId pid = id(1, "pose");
     const Pose2 pose{number(2, "x"), number(3, "y"), number(4, "theta")};
-    const auto [it, inserted] = pose_vertex_line_.emplace(pid, line_no_);
-    if (!inserted) {
+    if (graph_.pose_guesses().count(pid)) {
       fail("duplicate " + std::string(tag) + " for pose " + std::to_string(pid) +
-           " (first defined on line " + std::to_string(it->second) + ")");
+           " (first defined on line " + std::to_string(first_line(pose_vertices_, pid)) + ")");
     }
     try {
       graph_.set_pose_guess(pid, pose);
     } catch (const InvalidMeasurementError& e) {
       fail(e.what());
     }
+    pose_vertices_.push_back({pid, line_no_});
   }
 
   // VERTEX_XY id x y.
@@ -193,41 +207,39 @@ class Reader {
     expect_fields(tag, 3);
     const LandmarkId lid = id(1, "landmark");
     const Point2 p{number(2, "x"), number(3, "y")};
-    const auto [it, inserted] = landmark_vertex_line_.emplace(lid, line_no_);
-    if (!inserted) {
+    if (graph_.landmark_guesses().count(lid)) {
       fail("duplicate " + std::string(tag) + " for landmark " + std::to_string(lid) +
-           " (first defined on line " + std::to_string(it->second) + ")");
+           " (first defined on line " + std::to_string(first_line(landmark_vertices_, lid)) +
+           ")");
     }
     try {
       graph_.set_landmark_guess(lid, p);
     } catch (const InvalidMeasurementError& e) {
       fail(e.what());
     }
+    landmark_vertices_.push_back({lid, line_no_});
   }
 
   // A VERTEX without any measurement is not part of the graph (and so not of
   // the solution): say so rather than drop it silently.
   void warn_unused_vertices() const {
-    auto report = [this](const auto& vertex_lines, auto index_of, const char* kind) {
-      std::size_t unused = 0, first_line = 0;
-      std::int64_t first_id = 0;
-      for (const auto& [vid, line] : vertex_lines) {
-        if (index_of(vid)) continue;
+    auto report = [this](const std::vector<Vertex>& vertices, auto index_of, const char* kind) {
+      std::size_t unused = 0;
+      const Vertex* first = nullptr;  // vertices are in line order
+      for (const Vertex& v : vertices) {
+        if (index_of(v.id)) continue;
         ++unused;
-        if (first_line == 0 || line < first_line) {
-          first_line = line;
-          first_id = vid;
-        }
+        if (!first) first = &v;
       }
       if (unused > 0) {
-        *options_.warnings << name_ << ":" << first_line << ": " << kind << " " << first_id
+        *options_.warnings << name_ << ":" << first->line << ": " << kind << " " << first->id
                            << " has an initial guess but no measurement; ignored";
         if (unused > 1) *options_.warnings << " (" << unused << " such " << kind << "s)";
         *options_.warnings << "\n";
       }
     };
-    report(pose_vertex_line_, [this](PoseId i) { return graph_.pose_index(i).has_value(); }, "pose");
-    report(landmark_vertex_line_,
+    report(pose_vertices_, [this](PoseId i) { return graph_.pose_index(i).has_value(); }, "pose");
+    report(landmark_vertices_,
            [this](LandmarkId i) { return graph_.landmark_index(i).has_value(); }, "landmark");
   }
 
@@ -245,8 +257,10 @@ class Reader {
   std::size_t line_no_ = 0;
   std::array<std::string_view, kMaxTokens> tok_{};
   std::size_t count_ = 0;  // tokens on the current line, possibly > kMaxTokens
-  std::unordered_map<PoseId, std::size_t> pose_vertex_line_;
-  std::unordered_map<LandmarkId, std::size_t> landmark_vertex_line_;
+  // VERTEX lines in file order; the graph's guess maps detect duplicates, these
+  // give their line numbers.
+  std::vector<Vertex> pose_vertices_;
+  std::vector<Vertex> landmark_vertices_;
   std::map<std::string, std::size_t> skipped_;  // ordered: deterministic summary
 };
 
@@ -266,6 +280,15 @@ MeasurementGraph read_graph_file(const std::string& path, const ReadOptions& opt
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw ParseError(path, 0, "cannot open file");
   std::string text;
+  struct stat st {};
+  if (::fstat(::fileno(f), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) {
+      std::fclose(f);
+      throw ParseError(path, 0, "cannot read file (is a directory)");
+    }
+    // Size hint for regular files only; reading itself stops at EOF.
+    if (S_ISREG(st.st_mode) && st.st_size > 0) text.reserve(static_cast<std::size_t>(st.st_size));
+  }
   char buf[1 << 16];
   std::size_t n = 0;
   while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);

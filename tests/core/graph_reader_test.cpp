@@ -336,7 +336,7 @@ TEST(GraphReaderErrors, FileErrors) {
     FAIL() << "expected ParseError";
   } catch (const ParseError& e) {
     EXPECT_EQ(e.line(), 0u);
-    EXPECT_EQ(e.reason().rfind("cannot ", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()), dir + ":0: cannot read file (is a directory)");
   }
 }
 
