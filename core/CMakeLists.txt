@@ -14,6 +14,7 @@ add_library(cplslam_core
   src/staircase.cpp
   src/objective.cpp
   src/solver.cpp
+  src/incremental_solver.cpp
 )
 target_include_directories(cplslam_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

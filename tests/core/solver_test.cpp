@@ -1,0 +1,251 @@
+// The solver's pieces against their definitions: manifold geometry, the
+// implicit data matrix, the certificate, the staircase and the full solve.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include <Eigen/Eigenvalues>
+
+#include "certificate.h"
+#include "cplslam/errors.h"
+#include "cplslam/solver.h"
+#include "data_matrix.h"
+#include "oblique_manifold.h"
+#include "preconditioner.h"
+#include "problem_matrices.h"
+#include "rounding.h"
+#include "staircase.h"
+#include "test_graphs.h"
+
+namespace cplslam {
+namespace {
+
+using testing::square_loops;
+
+Eigen::MatrixXcd random_point(Eigen::Index n, Eigen::Index r, unsigned seed) {
+  std::srand(seed);
+  Eigen::MatrixXcd y = Eigen::MatrixXcd::Random(n, r);
+  y.rowwise().normalize();
+  return y;
+}
+
+double f_of(const DataMatrix& m, const Eigen::MatrixXcd& y) { return oblique::inner(y, m.apply(y)); }
+
+// Dense M assembled column by column from the implicit operator.
+Eigen::MatrixXcd dense_m(const DataMatrix& m) {
+  const Eigen::Index n = static_cast<Eigen::Index>(m.dimension());
+  return m.apply(Eigen::MatrixXcd::Identity(n, n));
+}
+
+TEST(ObliqueManifold, RetractionStaysOnManifoldAndProjectionIsTangent) {
+  const Eigen::MatrixXcd y = random_point(30, 3, 1);
+  const Eigen::MatrixXcd u = 5.0 * Eigen::MatrixXcd::Random(30, 3);
+  const Eigen::MatrixXcd r = oblique::retract(y, u);
+  for (Eigen::Index i = 0; i < r.rows(); ++i) EXPECT_NEAR(r.row(i).norm(), 1.0, 1e-14);
+  const Eigen::MatrixXcd t = oblique::project(y, u);
+  EXPECT_LT(oblique::row_inner(t, y).cwiseAbs().maxCoeff(), 1e-13);
+  // Projecting twice changes nothing.
+  EXPECT_LT((oblique::project(y, t) - t).norm(), 1e-12);
+}
+
+TEST(DataMatrix, IsHermitianPsdAndMatchesGammaSchurComplement) {
+  const auto s = square_loops(12, 2, 0.05, 0.02, true);
+  const ProblemMatrices p = build_problem_matrices(s.graph);
+  const DataMatrix m(p);
+  const Eigen::MatrixXcd md = dense_m(m);
+  EXPECT_LT((md - md.adjoint()).norm(), 1e-9 * md.norm());
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> eig(md);
+  EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-9 * md.norm());
+  // Direct Schur complement with dense matrices: Q - Theta^H Lambda^-1 Theta.
+  const Eigen::MatrixXd lambda = Eigen::MatrixXd(p.lambda_lower).selfadjointView<Eigen::Lower>();
+  const Eigen::MatrixXcd theta = Eigen::MatrixXcd(p.theta);
+  const Eigen::MatrixXcd direct =
+      Eigen::MatrixXcd(p.q) - theta.adjoint() * lambda.cast<Complex>().inverse() * theta;
+  EXPECT_LT((md - direct).norm(), 1e-9 * md.norm());
+}
+
+TEST(ObliqueManifold, GradientAndHessianMatchFiniteDifferences) {
+  const auto s = square_loops(10, 2, 0.05, 0.02, true);
+  const ProblemMatrices p = build_problem_matrices(s.graph);
+  const DataMatrix m(p);
+  const Eigen::Index n = static_cast<Eigen::Index>(p.num_poses);
+  const Eigen::MatrixXcd y = random_point(n, 3, 2);
+  const Eigen::MatrixXcd my = m.apply(y);
+  const Eigen::VectorXd lambda = oblique::multipliers(y, my);
+  const Eigen::MatrixXcd grad = oblique::gradient(y, my, lambda);
+  const Eigen::MatrixXcd v = oblique::project(y, random_point(n, 3, 3));
+  // Directional derivative along the retraction curve: (f(R(tv)) - f(R(-tv))) / 2t.
+  const double t = 1e-6;
+  const double fd = (f_of(m, oblique::retract(y, t * v)) - f_of(m, oblique::retract(y, -t * v))) / (2 * t);
+  EXPECT_NEAR(fd, oblique::inner(grad, v), 1e-6 * std::abs(fd) + 1e-8);
+  // Gradient is tangent.
+  EXPECT_LT(oblique::row_inner(grad, y).cwiseAbs().maxCoeff(), 1e-9 * grad.norm());
+  // Second derivative along the retraction (a second-order retraction, so the
+  // Hessian's quadratic form is the curve's second derivative).
+  const double h = 1e-4;
+  const double f0 = f_of(m, y);
+  const double fd2 = (f_of(m, oblique::retract(y, h * v)) - 2 * f0 + f_of(m, oblique::retract(y, -h * v))) / (h * h);
+  const Eigen::MatrixXcd hv = oblique::hessian(y, m.apply(v), v, lambda);
+  EXPECT_NEAR(fd2, oblique::inner(v, hv), 1e-4 * std::abs(fd2) + 1e-6);
+  // Hessian operator: derivative of the projected gradient along v, projected.
+  const Eigen::MatrixXcd y_plus = oblique::retract(y, t * v), y_minus = oblique::retract(y, -t * v);
+  const Eigen::MatrixXcd my_p = m.apply(y_plus), my_m = m.apply(y_minus);
+  const Eigen::MatrixXcd dgrad = (oblique::gradient(y_plus, my_p, oblique::multipliers(y_plus, my_p)) -
+                                  oblique::gradient(y_minus, my_m, oblique::multipliers(y_minus, my_m))) /
+                                 (2 * t);
+  EXPECT_LT((oblique::project(y, dgrad) - hv).norm(), 1e-5 * hv.norm());
+}
+
+TEST(Solver, ObjectiveEqualsDirectSumAndQuadraticForm) {
+  const auto s = square_loops(15, 3, 0.05, 0.02, true);
+  const Solution sol = solve(s.graph);
+  ASSERT_TRUE(sol.certificate.certified);
+  EXPECT_NEAR(sol.certificate.objective, evaluate_objective(s.graph, sol.poses, sol.landmarks), 1e-12);
+  // z^H M z of the rounded rotations is the same F (translations eliminated).
+  const ProblemMatrices p = build_problem_matrices(s.graph);
+  const DataMatrix m(p);
+  Eigen::VectorXcd z(static_cast<Eigen::Index>(sol.poses.size()));
+  for (std::size_t k = 0; k < sol.poses.size(); ++k) z(static_cast<Eigen::Index>(k)) = sol.poses[k].z();
+  EXPECT_NEAR(z.dot(m.apply(z).col(0)).real(), sol.certificate.objective, 1e-8 * sol.certificate.objective);
+  // Gauge: the first pose is the origin with heading 0.
+  EXPECT_NEAR(sol.poses[0].x, 0, 1e-12);
+  EXPECT_NEAR(sol.poses[0].y, 0, 1e-12);
+  EXPECT_NEAR(sol.poses[0].theta, 0, 1e-12);
+  // Users' ids are reported: poses from 1000, landmarks 0..4 (same numbers as some poses are not).
+  EXPECT_EQ(sol.pose_ids.front(), 1000);
+  EXPECT_EQ(sol.landmark_ids.size(), 5u);
+  EXPECT_LE(sol.certificate.lower_bound, sol.certificate.objective);
+  EXPECT_LE(sol.certificate.relative_gap, 1e-5);
+}
+
+TEST(Solver, RecoversNoiselessGroundTruthAndCertifies) {
+  const auto s = square_loops(12, 2, 0.0, 0.0, true);
+  const Solution sol = solve(s.graph);
+  EXPECT_TRUE(sol.certificate.certified);
+  EXPECT_NEAR(sol.certificate.objective, 0, 1e-12);
+  // Relative to pose 0: the true poses expressed in pose 0's frame.
+  const Pose2 origin_inv = s.truth[0].inverse();
+  for (std::size_t k = 0; k < sol.poses.size(); ++k) {
+    const Pose2 expected = origin_inv.compose(s.truth[k]);
+    EXPECT_NEAR(sol.poses[k].x, expected.x, 1e-8);
+    EXPECT_NEAR(sol.poses[k].y, expected.y, 1e-8);
+    EXPECT_NEAR(std::abs(std::arg(sol.poses[k].z() * std::conj(expected.z()))), 0, 1e-8);
+  }
+  for (std::size_t l = 0; l < sol.landmarks.size(); ++l) {
+    const Point2 e = origin_inv.transform(s.landmarks[static_cast<std::size_t>(sol.landmark_ids[l])]);
+    EXPECT_NEAR(sol.landmarks[l].x, e.x, 1e-8);
+    EXPECT_NEAR(sol.landmarks[l].y, e.y, 1e-8);
+  }
+}
+
+TEST(Solver, OdometryInitializationReachesTheSameOptimum) {
+  const auto s = square_loops(20, 3, 0.1, 0.05, false);
+  SolverOptions odo;
+  odo.init = Initialization::kOdometry;
+  const Solution a = solve(s.graph), b = solve(s.graph, odo);
+  ASSERT_TRUE(a.certificate.certified);
+  ASSERT_TRUE(b.certificate.certified);
+  EXPECT_NEAR(a.certificate.objective, b.certificate.objective, 1e-8 * a.certificate.objective);
+}
+
+// A ring of n poses with identity relative rotations and zero translations:
+// F(z) = sum kappa |z_{k+1} - z_k|^2. The "twisted" state z_k = exp(2 pi i k/n)
+// is a first-order critical point (an eigenvector of the cycle's Laplacian)
+// that is not optimal: S = L - lambda I has the eigenvalue -lambda < 0.
+MeasurementGraph twisted_ring_graph(int n) {
+  MeasurementGraph g;
+  for (int k = 0; k < n; ++k) {
+    PoseMeasurement m;
+    m.from = k;
+    m.to = (k + 1) % n;
+    m.kappa = 10;
+    m.tau = 1;
+    g.add_pose_measurement(m);
+  }
+  return g;
+}
+
+TEST(Certificate, FailsAtANonOptimalCriticalPointAndGivesTheEscapeDirection) {
+  const int n = 16;
+  const MeasurementGraph g = twisted_ring_graph(n);
+  const ProblemMatrices p = build_problem_matrices(g);
+  const DataMatrix m(p);
+  Eigen::MatrixXcd y(n, 1);
+  for (int k = 0; k < n; ++k) y(k, 0) = std::polar(1.0, 2 * M_PI * k / n);
+  const Eigen::MatrixXcd my = m.apply(y);
+  const Eigen::VectorXd lambda = oblique::multipliers(y, my);
+  EXPECT_LT(oblique::gradient(y, my, lambda).norm(), 1e-10);  // critical
+  CertificateChecker checker(p);
+  const double eta = certificate_eta(lambda.sum(), n, p.scale, 1e-6);
+  EXPECT_FALSE(checker.is_positive_definite(lambda, eta));
+  const MinEigenpair eig = checker.min_eigenpair(lambda, eta);
+  ASSERT_TRUE(eig.converged);
+  const double expected = -2 * 10 * (1 - std::cos(2 * M_PI / n));  // -lambda
+  EXPECT_NEAR(eig.value, expected, 1e-6 * std::abs(expected));
+  // The eigenvector is (a phase of) the constant vector: the global optimum.
+  EXPECT_NEAR(std::abs(eig.vector.sum()) / std::sqrt(double(n)), 1.0, 1e-6);
+}
+
+TEST(Staircase, EscapesTheTwistedSaddleAndCertifiesTheGlobalOptimum) {
+  const int n = 16;
+  const MeasurementGraph g = twisted_ring_graph(n);
+  const ProblemMatrices p = build_problem_matrices(g);
+  const DataMatrix m(p);
+  const auto precon = make_preconditioner(p, PreconditionerKind::kAugmented);
+  CertificateChecker checker(p);
+  Eigen::MatrixXcd y0 = Eigen::MatrixXcd::Zero(n, 1);  // r0 = 1: must escalate
+  for (int k = 0; k < n; ++k) y0(k, 0) = std::polar(1.0, 2 * M_PI * k / n);
+  const StaircaseResult st = riemannian_staircase(m, *precon, checker, y0, StaircaseOptions{});
+  EXPECT_TRUE(st.certified);
+  EXPECT_GE(st.escalations, 1);
+  EXPECT_GE(st.rank, 2);
+  EXPECT_NEAR(st.relaxed_objective, 0, 1e-9);
+  const Eigen::VectorXcd z = round_solution(st.y);
+  EXPECT_NEAR(z.dot(m.apply(z).col(0)).real(), 0, 1e-9);
+}
+
+TEST(Solver, RankOneStartEscalatesOnHardNoiseAndStillCertifies) {
+  // r0 = 1 with odometry init on a noisy multi-lap graph: whatever path the
+  // staircase takes, the answer equals the r0 = 2 chordal one.
+  const auto s = square_loops(25, 4, 0.3, 0.2, false, 11);
+  SolverOptions r1;
+  r1.r0 = 1;
+  r1.init = Initialization::kOdometry;
+  const Solution a = solve(s.graph, r1), b = solve(s.graph);
+  ASSERT_TRUE(b.certificate.certified);
+  EXPECT_TRUE(a.certificate.certified);
+  EXPECT_NEAR(a.certificate.objective, b.certificate.objective, 1e-6 * b.certificate.objective);
+}
+
+TEST(Solver, DisconnectedGraphIsATypedErrorNamingComponentSizes) {
+  MeasurementGraph g;
+  PoseMeasurement m;
+  m.kappa = m.tau = 1;
+  m.from = 0, m.to = 1;
+  g.add_pose_measurement(m);
+  m.from = 1, m.to = 2;
+  g.add_pose_measurement(m);
+  m.from = 10, m.to = 11;
+  g.add_pose_measurement(m);
+  try {
+    solve(g);
+    FAIL() << "expected DisconnectedGraphError";
+  } catch (const DisconnectedGraphError& e) {
+    EXPECT_EQ(e.component_sizes(), (std::vector<std::size_t>{3, 2}));
+    EXPECT_NE(std::string(e.what()).find("3, 2"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(solve(MeasurementGraph{}), EmptyGraphError);
+}
+
+TEST(Solver, RotationBlockPreconditionerGivesTheSameAnswer) {
+  const auto s = square_loops(20, 3, 0.05, 0.03, false);
+  SolverOptions o;
+  o.rotation_block_preconditioner = true;
+  const Solution a = solve(s.graph, o), b = solve(s.graph);
+  ASSERT_TRUE(a.certificate.certified);
+  EXPECT_NEAR(a.certificate.objective, b.certificate.objective, 1e-8 * b.certificate.objective);
+}
+
+}  // namespace
+}  // namespace cplslam
