@@ -33,3 +33,9 @@ add_test(NAME daemon_multicast_two_process
           ${CMAKE_CURRENT_BINARY_DIR}/daemon_multicast)
 set_tests_properties(daemon_multicast_two_process PROPERTIES
   LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)
+
+# Clean exit on SIGINT/SIGTERM (memq://, no network).
+add_test(NAME daemon_signal_exit
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/signal_exit.sh
+          $<TARGET_FILE:cplslamd> ${CMAKE_CURRENT_BINARY_DIR}/daemon_signal)
+set_tests_properties(daemon_signal_exit PROPERTIES LABELS integration TIMEOUT 60)

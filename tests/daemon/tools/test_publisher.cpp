@@ -1,0 +1,187 @@
+// Test publisher and checker for the two-process cplslamd test. Waits for the
+// daemon's heartbeat, streams a synthetic graph (one message per measurement,
+// plus one batch) with a known set of bad messages mixed in, then waits for a
+// map holding every pose and landmark and a status counting each bad message.
+// Exit 0 on success, 1 on failure (the reason on stderr), 2 on bad usage.
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+#include <limits>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <cplslam/certified_map_t.hpp>
+#include <cplslam/status_t.hpp>
+
+#include "test_graph.h"
+#include "test_messages.h"
+
+namespace {
+
+using namespace cplslam;
+using Clock = std::chrono::steady_clock;
+
+struct Received {
+  std::mutex mutex;
+  bool have_map = false;
+  certified_map_t map;
+  bool have_status = false;
+  status_t status;
+  int maps = 0;
+  int uncertified = 0;
+
+  void on_map(const lcm::ReceiveBuffer*, const std::string&, const certified_map_t* m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    map = *m;
+    have_map = true;
+    ++maps;
+    if (!m->certified) ++uncertified;
+  }
+  void on_status(const lcm::ReceiveBuffer*, const std::string&, const status_t* s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    status = *s;
+    have_status = true;
+  }
+};
+
+// Handles incoming messages until `done()` or the deadline; true if done.
+template <typename Pred>
+bool pump_until(lcm::LCM& lcm, Clock::time_point deadline, Pred done) {
+  while (Clock::now() < deadline) {
+    if (done()) return true;
+    lcm.handleTimeout(20);
+  }
+  return done();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string url;
+  int n = 60;
+  int num_landmarks = 4;
+  double timeout_s = 60;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::cerr << a << ": missing value\n";
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--lcm-url") {
+      url = value();
+    } else if (a == "--poses") {
+      n = std::atoi(value().c_str());
+    } else if (a == "--landmarks") {
+      num_landmarks = std::atoi(value().c_str());
+    } else if (a == "--timeout") {
+      timeout_s = std::atof(value().c_str());
+    } else {
+      std::cerr << "usage: cplslam_test_publisher [--lcm-url URL] [--poses N] [--landmarks K]"
+                   " [--timeout SECONDS]\n";
+      return 2;
+    }
+  }
+  if (n < 6) n = 6;
+
+  lcm::LCM lcm(url);
+  if (!lcm.good()) {
+    std::cerr << "test_publisher: cannot initialise LCM with '" << url << "'\n";
+    return 1;
+  }
+  Received rx;
+  lcm.subscribe("CPLSLAM_MAP", &Received::on_map, &rx);
+  lcm.subscribe("CPLSLAM_STATUS", &Received::on_status, &rx);
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(timeout_s));
+
+  if (!pump_until(lcm, deadline, [&] { return rx.have_status; })) {
+    std::cerr << "test_publisher: no status_t heartbeat from cplslamd\n";
+    return 1;
+  }
+
+  const auto stream = daemon::testing::circle_stream(/*source=*/11, n, num_landmarks, 1000, 9000);
+  auto pace = [&] {  // keep the socket buffers comfortable; also lets the daemon coalesce
+    lcm.handleTimeout(0);
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  };
+  // Bad messages: one of each reason.
+  const std::vector<std::uint8_t> garbage = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+  lcm.publish("CPLSLAM_POSE", garbage.data(), static_cast<unsigned>(garbage.size()));
+  auto self_loop = daemon::testing::pose_msg(12, 0, 1000, 1000);
+  auto non_finite = daemon::testing::pose_msg(12, 1, 1000, 1001);
+  non_finite.dtheta = std::numeric_limits<double>::infinity();
+  auto not_pd = daemon::testing::landmark_msg(12, 2, 1000, 9000);
+  not_pd.information[2] = -3;
+
+  std::size_t half = stream.poses.size() / 2;
+  for (std::size_t i = 0; i < half; ++i) {
+    lcm.publish("CPLSLAM_POSE", &stream.poses[i]);
+    pace();
+  }
+  lcm.publish("CPLSLAM_POSE", &self_loop);
+  lcm.publish("CPLSLAM_POSE", &non_finite);
+  lcm.publish("CPLSLAM_LANDMARK", &not_pd);
+  lcm.publish("CPLSLAM_POSE", &stream.poses[1]);  // duplicate
+  // Second half of the poses as one batch, then the sightings one by one.
+  const auto batch = daemon::testing::batch_msg(
+      std::vector<pose_measurement_t>(stream.poses.begin() + static_cast<long>(half),
+                                      stream.poses.end()),
+      {});
+  lcm.publish("CPLSLAM_BATCH", &batch);
+  for (const auto& l : stream.landmarks) {
+    lcm.publish("CPLSLAM_LANDMARK", &l);
+    pace();
+  }
+  const auto total = static_cast<std::int64_t>(stream.poses.size() + stream.landmarks.size());
+  std::cerr << "test_publisher: sent " << total << " measurements and 5 bad messages\n";
+
+  const std::set<std::int64_t> want_poses(stream.pose_ids.begin(), stream.pose_ids.end());
+  const std::set<std::int64_t> want_landmarks(stream.landmark_ids.begin(),
+                                              stream.landmark_ids.end());
+  const bool complete = pump_until(lcm, deadline, [&] {
+    std::lock_guard<std::mutex> lock(rx.mutex);
+    return rx.have_map && rx.map.num_measurements == total && rx.status.accepted == total &&
+           rx.status.rejected == 5;
+  });
+  std::lock_guard<std::mutex> lock(rx.mutex);
+  if (!complete) {
+    std::cerr << "test_publisher: timed out; last map has " << rx.map.num_poses << " poses, "
+              << rx.map.num_measurements << " of " << total << " measurements; status accepted "
+              << rx.status.accepted << ", rejected " << rx.status.rejected << " (last: "
+              << rx.status.last_rejection << ")\n";
+    return 1;
+  }
+  int failures = 0;
+  auto check = [&](bool ok, const std::string& what) {
+    if (!ok) {
+      std::cerr << "test_publisher: FAILED: " << what << '\n';
+      ++failures;
+    }
+  };
+  check(std::set<std::int64_t>(rx.map.pose_ids.begin(), rx.map.pose_ids.end()) == want_poses,
+        "final map has exactly the published poses");
+  check(std::set<std::int64_t>(rx.map.landmark_ids.begin(), rx.map.landmark_ids.end()) ==
+            want_landmarks,
+        "final map has exactly the published landmarks");
+  check(rx.map.certified, "final map certified");
+  check(rx.status.rejected_undecodable == 1, "one undecodable counted");
+  check(rx.status.rejected_self_loop == 1, "one self-loop counted");
+  check(rx.status.rejected_non_finite == 1, "one non-finite counted");
+  check(rx.status.rejected_not_positive_definite == 1, "one not-positive-definite counted");
+  check(rx.status.rejected_duplicate == 1, "one duplicate counted");
+  check(rx.status.pending == 0, "nothing pending");
+  std::cout << "test_publisher: final map " << rx.map.map_sequence << ": " << rx.map.num_poses
+            << " poses, " << rx.map.num_landmarks << " landmarks, " << rx.map.num_measurements
+            << " measurements, certified " << (rx.map.certified ? "yes" : "no") << ", objective "
+            << rx.map.objective << "; maps received " << rx.maps << " (uncertified "
+            << rx.uncertified << ")\n";
+  return failures == 0 ? 0 : 1;
+}
