@@ -9,11 +9,13 @@
 #include "certificate.h"
 #include "data_matrix.h"
 #include "initialization.h"
+#include "oblique_manifold.h"
 #include "preconditioner.h"
 #include "problem_matrices.h"
 #include "rounding.h"
 #include "solve_pipeline.h"
 #include "staircase.h"
+#include "trust_region.h"
 
 namespace cplslam {
 namespace {
@@ -70,7 +72,15 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   sol.stats.rank_escalations = st.escalations;
 
   t0 = std::chrono::steady_clock::now();
-  const Eigen::VectorXcd z = round_solution(st.y);
+  Eigen::VectorXcd z = round_solution(st.y);
+  if (st.rank > 1 && st.y.rightCols(st.rank - 1).norm() > 1e-6 * st.y.norm()) {
+    // Y has rank > 1: the relaxation may not be tight, and rounding is then only
+    // a good start. Polish locally on (QP) itself (rank 1) and keep the better.
+    TrustRegionOptions polish = so.trust_region;
+    polish.grad_tol = 1e-9 * std::abs(st.relaxed_objective) / std::sqrt(static_cast<double>(n));
+    const TrustRegionResult local = minimize_trust_region(m, *precon, z, polish);
+    if (local.f < oblique::inner(z, m.apply(z))) z = round_solution(local.y);
+  }
   const Eigen::VectorXcd beta = m.recover_beta(z);
   sol.pose_ids = graph.pose_ids();
   sol.landmark_ids = graph.landmark_ids();

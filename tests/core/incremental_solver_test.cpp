@@ -1,0 +1,129 @@
+// IncrementalSolver: streamed graphs end at the batch optimum with every
+// intermediate solution certified; pending measurements wait for their pose.
+#include "cplslam/incremental_solver.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <utility>
+
+#include "cplslam/errors.h"
+#include "cplslam/graph_reader.h"
+#include "test_graphs.h"
+
+namespace cplslam {
+namespace {
+
+// Online order for a file whose pose ids appear in visiting order: step k
+// carries every measurement whose newest pose (by first appearance) is k.
+struct Step {
+  std::vector<PoseMeasurement> poses;
+  std::vector<LandmarkMeasurement> landmarks;
+};
+std::vector<Step> online_steps(const MeasurementGraph& g) {
+  std::vector<Step> steps(g.num_poses());
+  for (const auto& m : g.pose_measurements())
+    steps[std::max(*g.pose_index(m.from), *g.pose_index(m.to))].poses.push_back(m);
+  for (const auto& m : g.landmark_measurements()) steps[*g.pose_index(m.pose)].landmarks.push_back(m);
+  return steps;
+}
+
+void stream_and_check(const MeasurementGraph& g, const std::string& name) {
+  IncrementalSolver inc;
+  int solves = 0, uncertified = 0;
+  for (const Step& step : online_steps(g)) {
+    for (const auto& m : step.poses) inc.add(m);
+    for (const auto& m : step.landmarks) inc.add(m);
+    if (inc.num_unsolved() == 0) continue;
+    const Solution& s = inc.solve();
+    ++solves;
+    if (!s.certificate.certified) ++uncertified;
+  }
+  EXPECT_EQ(inc.num_pending(), 0u);
+  EXPECT_EQ(uncertified, 0) << name << ": " << uncertified << " of " << solves << " solves uncertified";
+  const Solution batch = solve(g);
+  ASSERT_TRUE(batch.certificate.certified);
+  EXPECT_NEAR(inc.solution().certificate.objective, batch.certificate.objective,
+              1e-8 * batch.certificate.objective)
+      << name;
+  EXPECT_EQ(inc.solution().pose_ids, batch.pose_ids);
+}
+
+TEST(IncrementalSolver, StreamedSyntheticGraphWithLandmarksEndsAtBatchOptimum) {
+  const auto s = testing::square_loops(20, 3, 0.05, 0.02, true);
+  stream_and_check(s.graph, "square loops");
+}
+
+class SmallDatasetStream : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SmallDatasetStream, EveryUpdateCertifiedAndFinalEqualsBatch) {
+  const std::string path = std::string(CPLSLAM_DATASET_DIR) + "/" + GetParam() + ".g2o";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not found";
+  stream_and_check(read_graph_file(path), GetParam());
+}
+
+INSTANTIATE_TEST_SUITE_P(Shared2D, SmallDatasetStream, ::testing::Values("MITb", "FR079", "CSAIL"));
+
+TEST(IncrementalSolver, MeasurementsWaitForTheirPoseInArrivalOrder) {
+  IncrementalSolver inc;
+  const auto edge = [](PoseId a, PoseId b) { return make_pose_measurement(a, b, 1, 0, 0.1, {10, 0, 0, 10, 0, 10}); };
+  inc.add(edge(0, 1));
+  inc.add(edge(5, 6));  // not connected yet
+  inc.add(make_landmark_measurement(6, 42, 1, 1, {5, 0, 5}));  // pose 6 unknown yet
+  EXPECT_EQ(inc.num_pending(), 2u);
+  EXPECT_EQ(inc.graph().num_poses(), 2u);
+  const Solution& first = inc.solve();
+  EXPECT_EQ(first.poses.size(), 2u);
+  inc.add(edge(1, 5));  // connects 5, then 6, then the landmark
+  EXPECT_EQ(inc.num_pending(), 0u);
+  EXPECT_EQ(inc.graph().num_poses(), 4u);
+  EXPECT_EQ(inc.graph().num_landmarks(), 1u);
+  EXPECT_EQ(inc.graph().pose_ids(), (std::vector<PoseId>{0, 1, 5, 6}));
+  const Solution& s = inc.solve();
+  EXPECT_TRUE(s.certificate.certified);
+  EXPECT_NEAR(s.certificate.objective, 0, 1e-9);  // a tree: every residual vanishes
+  EXPECT_EQ(s.landmark_ids, (std::vector<LandmarkId>{42}));
+}
+
+TEST(IncrementalSolver, InvalidMeasurementIsRejectedAndChangesNothing) {
+  IncrementalSolver inc;
+  inc.add(make_pose_measurement(0, 1, 1, 0, 0, {1, 0, 0, 1, 0, 1}));
+  PoseMeasurement bad;
+  bad.from = bad.to = 1;
+  bad.kappa = bad.tau = 1;
+  EXPECT_THROW(inc.add(bad), InvalidMeasurementError);
+  EXPECT_EQ(inc.num_pending(), 0u);
+  EXPECT_EQ(inc.graph().pose_measurements().size(), 1u);
+  EXPECT_THROW(IncrementalSolver().solve(), EmptyGraphError);
+}
+
+TEST(IncrementalSolver, RankOneOdometryStartEscalatesAndStillCertifies) {
+  // M3500c from odometry at r0 = 1 is a saddle the staircase must escape
+  // (measured: one escalation to rank 2). Streamed in two batches: all but
+  // the last 100 poses, then the rest (warm-started at the returned rank).
+  const std::string path = std::string(CPLSLAM_DATASET_DIR) + "/M3500c.g2o";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not found";
+  const MeasurementGraph g = read_graph_file(path);
+  SolverOptions o;
+  o.r0 = 1;
+  o.init = Initialization::kOdometry;
+  IncrementalSolver inc(o);
+  const auto steps = online_steps(g);
+  int escalations = 0;
+  const std::size_t split = steps.size() - 100;
+  for (auto [begin, end] : {std::pair{std::size_t{0}, split}, std::pair{split, steps.size()}}) {
+    for (std::size_t k = begin; k < end; ++k)
+      for (const auto& m : steps[k].poses) inc.add(m);
+    const Solution& sol = inc.solve();
+    escalations += sol.stats.rank_escalations;
+    EXPECT_TRUE(sol.certificate.certified) << "gap " << sol.certificate.relative_gap;
+  }
+  EXPECT_GE(escalations, 1);
+  EXPECT_NEAR(inc.solution().certificate.objective, 4574.412272, 1e-6 * 4574.412272);
+}
+
+}  // namespace
+}  // namespace cplslam
