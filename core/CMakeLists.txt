@@ -6,6 +6,7 @@ add_library(cplslam_core
   src/sparse_cholesky.cpp
   src/problem_matrices.cpp
   src/data_matrix.cpp
+  src/augmented_system.cpp
   src/preconditioner.cpp
   src/trust_region.cpp
   src/certificate.cpp

@@ -12,38 +12,33 @@ namespace {
 class ShiftedInverseOp {
  public:
   using Scalar = double;
-  ShiftedInverseOp(const SparseCholesky<std::complex<double>>& factor, Eigen::Index num_beta,
-                   Eigen::Index n)
-      : factor_(factor), num_beta_(num_beta), n_(n) {}
+  explicit ShiftedInverseOp(const AugmentedSystem& system)
+      : system_(system), n_(static_cast<Eigen::Index>(system.num_poses())) {}
   Eigen::Index rows() const { return 2 * n_; }
   Eigen::Index cols() const { return 2 * n_; }
   void perform_op(const double* x_in, double* y_out) const {
-    Eigen::MatrixXcd rhs = Eigen::MatrixXcd::Zero(num_beta_ + n_, 1);
-    for (Eigen::Index k = 0; k < n_; ++k) rhs(num_beta_ + k, 0) = {x_in[k], x_in[n_ + k]};
-    const Eigen::MatrixXcd x = factor_.solve(rhs);
+    Eigen::MatrixXcd b(n_, 1);
+    for (Eigen::Index k = 0; k < n_; ++k) b(k, 0) = {x_in[k], x_in[n_ + k]};
+    const Eigen::MatrixXcd x = system_.solve_rotation_block(b);
     for (Eigen::Index k = 0; k < n_; ++k) {
-      y_out[k] = x(num_beta_ + k, 0).real();
-      y_out[n_ + k] = x(num_beta_ + k, 0).imag();
+      y_out[k] = x(k, 0).real();
+      y_out[n_ + k] = x(k, 0).imag();
     }
   }
 
  private:
-  const SparseCholesky<std::complex<double>>& factor_;
-  Eigen::Index num_beta_, n_;
+  const AugmentedSystem& system_;
+  Eigen::Index n_;
 };
 
 }  // namespace
 
-CertificateChecker::CertificateChecker(const ProblemMatrices& problem)
-    : problem_(problem), augmented_(problem) {
-  factor_.analyze(augmented_.lower());
-}
+CertificateChecker::CertificateChecker(const ProblemMatrices& problem, AugmentedSystem& system)
+    : problem_(problem), system_(system) {}
 
 bool CertificateChecker::factor_shifted(const Eigen::VectorXd& lambda, double sigma) {
   // K(sigma) has rotation block Q - diag(lambda) - sigma I.
-  augmented_.set_shift(-lambda.array() - sigma);
-  ++factorizations_;
-  return factor_.factorize(augmented_.lower());
+  return system_.factorize(-lambda.array() - sigma, this);
 }
 
 bool CertificateChecker::is_positive_definite(const Eigen::VectorXd& lambda, double eta) {
@@ -67,7 +62,7 @@ MinEigenpair CertificateChecker::min_eigenpair(const Eigen::VectorXd& lambda, do
     sigma = floor_shift;
     if (!factor_shifted(lambda, sigma)) return out;  // M not PSD numerically
   }
-  ShiftedInverseOp op(factor_, static_cast<Eigen::Index>(problem_.num_beta), n);
+  ShiftedInverseOp op(system_);
   const Eigen::Index ncv = std::min<Eigen::Index>(2 * n, 20);
   Spectra::SymEigsSolver<ShiftedInverseOp> eigs(op, 1, ncv);
   eigs.init();

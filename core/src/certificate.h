@@ -12,8 +12,8 @@
 
 #include <Eigen/Core>
 
+#include "augmented_system.h"
 #include "problem_matrices.h"
-#include "sparse_cholesky.h"
 
 namespace cplslam {
 
@@ -25,7 +25,7 @@ struct MinEigenpair {
 
 class CertificateChecker {
  public:
-  explicit CertificateChecker(const ProblemMatrices& problem);
+  CertificateChecker(const ProblemMatrices& problem, AugmentedSystem& system);
 
   // True iff S + eta I is positive definite for S = M - diag(lambda).
   bool is_positive_definite(const Eigen::VectorXd& lambda, double eta);
@@ -35,15 +35,12 @@ class CertificateChecker {
   // K(sigma), then runs Lanczos on (S - sigma I)^-1.
   MinEigenpair min_eigenpair(const Eigen::VectorXd& lambda, double eta);
 
-  int num_factorizations() const { return factorizations_; }
 
  private:
   bool factor_shifted(const Eigen::VectorXd& lambda, double sigma);
 
   const ProblemMatrices& problem_;
-  AugmentedMatrix augmented_;
-  SparseCholesky<std::complex<double>> factor_;
-  int factorizations_ = 0;
+  AugmentedSystem& system_;
 };
 
 }  // namespace cplslam

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+
 namespace cplslam {
 namespace {
 
@@ -28,28 +29,33 @@ Eigen::MatrixXcd RotationBlockPreconditioner::apply(const Eigen::MatrixXcd& g) c
   return factor_.solve(g);
 }
 
-AugmentedPreconditioner::AugmentedPreconditioner(const ProblemMatrices& problem)
-    : num_beta_(problem.num_beta) {
-  AugmentedMatrix augmented(problem);
-  augmented.set_shift(Eigen::VectorXd::Constant(static_cast<Eigen::Index>(problem.num_poses),
-                                                kRegularization * problem.scale));
-  if (!factor_.factorize(augmented.lower()))
+AugmentedPreconditioner::AugmentedPreconditioner(const ProblemMatrices& problem, AugmentedSystem& system)
+    : system_(system),
+      shift_(Eigen::VectorXd::Constant(static_cast<Eigen::Index>(problem.num_poses),
+                                       kRegularization * problem.scale)) {
+  refactor();
+}
+
+void AugmentedPreconditioner::refactor() const {
+  if (!system_.factorize(shift_, this))
     throw std::runtime_error("augmented preconditioner is not positive definite");
 }
 
 Eigen::MatrixXcd AugmentedPreconditioner::apply(const Eigen::MatrixXcd& g) const {
-  const Eigen::Index nb = static_cast<Eigen::Index>(num_beta_);
-  Eigen::MatrixXcd rhs = Eigen::MatrixXcd::Zero(nb + g.rows(), g.cols());
-  rhs.bottomRows(g.rows()) = g;
-  return factor_.solve(rhs).bottomRows(g.rows());
+  if (!system_.owned_by(this)) refactor();
+  return system_.solve_rotation_block(g);
 }
 
 std::unique_ptr<Preconditioner> make_preconditioner(const ProblemMatrices& problem,
-                                                    PreconditionerKind kind) {
+                                                    PreconditionerKind kind,
+                                                    AugmentedSystem* system) {
   if (kind == PreconditionerKind::kAuto)
     kind = problem.num_landmarks > 0 ? PreconditionerKind::kAugmented
                                      : PreconditionerKind::kRotationBlock;
-  if (kind == PreconditionerKind::kAugmented) return std::make_unique<AugmentedPreconditioner>(problem);
+  if (kind == PreconditionerKind::kAugmented) {
+    if (system == nullptr) throw std::invalid_argument("augmented preconditioner needs an AugmentedSystem");
+    return std::make_unique<AugmentedPreconditioner>(problem, *system);
+  }
   return std::make_unique<RotationBlockPreconditioner>(problem);
 }
 

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <memory>
 
+#include "augmented_system.h"
 #include "problem_matrices.h"
 #include "sparse_cholesky.h"
 
@@ -29,20 +30,25 @@ class RotationBlockPreconditioner : public Preconditioner {
 };
 
 // Graphs with landmarks: solve Gamma~ [a'; a] = [0; b] (Eqs. 42-43), which
-// gives a = M^-1 b exactly, through one sparse factorization of the augmented
-// matrix (a small delta on the rotation diagonal keeps it definite).
+// gives a = M^-1 b exactly, through the sparse factorization of the augmented
+// matrix (a small delta on the rotation diagonal keeps it definite). The
+// factorization is shared with the certificate (AugmentedSystem) and redone
+// here when the certificate has used it in between.
 class AugmentedPreconditioner : public Preconditioner {
  public:
-  explicit AugmentedPreconditioner(const ProblemMatrices& problem);
+  AugmentedPreconditioner(const ProblemMatrices& problem, AugmentedSystem& system);
   Eigen::MatrixXcd apply(const Eigen::MatrixXcd& g) const override;
 
  private:
-  std::size_t num_beta_;
-  SparseCholesky<std::complex<double>> factor_;
+  void refactor() const;
+  AugmentedSystem& system_;
+  Eigen::VectorXd shift_;
 };
 
 enum class PreconditionerKind { kAuto, kRotationBlock, kAugmented };
+// `system` is needed for the augmented kind (kAuto picks it with landmarks).
 std::unique_ptr<Preconditioner> make_preconditioner(const ProblemMatrices& problem,
-                                                    PreconditionerKind kind);
+                                                    PreconditionerKind kind,
+                                                    AugmentedSystem* system);
 
 }  // namespace cplslam

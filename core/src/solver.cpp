@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "augmented_system.h"
 #include "certificate.h"
 #include "data_matrix.h"
 #include "initialization.h"
@@ -37,10 +38,12 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   auto t0 = std::chrono::steady_clock::now();
   const ProblemMatrices problem = build_problem_matrices(graph);
   const DataMatrix m(problem);
+  AugmentedSystem augmented(problem);
   const auto precon = make_preconditioner(problem, options.rotation_block_preconditioner
                                                         ? PreconditionerKind::kRotationBlock
-                                                        : PreconditionerKind::kAugmented);
-  CertificateChecker checker(problem);
+                                                        : PreconditionerKind::kAugmented,
+                                          &augmented);
+  CertificateChecker checker(problem, augmented);
   sol.stats.time_build = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();
@@ -73,13 +76,20 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
 
   t0 = std::chrono::steady_clock::now();
   Eigen::VectorXcd z = round_solution(st.y);
-  if (st.rank > 1 && st.y.rightCols(st.rank - 1).norm() > 1e-6 * st.y.norm()) {
-    // Y has rank > 1: the relaxation may not be tight, and rounding is then only
-    // a good start. Polish locally on (QP) itself (rank 1) and keep the better.
+  // M >= 0 (F is a sum of squares), so 0 is a lower bound too.
+  const double lower_bound = std::max(0.0, st.relaxed_objective - static_cast<double>(n) * st.eta);
+  // Gaps are relative to F; for a (nearly) noiseless graph F ~ 0 is round-off,
+  // so the denominator is at least a resolution of 1e-10 n scale(Gamma~)
+  // (scale * n is the size of F for unit residuals).
+  const double resolution = 1e-10 * static_cast<double>(n) * problem.scale;
+  const double f_rounded = oblique::inner(z, m.apply(z));
+  if (f_rounded - lower_bound > options.max_relative_gap * std::max(std::abs(f_rounded), resolution)) {
+    // Rounding did not reach the bound (the relaxation may not be tight, or Y
+    // is far from rank one): polish locally on (QP) itself, keep the better.
     TrustRegionOptions polish = so.trust_region;
     polish.grad_tol = 1e-9 * std::abs(st.relaxed_objective) / std::sqrt(static_cast<double>(n));
     const TrustRegionResult local = minimize_trust_region(m, *precon, z, polish);
-    if (local.f < oblique::inner(z, m.apply(z))) z = round_solution(local.y);
+    if (local.f < f_rounded) z = round_solution(local.y);
   }
   const Eigen::VectorXcd beta = m.recover_beta(z);
   sol.pose_ids = graph.pose_ids();
@@ -100,11 +110,7 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   cert.eta = st.eta;
   cert.lambda_min = st.lambda_min;
   cert.rank = st.rank;
-  // M >= 0 (F is a sum of squares), so 0 is a lower bound too.
-  cert.lower_bound = std::max(0.0, st.relaxed_objective - static_cast<double>(n) * st.eta);
-  // Relative to F; for a (nearly) noiseless graph F ~ 0, so the denominator is
-  // at least the certificate's resolution n * eta_floor.
-  const double resolution = static_cast<double>(n) * certificate_eta(0, graph.num_poses(), problem.scale, 0);
+  cert.lower_bound = lower_bound;
   cert.relative_gap = (cert.objective - cert.lower_bound) / std::max(std::abs(cert.objective), resolution);
   cert.certified = st.certified && cert.relative_gap <= options.max_relative_gap;
   sol.stats.time_recover = seconds_since(t0);

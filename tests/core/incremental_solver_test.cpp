@@ -34,16 +34,22 @@ std::vector<Step> online_steps(const MeasurementGraph& g) {
 void stream_and_check(const MeasurementGraph& g, const std::string& name) {
   IncrementalSolver inc;
   int solves = 0, uncertified = 0;
+  std::string first_failure;
   for (const Step& step : online_steps(g)) {
     for (const auto& m : step.poses) inc.add(m);
     for (const auto& m : step.landmarks) inc.add(m);
     if (inc.num_unsolved() == 0) continue;
     const Solution& s = inc.solve();
     ++solves;
-    if (!s.certificate.certified) ++uncertified;
+    if (!s.certificate.certified && uncertified++ == 0)
+      first_failure = "solve " + std::to_string(solves) + " (" + std::to_string(s.poses.size()) +
+                      " poses): F " + ::testing::PrintToString(s.certificate.objective) + ", bound " +
+                      ::testing::PrintToString(s.certificate.lower_bound) + ", gap " +
+                      ::testing::PrintToString(s.certificate.relative_gap) + ", lambda_min " +
+                      ::testing::PrintToString(s.certificate.lambda_min) + ", rank " + std::to_string(s.certificate.rank);
   }
   EXPECT_EQ(inc.num_pending(), 0u);
-  EXPECT_EQ(uncertified, 0) << name << ": " << uncertified << " of " << solves << " solves uncertified";
+  EXPECT_EQ(uncertified, 0) << name << ": " << uncertified << " of " << solves << " solves uncertified; first: " << first_failure;
   const Solution batch = solve(g);
   ASSERT_TRUE(batch.certificate.certified);
   EXPECT_NEAR(inc.solution().certificate.objective, batch.certificate.objective,

@@ -176,7 +176,8 @@ TEST(Certificate, FailsAtANonOptimalCriticalPointAndGivesTheEscapeDirection) {
   const Eigen::MatrixXcd my = m.apply(y);
   const Eigen::VectorXd lambda = oblique::multipliers(y, my);
   EXPECT_LT(oblique::gradient(y, my, lambda).norm(), 1e-10);  // critical
-  CertificateChecker checker(p);
+  AugmentedSystem system(p);
+  CertificateChecker checker(p, system);
   const double eta = certificate_eta(lambda.sum(), n, p.scale, 1e-6);
   EXPECT_FALSE(checker.is_positive_definite(lambda, eta));
   const MinEigenpair eig = checker.min_eigenpair(lambda, eta);
@@ -192,8 +193,9 @@ TEST(Staircase, EscapesTheTwistedSaddleAndCertifiesTheGlobalOptimum) {
   const MeasurementGraph g = twisted_ring_graph(n);
   const ProblemMatrices p = build_problem_matrices(g);
   const DataMatrix m(p);
-  const auto precon = make_preconditioner(p, PreconditionerKind::kAugmented);
-  CertificateChecker checker(p);
+  AugmentedSystem system(p);
+  const auto precon = make_preconditioner(p, PreconditionerKind::kAugmented, &system);
+  CertificateChecker checker(p, system);
   Eigen::MatrixXcd y0 = Eigen::MatrixXcd::Zero(n, 1);  // r0 = 1: must escalate
   for (int k = 0; k < n; ++k) y0(k, 0) = std::polar(1.0, 2 * M_PI * k / n);
   const StaircaseResult st = riemannian_staircase(m, *precon, checker, y0, StaircaseOptions{});
