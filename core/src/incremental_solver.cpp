@@ -21,6 +21,11 @@ struct IncrementalSolver::WarmStart {
   // that pose's frame to its own (z_k = z_parent * rel). Pose 0 has none.
   std::vector<std::size_t> parent;
   std::vector<Complex> rel;
+  std::vector<Pose2> rel_pose;  // the full relative pose parent -> this one
+  // Graph size at the last solve.
+  std::size_t solved_poses = 0, solved_landmarks = 0;
+  std::size_t solved_pose_meas = 0, solved_landmark_meas = 0;
+  double gap_resolution = 0;
 };
 
 IncrementalSolver::IncrementalSolver(SolverOptions options)
@@ -51,15 +56,19 @@ bool IncrementalSolver::try_apply(const Pending& item) {
     if (!empty && !has_from && !has_to) return false;
     graph_.add_pose_measurement(*pm);
     const Complex zt = std::polar(1.0, pm->dtheta);
+    const Pose2 rel{pm->dx, pm->dy, pm->dtheta};
     if (empty) {
       warm_->parent = {0, 0};
       warm_->rel = {Complex(1), zt};
+      warm_->rel_pose = {Pose2{}, rel};
     } else if (!has_to) {
       warm_->parent.push_back(*graph_.pose_index(pm->from));
       warm_->rel.push_back(zt);
+      warm_->rel_pose.push_back(rel);
     } else if (!has_from) {
       warm_->parent.push_back(*graph_.pose_index(pm->to));
       warm_->rel.push_back(std::conj(zt));
+      warm_->rel_pose.push_back(rel.inverse());
     }
   } else {
     const auto& lm = std::get<LandmarkMeasurement>(item);
@@ -87,10 +96,53 @@ void IncrementalSolver::drain_pending() {
   }
 }
 
+bool IncrementalSolver::update_is_trivial() const {
+  if (!solution_ || !solution_->certificate.certified) return false;
+  // Every new pose came with the one measurement that introduced it (a
+  // forest hanging off the solved graph) and every new landmark measurement
+  // is the only sighting of a new landmark.
+  const std::size_t new_poses = graph_.num_poses() - warm_->solved_poses;
+  const std::size_t new_pose_meas = graph_.pose_measurements().size() - warm_->solved_pose_meas;
+  const std::size_t new_landmarks = graph_.num_landmarks() - warm_->solved_landmarks;
+  const std::size_t new_landmark_meas = graph_.landmark_measurements().size() - warm_->solved_landmark_meas;
+  return new_poses == new_pose_meas && new_landmarks == new_landmark_meas;
+}
+
+void IncrementalSolver::extend_trivially() {
+  Solution& sol = *solution_;
+  const std::size_t n_old = sol.poses.size();
+  // Compose each new pose from its parent: zero residual on its only edge.
+  for (std::size_t k = n_old; k < graph_.num_poses(); ++k) {
+    sol.poses.push_back(sol.poses[warm_->parent[k]].compose(warm_->rel_pose[k]));
+    sol.pose_ids.push_back(graph_.pose_ids()[k]);
+  }
+  // A first sighting places its landmark exactly: s = z_i s~ + c_i.
+  const auto& lm = graph_.landmark_measurements();
+  for (std::size_t e = warm_->solved_landmark_meas; e < lm.size(); ++e) {
+    const std::size_t l = *graph_.landmark_index(lm[e].landmark);
+    if (l >= sol.landmarks.size()) sol.landmarks.resize(l + 1);
+    sol.landmarks[l] = sol.poses[*graph_.pose_index(lm[e].pose)].transform({lm[e].dx, lm[e].dy});
+  }
+  sol.landmark_ids = graph_.landmark_ids();
+  // F is unchanged; each new pose adds a zero multiplier, so the bound drops
+  // by eta per new pose (S' + eta I = (S + eta I) (+) eta I + Laplacians > 0).
+  Certificate& c = sol.certificate;
+  c.lower_bound = std::max(0.0, c.lower_bound - static_cast<double>(graph_.num_poses() - n_old) * c.eta);
+  c.relative_gap = relative_gap(c.objective, c.lower_bound, warm_->gap_resolution);
+  sol.stats = SolveStatistics{};
+  sol.stats.trivial_extension = true;
+  c.certified = c.relative_gap <= options_.max_relative_gap;
+}
+
 const Solution& IncrementalSolver::solve() {
   if (graph_.num_poses() == 0) throw EmptyGraphError("no measurement connected to the graph yet");
+  if (update_is_trivial()) {
+    extend_trivially();
+    record_solved_sizes();
+    if (solution_->certificate.certified) return *solution_;
+  }
   const Eigen::Index n = static_cast<Eigen::Index>(graph_.num_poses());
-  Eigen::MatrixXcd final_y;
+  SolveInternals internals;
   Solution sol;
   if (warm_->y.rows() > 0) {
     // Extend Y to the new poses (compact indices grow in order of appearance,
@@ -99,12 +151,14 @@ const Solution& IncrementalSolver::solve() {
     y.topRows(warm_->y.rows()) = warm_->y;
     for (Eigen::Index k = warm_->y.rows(); k < n; ++k)
       y.row(k) = y.row(static_cast<Eigen::Index>(warm_->parent[k])) * warm_->rel[k];
-    sol = solve_from(graph_, options_, &y, &final_y);
+    sol = solve_from(graph_, options_, &y, &internals);
   } else {
-    sol = solve_from(graph_, options_, nullptr, &final_y);
+    sol = solve_from(graph_, options_, nullptr, &internals);
   }
   // Return to the lowest rank for the next warm start: keep the leading r0
   // right-singular directions of Y (exact when the relaxation is tight).
+  warm_->gap_resolution = internals.gap_resolution;
+  Eigen::MatrixXcd& final_y = internals.y;
   const Eigen::Index r0 = std::max(1, options_.r0);
   if (final_y.cols() > r0) {
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> eig(final_y.adjoint() * final_y);
@@ -114,8 +168,16 @@ const Solution& IncrementalSolver::solve() {
   }
   warm_->y = std::move(final_y);
   solution_ = std::make_unique<Solution>(std::move(sol));
-  unsolved_ = 0;
+  record_solved_sizes();
   return *solution_;
+}
+
+void IncrementalSolver::record_solved_sizes() {
+  warm_->solved_poses = graph_.num_poses();
+  warm_->solved_landmarks = graph_.num_landmarks();
+  warm_->solved_pose_meas = graph_.pose_measurements().size();
+  warm_->solved_landmark_meas = graph_.landmark_measurements().size();
+  unsolved_ = 0;
 }
 
 }  // namespace cplslam

@@ -32,7 +32,7 @@ Solution solve(const MeasurementGraph& graph, const SolverOptions& options) {
 }
 
 Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
-                    const Eigen::MatrixXcd* warm_start, Eigen::MatrixXcd* final_y) {
+                    const Eigen::MatrixXcd* warm_start, SolveInternals* internals) {
   graph.check_solvable();
   Solution sol;
   auto t0 = std::chrono::steady_clock::now();
@@ -111,11 +111,14 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   cert.lambda_min = st.lambda_min;
   cert.rank = st.rank;
   cert.lower_bound = lower_bound;
-  cert.relative_gap = (cert.objective - cert.lower_bound) / std::max(std::abs(cert.objective), resolution);
+  cert.relative_gap = relative_gap(cert.objective, cert.lower_bound, resolution);
   cert.certified = st.certified && cert.relative_gap <= options.max_relative_gap;
   sol.stats.time_recover = seconds_since(t0);
   sol.stats.data_matrix_products = static_cast<int>(m.num_products());
-  if (final_y != nullptr) *final_y = st.y;
+  if (internals != nullptr) {
+    internals->y = st.y;
+    internals->gap_resolution = resolution;
+  }
   return sol;
 }
 

@@ -63,6 +63,32 @@ TEST(IncrementalSolver, StreamedSyntheticGraphWithLandmarksEndsAtBatchOptimum) {
   stream_and_check(s.graph, "square loops");
 }
 
+TEST(IncrementalSolver, LeafPosesAndFirstSightingsExtendTheCertifiedOptimumWithoutSolving) {
+  const auto s = testing::square_loops(20, 2, 0.05, 0.02, true);
+  IncrementalSolver inc;
+  int trivial = 0;
+  for (const Step& step : online_steps(s.graph)) {
+    for (const auto& m : step.poses) inc.add(m);
+    for (const auto& m : step.landmarks) inc.add(m);
+    if (inc.num_unsolved() == 0) continue;
+    const Solution& sol = inc.solve();
+    ASSERT_TRUE(sol.certificate.certified);
+    if (!sol.stats.trivial_extension) continue;
+    ++trivial;
+    // The extension is exactly what a batch solve of the same graph finds.
+    const Solution batch = solve(inc.graph());
+    ASSERT_EQ(sol.poses.size(), batch.poses.size());
+    EXPECT_NEAR(sol.certificate.objective, batch.certificate.objective, 1e-8 * batch.certificate.objective + 1e-12);
+    EXPECT_LE(sol.certificate.lower_bound, batch.certificate.objective);
+    for (std::size_t k = 0; k < sol.poses.size(); ++k) {
+      EXPECT_NEAR(sol.poses[k].x, batch.poses[k].x, 1e-6);
+      EXPECT_NEAR(sol.poses[k].y, batch.poses[k].y, 1e-6);
+    }
+    for (std::size_t l = 0; l < sol.landmarks.size(); ++l) EXPECT_NEAR(sol.landmarks[l].x, batch.landmarks[l].x, 1e-6);
+  }
+  EXPECT_GT(trivial, 5);  // odometry-only steps between the loop closures
+}
+
 class SmallDatasetStream : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SmallDatasetStream, EveryUpdateCertifiedAndFinalEqualsBatch) {

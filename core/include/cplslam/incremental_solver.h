@@ -34,6 +34,12 @@ class IncrementalSolver {
   bool has_solution() const { return static_cast<bool>(solution_); }
 
   // Re-solves the graph of all applied measurements and certifies the result.
+  // When the update since the last solve only added leaf poses (each new pose
+  // has exactly the one measurement that introduced it) and first sightings
+  // of new landmarks, the previous optimum extends by composition with zero
+  // new residual and the previous certificate stays a proof: the new dual
+  // matrix is S (+) 0 plus the new edges' connection Laplacians, which are
+  // PSD. Then no solve is run (stats.trivial_extension).
   // Throws EmptyGraphError when nothing has been applied yet.
   const Solution& solve();
   const Solution& solution() const { return *solution_; }
@@ -43,6 +49,9 @@ class IncrementalSolver {
   using Pending = std::variant<PoseMeasurement, LandmarkMeasurement>;
   bool try_apply(const Pending& m);
   void drain_pending();
+  bool update_is_trivial() const;
+  void extend_trivially();
+  void record_solved_sizes();
 
   SolverOptions options_;
   MeasurementGraph graph_;

@@ -50,6 +50,10 @@ struct SolveStatistics {
   int tcg_iterations = 0;     // inner CG iterations, all levels
   int rank_escalations = 0;
   int data_matrix_products = 0;
+  // Incremental only: the update added just leaf poses and first landmark
+  // sightings, so the previous certificate extends to the new graph without
+  // a solve (see IncrementalSolver).
+  bool trivial_extension = false;
   double time_build = 0, time_init = 0, time_optimize = 0, time_certify = 0,
          time_recover = 0;  // seconds
 };
