@@ -16,17 +16,6 @@ add_library(cplslam_daemon_base STATIC
 target_include_directories(cplslam_daemon_base PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(cplslam_daemon_base PUBLIC cplslam_core cplslam_lcmtypes Threads::Threads)
 
-# Until core builds IncrementalSolver, the solver-dependent targets cannot link.
-get_target_property(core_sources cplslam_core SOURCES)
-string(FIND "${core_sources}" "incremental" incremental_pos)
-if(incremental_pos EQUAL -1)
-  message(WARNING "cplslam_core has no IncrementalSolver source yet: "
-                  "building only cplslam_daemon_base, not cplslamd")
-  set(CPLSLAM_HAVE_INCREMENTAL_SOLVER OFF PARENT_SCOPE)
-  return()
-endif()
-set(CPLSLAM_HAVE_INCREMENTAL_SOLVER ON PARENT_SCOPE)
-
 add_library(cplslam_daemon_lib STATIC
   solver_worker.cpp
   daemon.cpp

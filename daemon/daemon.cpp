@@ -43,9 +43,10 @@ void Daemon::start() {
   log_.log_event("start", "cplslamd listening on " + c.pose + ", " + c.landmark + ", " + c.batch +
                               "; publishing " + c.map + ", " + c.status);
   solver_thread_ = std::thread([this] { worker_->run(); });
-  if (options_.status_period > 0) status_thread_ = std::thread(&Daemon::status_loop, this);
+  // Receiving first: the first heartbeat tells senders the daemon is listening.
   transport_->start([this](MessageKind kind, const void* data, std::size_t size,
                            const std::string& channel) { on_message(kind, data, size, channel); });
+  if (options_.status_period > 0) status_thread_ = std::thread(&Daemon::status_loop, this);
 }
 
 void Daemon::publish_status() {

@@ -66,6 +66,10 @@ void LcmTransport::start(Handler handler) {
     if (sub == nullptr) throw std::runtime_error("cannot subscribe to LCM channel " + *channel);
     subscriptions_.push_back(sub);
   }
+  // LCM's UDP provider opens its receive socket lazily, on the first
+  // getFileno()/handle(). Open it now, so that once start() returns (and the
+  // first heartbeat goes out) nothing sent to us is lost for want of a socket.
+  if (lcm_->getFileno() < 0) throw std::runtime_error("cannot open the LCM receive socket");
   running_ = true;
   receiver_ = std::thread(&LcmTransport::receive_loop, this);
 }
