@@ -27,3 +27,7 @@ add_executable(cplslam-solve tools/cplslam_solve.cpp tools/solution_writer.cpp)
 target_include_directories(cplslam-solve PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tools)
 target_link_libraries(cplslam-solve PRIVATE cplslam_core)
 install(TARGETS cplslam-solve RUNTIME DESTINATION bin)
+
+# timeX-style benchmark beside the module (not a test): incremental latency.
+add_executable(time_incremental bench/time_incremental.cpp)
+target_link_libraries(time_incremental PRIVATE cplslam_core)

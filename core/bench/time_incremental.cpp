@@ -1,0 +1,66 @@
+// time_incremental: streams a g2o file pose by pose through IncrementalSolver
+// (no transport) and prints per-update solve latency percentiles, the share
+// of trivial extensions, certification rate and the final F against batch.
+// Usage: time_incremental FILE [FILE...]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include "cplslam/graph_reader.h"
+#include "cplslam/incremental_solver.h"
+
+namespace {
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t k = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
+  return v[std::min(k, v.size() - 1)];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: time_incremental FILE [FILE...]\n");
+    return 2;
+  }
+  std::printf("%-16s %6s %6s %9s %8s %8s %8s %8s %7s %6s %14s %14s\n", "dataset", "n", "n'", "total s",
+              "p50 ms", "p90 ms", "p99 ms", "max ms", "trivial", "cert", "final F", "batch F");
+  for (int a = 1; a < argc; ++a) {
+    const cplslam::MeasurementGraph g = cplslam::read_graph_file(argv[a]);
+    // Online order by first appearance: step k carries the measurements whose
+    // newest pose is k.
+    std::vector<std::vector<const cplslam::PoseMeasurement*>> pose_steps(g.num_poses());
+    std::vector<std::vector<const cplslam::LandmarkMeasurement*>> lm_steps(g.num_poses());
+    for (const auto& m : g.pose_measurements())
+      pose_steps[std::max(*g.pose_index(m.from), *g.pose_index(m.to))].push_back(&m);
+    for (const auto& m : g.landmark_measurements()) lm_steps[*g.pose_index(m.pose)].push_back(&m);
+    cplslam::IncrementalSolver inc;
+    std::vector<double> ms;
+    int trivial = 0, certified = 0;
+    const auto t_start = std::chrono::steady_clock::now();
+    for (std::size_t k = 0; k < g.num_poses(); ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      for (const auto* m : pose_steps[k]) inc.add(*m);
+      for (const auto* m : lm_steps[k]) inc.add(*m);
+      if (inc.num_unsolved() == 0) continue;
+      const cplslam::Solution& s = inc.solve();
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      trivial += s.stats.trivial_extension ? 1 : 0;
+      certified += s.certificate.certified ? 1 : 0;
+    }
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    const double batch = cplslam::solve(g).certificate.objective;
+    std::string name = argv[a];
+    name = name.substr(name.find_last_of('/') + 1);
+    std::printf("%-16s %6zu %6zu %9.2f %8.3f %8.3f %8.2f %8.1f %6.1f%% %5.1f%% %14.8g %14.8g\n",
+                name.c_str(), g.num_poses(), g.num_landmarks(), total, percentile(ms, 0.5),
+                percentile(ms, 0.9), percentile(ms, 0.99), percentile(ms, 1.0),
+                100.0 * trivial / static_cast<double>(ms.size()),
+                100.0 * certified / static_cast<double>(ms.size()), inc.solution().certificate.objective, batch);
+    std::fflush(stdout);
+  }
+  return 0;
+}
