@@ -128,6 +128,7 @@ bool SolverWorker::update(std::vector<MeasurementRecord> records) {
   u.escalations = solution->stats.rank_escalations;
   u.iterations = solution->stats.rtr_iterations;
   u.certified = solution->certificate.certified;
+  u.trivial = solution->stats.trivial_extension;
   u.objective = solution->certificate.objective;
   u.relative_gap = solution->certificate.relative_gap;
   u.queue_depth = static_cast<std::int64_t>(queue_.size());

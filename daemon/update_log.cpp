@@ -110,6 +110,7 @@ void UpdateLog::log_update(const UpdateRecord& u) {
       .integer("escalations", u.escalations)
       .integer("iterations", u.iterations)
       .boolean("certified", u.certified)
+      .boolean("trivial", u.trivial)
       .num("objective", u.objective)
       .num("relative_gap", u.relative_gap);
   if (!u.error.empty()) o.str("error", u.error);

@@ -31,6 +31,7 @@ struct UpdateRecord {
   int escalations = 0;
   int iterations = 0;
   bool certified = false;
+  bool trivial = false;            // certificate extended without a solve (leaf poses / first sightings)
   double objective = 0;
   double relative_gap = 0;
   std::string error;               // non-empty if the solve failed

@@ -8,7 +8,18 @@ WORKDIR="$2"
 mkdir -p "$WORKDIR"
 
 "$CPLSLAMD" --help | grep -q CPLSLAM_MAP || { echo "FAIL: --help lacks channel names"; exit 1; }
-if "$CPLSLAMD" --no-such-flag 2>/dev/null; then echo "FAIL: bad flag accepted"; exit 1; fi
+expect_exit() {  # expected-code message-substring args...
+  local want="$1" text="$2"; shift 2
+  local rc=0 err
+  err="$("$CPLSLAMD" "$@" 2>&1 >/dev/null)" || rc=$?
+  if [ "$rc" -ne "$want" ] || [[ "$err" != *"$text"* ]]; then
+    echo "FAIL: cplslamd $* exited $rc with '$err' (want $want and '$text')"; exit 1
+  fi
+}
+expect_exit 2 "unknown option '--no-such-flag'" --no-such-flag
+expect_exit 2 "--status-period: expected a number" --status-period soon
+expect_exit 1 "cannot open log file '/nonexistent-dir/x.jsonl'" --lcm-url memq:// --log /nonexistent-dir/x.jsonl
+expect_exit 1 "cannot initialise LCM" --lcm-url nosuchprovider://
 
 for sig in INT TERM; do
   LOG="$WORKDIR/signal_$sig.jsonl"

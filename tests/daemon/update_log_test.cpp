@@ -53,7 +53,7 @@ TEST(UpdateLog, UpdateLineHasEveryField) {
        {"\"event\":\"update\"", "\"map_seq\":3", "\"n_poses\":10", "\"n_landmarks\":2", "\"m\":14",
         "\"measurements\":4", "\"queue_depth\":1", "\"latency_newest_ms\":1.25",
         "\"latency_oldest_ms\":2.5", "\"solve_ms\":0.75", "\"certify_ms\":0.25", "\"rank\":2",
-        "\"escalations\":1", "\"certified\":true", "\"objective\":12.5",
+        "\"escalations\":1", "\"certified\":true", "\"trivial\":false", "\"objective\":12.5",
         "\"relative_gap\":1.0000000000000001e-09", "\"utime\":"}) {
     EXPECT_NE(line.find(field), std::string::npos) << field << " missing in " << line;
   }
