@@ -62,6 +62,27 @@ LandmarkMeasurement from_message(const landmark_measurement_t& msg) {
   return make_landmark_measurement(msg.pose_id, msg.landmark_id, msg.dx, msg.dy, info);
 }
 
+void write_map_g2o(std::ostream& out, const certified_map_t& map) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "# certified_map_t map_sequence=%lld certified=%d objective=%.17g lower_bound=%.17g "
+                "relative_gap=%.17g\n# newest_source=%lld newest_sequence=%lld num_measurements=%d\n",
+                static_cast<long long>(map.map_sequence), map.certified ? 1 : 0, map.objective,
+                map.lower_bound, map.relative_gap, static_cast<long long>(map.newest_source),
+                static_cast<long long>(map.newest_sequence), map.num_measurements);
+  out << buf;
+  for (std::size_t i = 0; i < map.pose_ids.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "VERTEX_SE2 %lld %.17g %.17g %.17g\n",
+                  static_cast<long long>(map.pose_ids[i]), map.x[i], map.y[i], map.theta[i]);
+    out << buf;
+  }
+  for (std::size_t i = 0; i < map.landmark_ids.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "VERTEX_XY %lld %.17g %.17g\n",
+                  static_cast<long long>(map.landmark_ids[i]), map.landmark_x[i], map.landmark_y[i]);
+    out << buf;
+  }
+}
+
 Streamer::Streamer(lcm::LCM* live, lcm::LCM* log, StreamOptions options)
     : live_(live), log_(log), opt_(std::move(options)) {
   if (!opt_.progress_out) opt_.progress_out = &std::cerr;

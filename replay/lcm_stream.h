@@ -43,6 +43,11 @@ landmark_measurement_t to_message(const LandmarkMeasurement& m, std::int64_t sou
 PoseMeasurement from_message(const pose_measurement_t& msg);
 LandmarkMeasurement from_message(const landmark_measurement_t& msg);
 
+// A map as g2o vertices (VERTEX_SE2 id x y theta, VERTEX_XY id x y) preceded by
+// '#' lines with its certificate (map_sequence, certified, objective, lower_bound,
+// relative_gap, newest_sequence), 17 significant digits.
+void write_map_g2o(std::ostream& out, const certified_map_t& map);
+
 struct StreamOptions {
   Channels channels;
   std::int64_t source = 1;          // source id of every message

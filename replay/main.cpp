@@ -61,8 +61,11 @@ Rawlog:
   --first-pose-id ID
 
 Stream:
-  --lcm-url URL            live LCM (default udpm://239.255.76.67:7667?ttl=0;
-                           'none' = no live stream, e.g. only --write-log)
+  --lcm-url URL            live LCM (default udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304;
+                           'none' = no live stream, e.g. only --write-log). Keep a
+                           recv_buf_size of a few MB (<= net.core.rmem_max) with udpm:
+                           maps larger than the socket buffer are dropped silently
+                           (victoriaPark's exceed the ~208 kB default after ~6000 poses)
   --rate HZ                steps per second (default: as fast as possible)
   --lockstep               send a step, wait for the certified_map_t that includes it
   --timeout S              lockstep timeout per step, reported, not fatal (10)
@@ -73,9 +76,14 @@ Stream:
   --drain S                after the last step, wait up to S s for maps (5)
   --write-log FILE         also write the stream as an LCM log (file:// provider)
   --latency FILE           per-step JSON Lines of end-to-end latency
+  --final-map FILE         write the last map received (VERTEX_SE2 / VERTEX_XY lines,
+                           certificate in '#' lines); exit code 3 if none arrived
   --channel-pose / --channel-landmark / --channel-batch / --channel-map NAME
   --quiet                  no progress lines
   --dry-run                load, print the online order's counts, send nothing
+
+Exit code: 0 done (lock-step timeouts are reported, not fatal), 1 bad input or
+I/O error (file:line: reason), 2 bad usage, 3 --final-map but no map arrived.
 )";
 
 struct Args {
@@ -104,7 +112,7 @@ const std::vector<std::string> kValueFlags = {
     "--landmark-range", "--output", "--ground-truth", "--landmarks-truth", "--odometry-sigma-xy",
     "--odometry-sigma-theta", "--range-sigma", "--yaw-sigma", "--first-pose-id", "--lcm-url", "--rate",
     "--timeout", "--batch", "--source", "--first-sequence", "--order", "--drain", "--write-log",
-    "--latency", "--channel-pose", "--channel-landmark", "--channel-batch", "--channel-map"};
+    "--latency", "--final-map", "--channel-pose", "--channel-landmark", "--channel-batch", "--channel-map"};
 
 Args parse_args(int argc, char** argv) {
   Args a;
@@ -297,7 +305,10 @@ int run(int argc, char** argv) {
   if (so.rate_hz < 0) usage_error("--rate must be >= 0");
   if (so.lockstep_timeout_s <= 0) usage_error("--timeout must be > 0");
 
-  const std::string url = a.get("--lcm-url").value_or("udpm://239.255.76.67:7667?ttl=0");
+  // A 4 MiB receive buffer: maps of large graphs are hundreds of kB of UDP
+  // fragments, which the kernel's default (~208 kB) silently drops.
+  const std::string url =
+      a.get("--lcm-url").value_or("udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304");
   std::unique_ptr<lcm::LCM> live, log;
   if (url != "none") {
     live = std::make_unique<lcm::LCM>(url);
@@ -321,6 +332,17 @@ int run(int argc, char** argv) {
     if (!latency) throw std::runtime_error(*a.get("--latency") + ": write failed");
   }
   Streamer::print_summary(std::cerr, summary);
+  if (auto path = a.get("--final-map")) {
+    if (!streamer.last_map()) {
+      std::cerr << "cplslam-replay: no map received, " << *path << " not written\n";
+      return 3;
+    }
+    std::ofstream f(*path);
+    if (!f) throw std::runtime_error(*path + ": cannot open for writing");
+    write_map_g2o(f, *streamer.last_map());
+    f.flush();
+    if (!f) throw std::runtime_error(*path + ": write failed");
+  }
   return 0;
 #else
   throw std::runtime_error("this cplslam-replay was built without lcmtypes: streaming unsupported "
