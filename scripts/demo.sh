@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# The main job: set up (packages + build), then run cplslamd and cplslam-replay
+# as two processes over LCM on the built-in simulated Tree dataset, in
+# lock-step, and summarize. Output folder: demo-output/ (or --output DIR).
+#
+#   Usage: scripts/demo.sh [--input FILE.g2o] [--output DIR] [--no-setup]
+#
+# As root, the two processes run inside a private network namespace created and
+# deleted here (loopback only, multicast route on lo, ttl=0; see DEVELOPERS.md).
+# Otherwise they use udpm with ttl=0, which keeps the traffic on this host.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+INPUT="$ROOT/replay/data/tree_demo.g2o"
+OUT="$ROOT/demo-output"
+SETUP=1
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --input) INPUT="$2"; shift 2 ;;
+    --output) OUT="$2"; shift 2 ;;
+    --no-setup) SETUP=0; shift ;;
+    -h|--help) sed -n 2,11p "$0"; exit 0 ;;
+    *) echo "demo: unknown option $1" >&2; exit 2 ;;
+  esac
+done
+BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
+if [ "$SETUP" = 1 ]; then
+  BUILD_DIR="$BUILD_DIR" bash "$ROOT/scripts/setup.sh"
+fi
+DAEMON="$BUILD_DIR/daemon/cplslamd"
+REPLAY="$BUILD_DIR/replay/cplslam-replay"
+for bin in "$DAEMON" "$REPLAY"; do
+  [ -x "$bin" ] || { echo "demo: $bin not built (run scripts/setup.sh)" >&2; exit 1; }
+done
+[ -r "$INPUT" ] || { echo "demo: cannot read $INPUT" >&2; exit 1; }
+
+mkdir -p "$OUT"
+rm -f "$OUT/cplslamd.jsonl" "$OUT/latency.jsonl"
+URL='udpm://239.255.76.67:7667?ttl=0'
+RUN=()
+NS=""
+daemon_pid=""
+cleanup() {
+  if [ -n "$daemon_pid" ] && kill -0 "$daemon_pid" 2>/dev/null; then kill -KILL "$daemon_pid" 2>/dev/null || true; fi
+  if [ -n "$NS" ]; then ip netns delete "$NS" 2>/dev/null || true; fi
+}
+trap cleanup EXIT
+if [ "$(id -u)" -eq 0 ] && command -v ip >/dev/null 2>&1 && ip netns add "cplslam-demo-$$" 2>/dev/null; then
+  NS="cplslam-demo-$$"
+  ip netns exec "$NS" ip link set lo up multicast on
+  ip netns exec "$NS" ip route add 224.0.0.0/4 dev lo
+  RUN=(ip netns exec "$NS")
+  echo "demo: private network namespace $NS, $URL"
+else
+  echo "demo: $URL (ttl=0: this host only)"
+fi
+
+"${RUN[@]}" "$DAEMON" --lcm-url "$URL" --log "$OUT/cplslamd.jsonl" --status-period 0.5 \
+  2>"$OUT/cplslamd.stderr" &
+daemon_pid=$!
+sleep 0.5  # let the daemon open its socket
+
+echo "demo: streaming $(basename "$INPUT") in lock-step"
+"${RUN[@]}" "$REPLAY" "$INPUT" --lcm-url "$URL" --lockstep --timeout 30 \
+  --latency "$OUT/latency.jsonl" --final-map "$OUT/map.g2o"
+
+kill -INT "$daemon_pid"
+wait "$daemon_pid" || { echo "demo: cplslamd exited with an error, see $OUT/cplslamd.stderr" >&2; exit 1; }
+daemon_pid=""
+
+python3 "$ROOT/scripts/demo_summary.py" --log "$OUT/cplslamd.jsonl" --latency "$OUT/latency.jsonl" \
+  --map "$OUT/map.g2o" --tum "$OUT/map.tum"
+echo "demo: results in $OUT (map.g2o, map.tum, cplslamd.jsonl, latency.jsonl)"
