@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
     cplslam::IncrementalSolver inc;
     std::vector<double> ms;
     int trivial = 0, certified = 0;
+    double t_build = 0, t_opt = 0, t_cert = 0, t_rec = 0, rtr = 0;
     const auto t_start = std::chrono::steady_clock::now();
     for (std::size_t k = 0; k < g.num_poses(); ++k) {
       const auto t0 = std::chrono::steady_clock::now();
@@ -49,6 +50,11 @@ int main(int argc, char** argv) {
       const cplslam::Solution& s = inc.solve();
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       trivial += s.stats.trivial_extension ? 1 : 0;
+      t_build += s.stats.time_build;
+      t_opt += s.stats.time_optimize;
+      t_cert += s.stats.time_certify;
+      t_rec += s.stats.time_recover;
+      rtr += s.stats.rtr_iterations;
       certified += s.certificate.certified ? 1 : 0;
     }
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -60,6 +66,11 @@ int main(int argc, char** argv) {
                 percentile(ms, 0.9), percentile(ms, 0.99), percentile(ms, 1.0),
                 100.0 * trivial / static_cast<double>(ms.size()),
                 100.0 * certified / static_cast<double>(ms.size()), inc.solution().certificate.objective, batch);
+    const double solves = static_cast<double>(ms.size() - static_cast<std::size_t>(trivial));
+    std::printf("    per non-trivial solve: build %.2f ms, optimize %.2f ms (%.1f RTR it), certify %.2f ms, "
+                "recover %.2f ms\n",
+                1e3 * t_build / solves, 1e3 * t_opt / solves, rtr / solves, 1e3 * t_cert / solves,
+                1e3 * t_rec / solves);
     std::fflush(stdout);
   }
   return 0;
