@@ -75,17 +75,19 @@ void LcmTransport::start(Handler handler) {
 }
 
 void LcmTransport::receive_loop() {
+  long errors = 0;
   while (running_) {
     // A short timeout, so stop() is noticed promptly.
     if (lcm_->handleTimeout(50) < 0) {
-      std::cerr << "cplslamd: LCM receive error; retrying\n";
+      if (errors++ == 0) std::cerr << "cplslamd: LCM receive error; retrying\n";
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
   }
+  if (errors > 1) std::cerr << "cplslamd: " << errors << " LCM receive errors in total\n";
 }
 
 void LcmTransport::stop() {
-  if (running_.exchange(false) && receiver_.joinable()) receiver_.join();
+  running_ = false;
   if (receiver_.joinable()) receiver_.join();
   for (lcm::Subscription* sub : subscriptions_) lcm_->unsubscribe(sub);
   subscriptions_.clear();
