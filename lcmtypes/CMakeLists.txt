@@ -3,7 +3,10 @@
 #   Python       -> ${CPLSLAM_LCMTYPES_PYTHON_DIR}/cplslam/*.py (put the dir on PYTHONPATH)
 # Debian's LCM ships a pkg-config file but no CMake package.
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
-find_program(LCM_GEN_EXECUTABLE lcm-gen REQUIRED)
+find_program(LCM_GEN_EXECUTABLE lcm-gen)
+if(NOT LCM_GEN_EXECUTABLE)
+  message(FATAL_ERROR "lcm-gen not found (Debian package liblcm-bin)")
+endif()
 
 set(cplslam_lcm_types
   pose_measurement_t
