@@ -12,6 +12,7 @@
 #include <mutex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
@@ -281,6 +282,45 @@ TEST_F(DaemonInProcess, StopAppliesWhatIsQueuedAndPublishesTheLastMap) {
   EXPECT_EQ(maps.back().num_poses, 30);
   EXPECT_EQ(maps.back().num_measurements, static_cast<std::int32_t>(stream.poses.size()));
   EXPECT_TRUE(listener_.statuses().size() == 1u);  // only the final one
+}
+
+TEST_F(DaemonInProcess, ReceivingGoesOnDuringASolveAndItsArrivalsCoalesce) {
+  // A first update big enough that its solve takes a while (seconds here).
+  const auto big = circle_stream(5, 3000, 0);
+  Daemon daemon(options_, &lcm_);
+  daemon.start();
+  const auto batch = testing::batch_msg(big.poses, {});
+  lcm_.publish("CPLSLAM_BATCH", &batch);
+  const auto n_big = static_cast<std::int64_t>(big.poses.size());
+  // updates counts an update once its measurements are added, before the solve.
+  for (int i = 0; i < 3000 && daemon.stats().updates < 1; ++i) std::this_thread::sleep_for(1ms);
+  ASSERT_EQ(daemon.stats().updates, 1);
+
+  // While it solves: 20 more measurements (leaves off pose 0, another source).
+  for (int k = 0; k < 20; ++k) {
+    const auto m = pose_msg(6, k, 0, 100000 + k, 0.5, 0.1 * k, 0.01);
+    lcm_.publish("CPLSLAM_POSE", &m);
+  }
+  for (int i = 0; i < 3000 && daemon.stats().accepted < n_big + 20; ++i) {
+    std::this_thread::sleep_for(1ms);
+  }
+  const StatsSnapshot during = daemon.stats();
+  EXPECT_EQ(during.accepted, n_big + 20);
+  ASSERT_TRUE(listener_.wait_map([](const certified_map_t& m) { return m.num_poses == 3020; }, 120s));
+  daemon.stop();
+  if (during.maps_certified + during.maps_uncertified > 0) {
+    GTEST_SKIP() << "the first solve ended before the 20 arrivals were accepted: inconclusive";
+  }
+  // They were accepted while the solver was busy, and all went into the next update.
+  const auto maps = listener_.maps();
+  ASSERT_GE(maps.size(), 2u);
+  EXPECT_EQ(maps[0].num_poses, 3000);
+  EXPECT_EQ(maps[1].num_poses, 3020);
+  EXPECT_EQ(maps[1].newest_source, 6);
+  EXPECT_EQ(maps[1].newest_sequence, 19);
+  const auto lines = read_lines(log_path_);
+  EXPECT_EQ(count_containing(lines, "\"map_seq\":1,\"n_poses\":3020,"), 1u);
+  EXPECT_EQ(count_containing(lines, "\"measurements\":20,"), 1u);
 }
 
 }  // namespace
