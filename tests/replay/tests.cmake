@@ -24,3 +24,14 @@ if(TARGET cplslam_replay_lib)
       CPLSLAM_MRPT_DATASET_DIR="/usr/share/mrpt/datasets")
   endif()
 endif()
+
+# End to end over UDP multicast in a private network namespace (root only; the
+# script exits 77 = skipped otherwise). Label "integration": exclude with -LE integration.
+if(TARGET cplslam-replay AND TARGET cplslamd AND TARGET cplslam-solve AND TARGET cplslam_replay_lcm)
+  add_test(NAME replay_e2e_netns_lockstep
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/e2e_netns.sh
+      $<TARGET_FILE:cplslam-replay> $<TARGET_FILE:cplslamd> $<TARGET_FILE:cplslam-solve>
+      ${CPLSLAM_DATASET_DIR}/intel.g2o ${CPLSLAM_DATASET_DIR}/victoriaPark.g2o)
+  set_tests_properties(replay_e2e_netns_lockstep PROPERTIES
+    LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 1800 RUN_SERIAL TRUE)
+endif()
