@@ -25,6 +25,14 @@ if(TARGET cplslam_replay_lib)
   endif()
 endif()
 
+# The program itself (no network: log-only streams).
+if(TARGET cplslam-replay AND TARGET cplslam_replay_lcm)
+  add_test(NAME replay_cli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/cli_test.sh
+      $<TARGET_FILE:cplslam-replay> ${CPLSLAM_DATASET_DIR})
+  set_tests_properties(replay_cli PROPERTIES LABELS unit TIMEOUT 120)
+endif()
+
 # End to end over UDP multicast in a private network namespace (root only; the
 # script exits 77 = skipped otherwise). Label "integration": exclude with -LE integration.
 if(TARGET cplslam-replay AND TARGET cplslamd AND TARGET cplslam-solve AND TARGET cplslam_replay_lcm)
