@@ -1,0 +1,105 @@
+"""cplslamd + cplslam-replay in lock-step over UDP multicast inside a private network
+namespace created and deleted here (DEVELOPERS.md, "Networking"): loopback only, the
+multicast route on lo, ttl=0. Needs root and `ip netns`; NetnsUnavailable otherwise.
+
+run_lockstep() also starts record_last_map.py (with this Python) in the namespace, so the
+final map is the certified_map_t message itself, decoded later with the lcm-gen types.
+"""
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
+SCRIPTS = os.path.dirname(os.path.abspath(__file__))
+
+
+class NetnsUnavailable(RuntimeError):
+    pass
+
+
+class PrivateNetns:
+    def __init__(self, prefix="cplslam-py"):
+        self.name = f"{prefix}-{os.getpid()}"
+
+    def __enter__(self):
+        if os.geteuid() != 0 or shutil.which("ip") is None:
+            raise NetnsUnavailable("a private network namespace needs root and iproute2 ('ip')")
+        if subprocess.run(["ip", "netns", "add", self.name], capture_output=True).returncode != 0:
+            raise NetnsUnavailable(f"'ip netns add {self.name}' failed")
+        try:
+            subprocess.run(self.exec_prefix() + ["ip", "link", "set", "lo", "up", "multicast", "on"], check=True)
+            subprocess.run(self.exec_prefix() + ["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
+        except subprocess.CalledProcessError:
+            self.__exit__(None, None, None)
+            raise NetnsUnavailable(f"could not set up loopback multicast in {self.name}") from None
+        return self
+
+    def exec_prefix(self):
+        return ["ip", "netns", "exec", self.name]
+
+    def __exit__(self, *exc):
+        subprocess.run(["ip", "netns", "delete", self.name], capture_output=True)
+        return False
+
+
+def _stop(proc, what, timeout=30):
+    """SIGINT, then wait; returns the exit code (kills and raises after timeout)."""
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+    try:
+        return proc.wait(timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+        raise RuntimeError(f"{what} did not exit within {timeout} s of SIGINT") from None
+
+
+def run_lockstep(build_dir, dataset, outdir, timeout_s=30, quiet=True):
+    """Streams `dataset` to a fresh cplslamd in lock-step. Writes into outdir:
+    cplslamd.jsonl (daemon log), latency.jsonl (replayer), map.g2o (--final-map),
+    map.lcmlog (the last certified_map_t), *.stderr. Returns outdir's paths as a dict."""
+    daemon = os.path.join(build_dir, "daemon", "cplslamd")
+    replay = os.path.join(build_dir, "replay", "cplslam-replay")
+    for b in (daemon, replay):
+        if not os.access(b, os.X_OK):
+            raise FileNotFoundError(f"{b} not built")
+    os.makedirs(outdir, exist_ok=True)
+    paths = {k: os.path.join(outdir, f) for k, f in (
+        ("log", "cplslamd.jsonl"), ("latency", "latency.jsonl"), ("map", "map.g2o"), ("map_log", "map.lcmlog"))}
+    for p in paths.values():
+        if os.path.exists(p):
+            os.remove(p)
+    with PrivateNetns() as ns, open(os.path.join(outdir, "cplslamd.stderr"), "w") as derr, \
+            open(os.path.join(outdir, "recorder.stderr"), "w") as rerr:
+        recorder = subprocess.Popen(ns.exec_prefix() + [sys.executable, os.path.join(SCRIPTS, "record_last_map.py"),
+                                    "--lcm-url", URL, "--output", paths["map_log"]],
+                                    stdout=subprocess.PIPE, stderr=rerr, text=True)
+        daemon_proc = None
+        try:
+            if recorder.stdout.readline().strip() != "ready":
+                raise RuntimeError(f"record_last_map.py did not start, see {rerr.name}")
+            daemon_proc = subprocess.Popen(ns.exec_prefix() + [daemon, "--lcm-url", URL, "--log", paths["log"],
+                                           "--status-period", "0.5"], stderr=derr)
+            time.sleep(0.5)  # let the daemon open its socket
+            cmd = ns.exec_prefix() + [replay, dataset, "--lcm-url", URL, "--lockstep", "--timeout", str(timeout_s),
+                                      "--latency", paths["latency"], "--final-map", paths["map"]]
+            if quiet:
+                cmd.append("--quiet")
+            r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            paths["replay_output"] = r.stdout
+            if r.returncode != 0:
+                raise RuntimeError(f"cplslam-replay exited with {r.returncode}:\n{r.stdout}")
+            if _stop(daemon_proc, "cplslamd") != 0:
+                raise RuntimeError(f"cplslamd exited with an error, see {derr.name}")
+            time.sleep(0.2)  # the daemon's final map is in flight
+            if _stop(recorder, "record_last_map.py") != 0:
+                raise RuntimeError(f"no map recorded, see {rerr.name}")
+        finally:
+            for p in (daemon_proc, recorder):
+                if p is not None and p.poll() is None:
+                    p.kill()
+                    p.wait()
+    return paths
