@@ -1,7 +1,10 @@
 #include "daemon/daemon.h"
 
 #include <chrono>
+#include <iostream>
 #include <utility>
+
+#include "daemon/journal.h"
 
 #include "daemon/lcm_transport.h"
 #include "daemon/messages.h"
@@ -11,6 +14,13 @@ namespace cplslam::daemon {
 
 Daemon::Daemon(DaemonOptions options, lcm::LCM* shared)
     : options_(std::move(options)), log_(options_.log_path) {
+  if (!options_.journal_dir.empty()) {
+    journal_ = std::make_unique<Journal>(options_.journal_dir);
+    if (!journal_->warning().empty()) {
+      std::cerr << "cplslamd: warning: " << journal_->warning() << '\n';
+      log_.log_event("journal_truncated", journal_->warning());
+    }
+  }
   transport_ = shared != nullptr ? std::make_unique<LcmTransport>(*shared, options_.channels)
                                  : std::make_unique<LcmTransport>(options_.lcm_url,
                                                                   options_.channels);
@@ -18,6 +28,56 @@ Daemon::Daemon(DaemonOptions options, lcm::LCM* shared)
   worker_ = std::make_unique<SolverWorker>(
       options_.solver, queue_, stats_, log_,
       [transport](const certified_map_t& map) { transport->publish(map); });
+  if (journal_) {
+    worker_->set_journal(journal_.get());
+    worker_->set_fatal_handler([](const std::string& what) {
+      std::cerr << "cplslamd: " << what << "; no more maps are published\n";
+    });
+  }
+}
+
+bool Daemon::failed() const { return worker_->failed(); }
+
+void Daemon::recover_from_journal() {
+  const std::vector<std::string>& payloads = journal_->recovered();
+  if (payloads.empty()) return;
+  std::vector<MeasurementRecord> records;
+  records.reserve(payloads.size());
+  const auto now = Clock::now();
+  std::int64_t bad = 0;
+  for (const std::string& p : payloads) {
+    MessageKind kind = MessageKind::kPose;
+    ValidationResult r;
+    if (measurement_kind(p.data(), p.size(), &kind)) {
+      r = validator_.decode_and_validate(kind, p.data(), p.size(), now);
+    } else {
+      Rejection rej;
+      rej.reason = RejectReason::kUndecodable;
+      rej.message = "journal record is neither a pose_measurement_t nor a landmark_measurement_t";
+      r.rejected.push_back(std::move(rej));
+    }
+    for (const Rejection& rej : r.rejected) {
+      // A record that passed its CRC but no longer validates: only possible
+      // with a journal written by a different version. Reported, skipped.
+      ++bad;
+      stats_.count_rejection(rej);
+      log_.log_rejection(rej, "journal");
+    }
+    for (MeasurementRecord& rec : r.accepted) records.push_back(std::move(rec));
+  }
+  recovered_ = static_cast<std::int64_t>(records.size());
+  stats_.count_accepted(recovered_);
+  worker_->recover(std::move(records));
+  journal_->release_recovered();
+  const auto& map = worker_->last_map();
+  std::string message = "rebuilt the graph from " + std::to_string(recovered_) +
+                        " journaled measurements in " + journal_->path();
+  if (bad > 0) message += " (" + std::to_string(bad) + " records skipped)";
+  message += map ? "; published map " + std::to_string(map->map_sequence) +
+                       (map->certified ? " (certified)" : " (not certified)")
+                 : "; no map (nothing solvable yet)";
+  log_.log_event("recovered", message);
+  std::cerr << "cplslamd: " << message << '\n';
 }
 
 Daemon::~Daemon() { stop(true); }
@@ -42,6 +102,9 @@ void Daemon::start() {
   const Channels& c = options_.channels;
   log_.log_event("start", "cplslamd listening on " + c.pose + ", " + c.landmark + ", " + c.batch +
                               "; publishing " + c.map + ", " + c.status);
+  // Rebuild from the journal before taking new input (and before the first
+  // heartbeat, which tells senders the daemon listens).
+  if (journal_) recover_from_journal();
   solver_thread_ = std::thread([this] { worker_->run(); });
   // Receiving first: the first heartbeat tells senders the daemon is listening.
   transport_->start([this](MessageKind kind, const void* data, std::size_t size,

@@ -22,6 +22,7 @@ class LCM;
 
 namespace cplslam::daemon {
 
+class Journal;
 class LcmTransport;
 class SolverWorker;
 
@@ -29,19 +30,24 @@ struct DaemonOptions {
   std::string lcm_url;        // "" = LCM's default (honours LCM_DEFAULT_URL)
   Channels channels;
   std::string log_path;       // "" = no log, "-" = standard output
+  std::string journal_dir;    // "" = no journal (see daemon/journal.h)
   double status_period = 1.0;  // seconds between status_t heartbeats; <= 0 disables them
   SolverOptions solver;
 };
 
 class Daemon {
  public:
-  // Opens the log and LCM (its own instance from options.lcm_url, or `shared`
-  // when given). Throws std::runtime_error with a clear message on failure.
+  // Opens the log, the journal (if any; a torn tail is truncated with a
+  // warning on stderr and in the log) and LCM (its own instance from
+  // options.lcm_url, or `shared` when given). Throws std::runtime_error with
+  // a clear message on failure.
   explicit Daemon(DaemonOptions options, lcm::LCM* shared = nullptr);
   ~Daemon();
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
 
+  // With a journal holding measurements: rebuilds the graph from them,
+  // solves and publishes that map first. Then starts receiving.
   void start();
   // Stops receiving, lets the solver finish its current solve and (unless
   // `abandon`) apply what is still queued, publishes the last map and a final
@@ -49,6 +55,12 @@ class Daemon {
   void stop(bool abandon = false);
   // From any thread (e.g. on a second signal): skip the final drain.
   void abandon();
+
+  // True once the journal could not be written; the daemon then publishes
+  // no more maps and should be stopped (cplslamd exits with status 3).
+  bool failed() const;
+  // Measurements read back from the journal by start().
+  std::int64_t recovered() const { return recovered_; }
 
   StatsSnapshot stats() const { return stats_.snapshot(); }
   std::size_t queue_depth() const { return queue_.size(); }
@@ -58,12 +70,15 @@ class Daemon {
                   const std::string& channel);
   void status_loop();
   void publish_status();
+  void recover_from_journal();
 
   DaemonOptions options_;
   UpdateLog log_;
   DaemonStats stats_;
   MeasurementQueue queue_;
-  MessageValidator validator_;  // receive thread only
+  MessageValidator validator_;  // receive thread only (and start() before it runs)
+  std::unique_ptr<Journal> journal_;
+  std::int64_t recovered_ = 0;
   std::unique_ptr<LcmTransport> transport_;
   std::unique_ptr<SolverWorker> worker_;
   std::thread solver_thread_;

@@ -45,6 +45,11 @@ int main(int argc, char** argv) {
     // Wait for the first signal.
     int sig = -1;
     while (sig < 0) {
+      if (daemon.failed()) {
+        std::cerr << "cplslamd: stopping: the journal cannot be written\n";
+        daemon.stop(/*abandon=*/true);
+        return 3;
+      }
       const timespec timeout{1, 0};
       sig = sigtimedwait(&stop_signals, nullptr, &timeout);
       if (sig < 0 && errno != EAGAIN && errno != EINTR) {

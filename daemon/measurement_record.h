@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <string>
 #include <variant>
 
 #include "cplslam/measurement.h"
@@ -18,6 +19,9 @@ struct MeasurementRecord {
   std::int64_t sequence = 0;
   std::int64_t utime = 0;      // the sender's utime [us]
   Clock::time_point received;  // when the receive thread decoded it
+  // The measurement as one LCM-encoded pose_measurement_t or
+  // landmark_measurement_t (also for batch elements): the journal's payload.
+  std::string wire;
 };
 
 }  // namespace cplslam::daemon

@@ -114,6 +114,13 @@ const char* check_batch_counts(const void* data, std::size_t size) {
   return nullptr;
 }
 
+template <typename Msg>
+std::string encode_wire(const Msg& msg) {
+  std::string out(static_cast<std::size_t>(msg.getEncodedSize()), '\0');
+  msg.encode(&out[0], 0, static_cast<int>(out.size()));
+  return out;
+}
+
 template <typename Result>
 void collect(ValidationResult& out, Result&& r) {
   if (auto* rec = std::get_if<MeasurementRecord>(&r)) {
@@ -199,6 +206,7 @@ std::variant<MeasurementRecord, Rejection> MessageValidator::validate(
   rec.sequence = msg.sequence;
   rec.utime = msg.utime;
   rec.received = received;
+  rec.wire = encode_wire(msg);
   return rec;
 }
 
@@ -227,6 +235,7 @@ std::variant<MeasurementRecord, Rejection> MessageValidator::validate(
   rec.sequence = msg.sequence;
   rec.utime = msg.utime;
   rec.received = received;
+  rec.wire = encode_wire(msg);
   return rec;
 }
 
@@ -270,6 +279,20 @@ ValidationResult MessageValidator::decode_and_validate(MessageKind kind, const v
     }
   }
   return out;
+}
+
+bool measurement_kind(const void* data, std::size_t size, MessageKind* kind) {
+  if (data == nullptr || size < 8) return false;
+  const std::int64_t hash = fingerprint(data);
+  if (hash == pose_measurement_t::getHash()) {
+    *kind = MessageKind::kPose;
+    return true;
+  }
+  if (hash == landmark_measurement_t::getHash()) {
+    *kind = MessageKind::kLandmark;
+    return true;
+  }
+  return false;
 }
 
 bool MessageValidator::seen(std::int64_t source, std::int64_t sequence) const {

@@ -76,6 +76,10 @@ class MessageValidator {
   std::unordered_map<std::int64_t, std::unordered_set<std::int64_t>> seen_;
 };
 
+// The kind of a single LCM-encoded measurement (pose_measurement_t or
+// landmark_measurement_t) from its fingerprint; false for anything else.
+bool measurement_kind(const void* data, std::size_t size, MessageKind* kind);
+
 // Positive definiteness of a symmetric matrix given in upper-triangular order
 // (3x3: xx xy xt yy yt tt; 2x2: xx xy yy), by the pivots of a Cholesky
 // factorisation. False for any non-finite entry.

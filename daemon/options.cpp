@@ -55,6 +55,9 @@ std::string usage() {
          "  --status-channel NAME    status_t heartbeat output     (default " + c.status + ")\n"
          "  --log FILE               append a JSON Lines log (one line per update and per\n"
          "                           rejected message); '-' for standard output (default: none)\n"
+         "  --journal DIR            append every accepted measurement to DIR/measurements.journal\n"
+         "                           (fdatasync before each map that includes it); on start,\n"
+         "                           rebuild the graph from it and publish that map first\n"
          "  --status-period SECONDS  heartbeat period; 0 disables it (default 1)\n"
          "  --r0 R                   initial staircase rank (default 2)\n"
          "  --max-rank R             give up (uncertified) above this rank (default 10)\n"
@@ -109,6 +112,9 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     } else if (flag == "--log") {
       o.log_path = next();
       if (o.log_path.empty()) throw std::invalid_argument("--log: missing file name");
+    } else if (flag == "--journal") {
+      o.journal_dir = next();
+      if (o.journal_dir.empty()) throw std::invalid_argument("--journal: missing directory");
     } else if (flag == "--status-period") {
       o.status_period = parse_double(flag, next());
       if (o.status_period < 0) throw std::invalid_argument("--status-period: must be >= 0");

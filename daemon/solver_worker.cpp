@@ -36,9 +36,19 @@ void SolverWorker::publish(const certified_map_t& map) {
 }
 
 bool SolverWorker::update(std::vector<MeasurementRecord> records) {
+  return apply(std::move(records), journal_);
+}
+
+bool SolverWorker::recover(std::vector<MeasurementRecord> records) {
+  return apply(std::move(records), nullptr);
+}
+
+bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journal) {
   UpdateRecord u;
   u.measurements = static_cast<std::int64_t>(records.size());
 
+  std::vector<std::string> durable;  // journal payloads of what the solver took
+  if (journal) durable.reserve(records.size());
   for (MeasurementRecord& r : records) {
     try {
       std::visit([this](const auto& m) { solver_.add(m); }, r.measurement);
@@ -56,7 +66,12 @@ bool SolverWorker::update(std::vector<MeasurementRecord> records) {
       log_.log_rejection(rej, "solver");
       continue;
     }
+    if (journal) durable.push_back(std::move(r.wire));
     waiting_.push_back(std::move(r));
+  }
+  if (journal && !durable.empty()) {
+    journal->append(durable);
+    journal->sync();
   }
   // Whatever got connected is in the graph now, in arrival order.
   std::vector<MeasurementRecord> still_waiting;
@@ -147,7 +162,16 @@ void SolverWorker::run() {
     std::vector<MeasurementRecord> records = queue_.take_all(std::chrono::milliseconds(100));
     if (!records.empty()) {
       if (abandon_) break;
-      const bool published = update(std::move(records));
+      bool published = false;
+      try {
+        published = update(std::move(records));
+      } catch (const JournalError& e) {
+        // Cannot make measurements durable: publish nothing more.
+        failed_ = true;
+        log_.log_event("journal_error", e.what());
+        if (on_fatal_) on_fatal_(e.what());
+        return;
+      }
       if (closed && published) published_after_close = true;
       continue;
     }

@@ -13,6 +13,7 @@
 
 #include "cplslam/incremental_solver.h"
 #include "daemon/daemon_stats.h"
+#include "daemon/journal.h"
 #include "daemon/measurement_queue.h"
 #include "daemon/update_log.h"
 
@@ -35,13 +36,29 @@ class SolverWorker {
   void abandon() { abandon_ = true; }
 
   // One coalesced update of `records` (in arrival order). Returns true if a
-  // map was published. Exposed for tests; run() calls it.
+  // map was published. Exposed for tests; run() calls it. With a journal, the
+  // measurements the solver takes are appended and synced (fdatasync) before
+  // the solve, so every map published covers only durable measurements;
+  // throws JournalError if that fails (then nothing is published).
   bool update(std::vector<MeasurementRecord> records);
+  // Like update(), for measurements read back from the journal (not
+  // appended again). Call before run().
+  bool recover(std::vector<MeasurementRecord> records);
+
+  // The journal to append to (nullptr: none). Set before run().
+  void set_journal(Journal* journal) { journal_ = journal; }
+  // Called once from run() when the journal fails; run() then stops
+  // without publishing anything more.
+  void set_fatal_handler(std::function<void(const std::string&)> on_fatal) {
+    on_fatal_ = std::move(on_fatal);
+  }
+  bool failed() const { return failed_; }
 
   const IncrementalSolver& solver() const { return solver_; }
   const std::optional<certified_map_t>& last_map() const { return last_map_; }
 
  private:
+  bool apply(std::vector<MeasurementRecord> records, Journal* journal);
   bool connected(const MeasurementRecord& r) const;
   void publish(const certified_map_t& map);
 
@@ -51,6 +68,9 @@ class SolverWorker {
   UpdateLog& log_;
   MapSink publish_;
   std::atomic<bool> abandon_{false};
+  std::atomic<bool> failed_{false};
+  Journal* journal_ = nullptr;
+  std::function<void(const std::string&)> on_fatal_;
 
   // Added to the solver but not yet connected to the graph, in arrival order
   // (mirrors the solver's pending list, to know which measurements a map includes).

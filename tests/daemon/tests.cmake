@@ -39,3 +39,17 @@ add_test(NAME daemon_signal_exit
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/signal_exit.sh
           $<TARGET_FILE:cplslamd> ${CMAKE_CURRENT_BINARY_DIR}/daemon_signal)
 set_tests_properties(daemon_signal_exit PROPERTIES LABELS integration TIMEOUT 60)
+
+# Journal crash/restart: cplslamd killed with SIGKILL at random points of a
+# stream, restarted on the same journal; the final map must equal an
+# uninterrupted run's. UDP multicast (ttl=0) in a private netns the script
+# creates and deletes; needs root, skipped (77) otherwise.
+add_executable(cplslam_stream_publisher ${CMAKE_CURRENT_SOURCE_DIR}/daemon/tools/stream_publisher.cpp)
+target_link_libraries(cplslam_stream_publisher PRIVATE cplslam_lcmtypes)
+target_include_directories(cplslam_stream_publisher PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/daemon)
+add_test(NAME daemon_journal_crash_restart
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/journal_crash_restart.sh
+          $<TARGET_FILE:cplslamd> $<TARGET_FILE:cplslam_stream_publisher>
+          ${CMAKE_CURRENT_BINARY_DIR}/daemon_journal 4)
+set_tests_properties(daemon_journal_crash_restart PROPERTIES
+  LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
