@@ -71,3 +71,21 @@ daemon_pid=""
 python3 "$ROOT/scripts/demo_summary.py" --log "$OUT/cplslamd.jsonl" --latency "$OUT/latency.jsonl" \
   --map "$OUT/map.g2o" --tum "$OUT/map.tum"
 echo "demo: results in $OUT (map.g2o, map.tum, cplslamd.jsonl, latency.jsonl)"
+
+# Pictures (scripts/plot_*.py) with the Python venv of scripts/setup_python.sh;
+# ground truth drawn when INPUT.tum (and INPUT.landmarks.txt) lie beside the input.
+PY="${CPLSLAM_PYTHON:-$BUILD_DIR/venv/bin/python}"
+if [ -x "$PY" ] && "$PY" -c "import matplotlib" 2>/dev/null; then
+  TRUTH=()
+  if [ -r "${INPUT%.g2o}.tum" ]; then
+    TRUTH+=(--ground-truth "${INPUT%.g2o}.tum")
+    if [ -r "${INPUT%.g2o}.landmarks.txt" ]; then TRUTH+=(--ground-truth-landmarks "${INPUT%.g2o}.landmarks.txt"); fi
+  fi
+  "$PY" "$ROOT/scripts/plot_map.py" --map "$OUT/map.g2o" "${TRUTH[@]}" --output "$OUT/map.png"
+  "$PY" "$ROOT/scripts/plot_latency.py" --log "$OUT/cplslamd.jsonl" --latency "$OUT/latency.jsonl" \
+    --output "$OUT/latency.png"
+  "$PY" "$ROOT/scripts/plot_certification.py" --log "$OUT/cplslamd.jsonl" --output "$OUT/certification.png"
+  echo "demo: pictures in $OUT (map.png, latency.png, certification.png)"
+else
+  echo "demo: pictures skipped: no Python with matplotlib at $PY (run scripts/setup_python.sh)"
+fi
