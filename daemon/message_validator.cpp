@@ -1,6 +1,7 @@
 #include "daemon/message_validator.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <exception>
 #include <string>
@@ -50,6 +51,21 @@ Rejection make_rejection(RejectReason reason, std::string message, std::int64_t 
   r.source = source;
   r.sequence = sequence;
   return r;
+}
+
+// Finite but absurd values would overflow the solver's squared residuals
+// (1e308 m squared is infinite) and end in a failed solve or a silently
+// wrong map; no robot measures a million kilometres or a million radians.
+constexpr double kMaxTranslation = 1e9;  // [m]
+constexpr double kMaxRotation = 1e6;     // [rad]
+
+// "" if `v` is in range, else what is wrong followed by "; ".
+std::string range_problem(const char* name, double v, double limit, const char* unit) {
+  if (std::fabs(v) <= limit) return "";
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "%s %.6g %s is out of range (|%s| <= %.0e %s); ", name, v,
+                unit, name, limit, unit);
+  return buf;
 }
 
 Rejection undecodable(MessageKind kind, std::size_t size, const char* why) {
@@ -196,6 +212,14 @@ std::variant<MeasurementRecord, Rejection> MessageValidator::validate(
     }
     return make_rejection(reason, describe(msg) + ": " + e.what(), msg.source, msg.sequence);
   }
+  if (std::string why = range_problem("dx", msg.dx, kMaxTranslation, "m") +
+                        range_problem("dy", msg.dy, kMaxTranslation, "m") +
+                        range_problem("dtheta", msg.dtheta, kMaxRotation, "rad");
+      !why.empty()) {
+    why.resize(why.size() - 2);  // the last "; "
+    return make_rejection(RejectReason::kOther, describe(msg) + ": " + why, msg.source,
+                          msg.sequence);
+  }
   if (seen(msg.source, msg.sequence)) {
     return make_rejection(RejectReason::kDuplicate,
                           describe(msg) + ": duplicate (source, sequence) already accepted",
@@ -224,6 +248,13 @@ std::variant<MeasurementRecord, Rejection> MessageValidator::validate(
       reason = RejectReason::kNotPositiveDefinite;
     }
     return make_rejection(reason, describe(msg) + ": " + e.what(), msg.source, msg.sequence);
+  }
+  if (std::string why = range_problem("dx", msg.dx, kMaxTranslation, "m") +
+                        range_problem("dy", msg.dy, kMaxTranslation, "m");
+      !why.empty()) {
+    why.resize(why.size() - 2);  // the last "; "
+    return make_rejection(RejectReason::kOther, describe(msg) + ": " + why, msg.source,
+                          msg.sequence);
   }
   if (seen(msg.source, msg.sequence)) {
     return make_rejection(RejectReason::kDuplicate,
