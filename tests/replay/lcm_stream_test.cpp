@@ -152,8 +152,14 @@ std::vector<Step> dataset_steps(const std::string& name) {
   return online_order(read_graph_file(std::string(CPLSLAM_DATASET_DIR) + "/" + name + ".g2o"));
 }
 
+// All 20 shared datasets through memq://: the sink decodes exactly the online
+// order's measurements (values, order, source, consecutive sequence numbers).
 TEST(LcmStream, InProcessSinkGetsExactlyTheDatasetsMeasurements) {
-  for (const std::string name : {"intel", "victoriaPark"}) {
+  for (const std::string name :
+       {"CSAIL", "FR079", "M3500", "M3500a", "M3500b", "M3500c", "MITb", "ais2klinik", "city10000",
+        "cityTrees10000", "intel", "kitti_00", "kitti_02", "kitti_05", "kitti_06", "kitti_07",
+        "kitti_08", "kitti_09", "manhattan", "victoriaPark"}) {
+    SCOPED_TRACE(name);
     const auto steps = dataset_steps(name);
     lcm::LCM lcm("memq://");
     ASSERT_TRUE(lcm.good());
