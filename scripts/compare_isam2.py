@@ -11,6 +11,13 @@ Every final estimate is scored with the same objective F (g2o_graph.py, the READ
 against F* = the certified cplslamd map's F. ATE: RMS position difference to the
 cplslamd trajectory, both in the gauge of the first pose (origin, heading 0).
 Prints a table; writes a PNG with the latency distributions (--png).
+
+  sudo build/venv/bin/python scripts/compare_isam2.py ../shared/datasets/2D/intel.g2o
+
+Latencies are not measured the same way, in iSAM2's favour: cplslamd's are end to end
+(LCM round trip in the namespace included), iSAM2's are the update + calculateEstimate
+call alone. iSAM2 is driven from Python (C++ underneath; landmark factors are Python
+callbacks, so landmark-heavy datasets penalize it).
 """
 import argparse
 import os
@@ -140,7 +147,7 @@ def main():
     print(f"at F*: certified, or (F-F*)/F* <= {args.optimum_tol:g}. ATE: RMS position difference to the cplslamd "
           "map, first pose as gauge. polished: (F-F*)/F* after batch Levenberg-Marquardt from iSAM2's final "
           "estimate on the paper-weight factors (about 0: iSAM2 stopped short in the basin of F*; clearly > 0: "
-          "another minimum).")
+          "another minimum). cplslamd latency is end to end over LCM; iSAM2's is the in-process call only.")
     plot(rows, f"{name}: per-pose latency, online order", png)
     print(f"compare_isam2: wrote {png}")
     return 0
