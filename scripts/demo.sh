@@ -36,7 +36,9 @@ done
 
 mkdir -p "$OUT"
 rm -f "$OUT/cplslamd.jsonl" "$OUT/latency.jsonl"
-URL='udpm://239.255.76.67:7667?ttl=0'
+# ttl=0: never leaves the host; a 4 MiB receive buffer, since LCM over UDP
+# silently drops a message larger than the socket buffer (big maps).
+URL='udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304'
 RUN=()
 NS=""
 daemon_pid=""
@@ -60,8 +62,8 @@ fi
 daemon_pid=$!
 sleep 0.5  # let the daemon open its socket
 
-echo "demo: streaming $(basename "$INPUT") in lock-step"
-"${RUN[@]}" "$REPLAY" "$INPUT" --lcm-url "$URL" --lockstep --timeout 30 \
+echo "demo: streaming $(basename "$INPUT") in lock-step, one measurement_batch_t per step"
+"${RUN[@]}" "$REPLAY" "$INPUT" --lcm-url "$URL" --lockstep --batch 1 --timeout 30 \
   --latency "$OUT/latency.jsonl" --final-map "$OUT/map.g2o"
 
 kill -INT "$daemon_pid"

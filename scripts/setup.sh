@@ -51,7 +51,10 @@ fi
 if [ "${SKIP_BUILD:-0}" = 1 ]; then
   exit 0
 fi
+# Python venv (plots, iSAM2 comparison, Python-side message tests).
+BUILD_DIR="$BUILD_DIR" bash "$ROOT/scripts/setup_python.sh"
 jobs="$(nproc 2>/dev/null || echo 2)"
 # shellcheck disable=SC2086  # extra arguments are meant to be word-split
-cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" ${CPLSLAM_CMAKE_ARGS:-}
+cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" \
+  -DCPLSLAM_PYTHON="$BUILD_DIR/venv/bin/python" ${CPLSLAM_CMAKE_ARGS:-}
 cmake --build "$BUILD_DIR" -j"$jobs"

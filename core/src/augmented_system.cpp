@@ -17,9 +17,9 @@ bool AugmentedSystem::factorize(const Eigen::VectorXd& d, const void* owner) {
 
 Eigen::MatrixXcd AugmentedSystem::solve_rotation_block(const Eigen::MatrixXcd& b) const {
   const Eigen::Index nb = static_cast<Eigen::Index>(num_beta_);
-  Eigen::MatrixXcd rhs = Eigen::MatrixXcd::Zero(nb + b.rows(), b.cols());
-  rhs.bottomRows(b.rows()) = b;
-  return factor_.solve(rhs).bottomRows(b.rows());
+  if (rhs_.rows() != nb + b.rows() || rhs_.cols() != b.cols()) rhs_ = Eigen::MatrixXcd::Zero(nb + b.rows(), b.cols());
+  rhs_.bottomRows(b.rows()) = b;  // the top block stays zero
+  return factor_.solve(rhs_).bottomRows(b.rows());
 }
 
 }  // namespace cplslam

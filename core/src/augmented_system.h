@@ -33,6 +33,7 @@ class AugmentedSystem {
   std::size_t num_beta_, num_poses_;
   AugmentedMatrix matrix_;
   SparseCholesky<std::complex<double>> factor_;
+  mutable Eigen::MatrixXcd rhs_;  // [0; b] workspace of solve_rotation_block
   const void* owner_ = nullptr;
   bool ok_ = false;
   int factorizations_ = 0;

@@ -64,6 +64,8 @@ SparseCholesky<Scalar>::SparseCholesky() {
 template <typename Scalar>
 SparseCholesky<Scalar>::~SparseCholesky() {
   if (factor_ != nullptr) cholmod_l_free_factor(&factor_, &common_);
+  for (cholmod_dense** d : {&x_, &y_work_, &e_work_})
+    if (*d != nullptr) cholmod_l_free_dense(d, &common_);
   cholmod_l_finish(&common_);
 }
 
@@ -96,13 +98,11 @@ bool SparseCholesky<Scalar>::factorize(const SparseMatrix& lower) {
 template <typename Scalar>
 typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve(const DenseMatrix& rhs) const {
   if (!factorized_) throw std::logic_error("SparseCholesky::solve without a successful factorization");
-  DenseMatrix b = rhs;
-  cholmod_dense bv = view_of(b);
-  cholmod_dense* x = cholmod_l_solve(CHOLMOD_A, factor_, &bv, &common_);
-  if (x == nullptr) throw std::runtime_error("CHOLMOD solve failed");
-  DenseMatrix out = Eigen::Map<DenseMatrix>(static_cast<Scalar*>(x->x), rhs.rows(), rhs.cols());
-  cholmod_l_free_dense(&x, &common_);
-  return out;
+  // CHOLMOD does not write B; the view only needs a non-const pointer.
+  cholmod_dense bv = view_of(const_cast<DenseMatrix&>(rhs));
+  if (cholmod_l_solve2(CHOLMOD_A, factor_, &bv, nullptr, &x_, nullptr, &y_work_, &e_work_, &common_) == 0)
+    throw std::runtime_error("CHOLMOD solve failed");
+  return Eigen::Map<DenseMatrix>(static_cast<Scalar*>(x_->x), rhs.rows(), rhs.cols());
 }
 
 template <typename Scalar>

@@ -49,6 +49,10 @@ class SparseCholesky {
   mutable cholmod_common common_;
   cholmod_factor* factor_ = nullptr;
   bool factorized_ = false;
+  // cholmod_l_solve2 workspaces, reused across solves (no allocation per solve).
+  mutable cholmod_dense* x_ = nullptr;
+  mutable cholmod_dense* y_work_ = nullptr;
+  mutable cholmod_dense* e_work_ = nullptr;
 };
 
 extern template class SparseCholesky<double>;
