@@ -24,7 +24,7 @@ if [ ! -x "$VENV/bin/python" ]; then
     exit 1
   }
 fi
-echo "setup_python: installing $(grep -c '==' "$REQ") pinned packages from $REQ"
+echo "setup_python: installing the pinned packages of $REQ"
 "$VENV/bin/python" -m pip install --disable-pip-version-check -q -r "$REQ"
 "$VENV/bin/python" -c "import lcm, numpy, matplotlib, gtsam" || {
   echo "setup_python: the packages installed but do not import" >&2
