@@ -9,6 +9,7 @@
 
 Every reader raises ValueError naming file:line and what is wrong.
 """
+import importlib
 import json
 import math
 import os
@@ -175,8 +176,9 @@ def ate_rmse(a, b):
 
 
 def import_lcmtypes(python_dir=None):
-    """Imports the generated `cplslam` package (lcmtypes/CMakeLists.txt puts it in
-    BUILD_DIR/lcmtypes/python); python_dir or $CPLSLAM_LCMTYPES_PYTHON_DIR or $BUILD_DIR."""
+    """The generated certified_map_t class (lcmtypes/CMakeLists.txt puts the `cplslam`
+    package in BUILD_DIR/lcmtypes/python); python_dir or $CPLSLAM_LCMTYPES_PYTHON_DIR or
+    $BUILD_DIR. Imported as a module, so it does not depend on the package's __init__.py."""
     candidates = [python_dir, os.environ.get("CPLSLAM_LCMTYPES_PYTHON_DIR")]
     if os.environ.get("BUILD_DIR"):
         candidates.append(os.path.join(os.environ["BUILD_DIR"], "lcmtypes", "python"))
@@ -185,8 +187,7 @@ def import_lcmtypes(python_dir=None):
         if d and os.path.isfile(os.path.join(d, "cplslam", "certified_map_t.py")):
             if d not in sys.path:
                 sys.path.insert(0, d)
-            import cplslam
-            return cplslam
+            return importlib.import_module("cplslam.certified_map_t").certified_map_t
     raise ValueError("generated Python LCM types not found: pass --lcmtypes BUILD_DIR/lcmtypes/python")
 
 
@@ -202,7 +203,7 @@ def estimate_from_map_message(msg):
 
 def read_last_map_message(lcmlog_path, channel="CPLSLAM_MAP", python_dir=None):
     """The last certified_map_t on `channel` in an LCM log file (needs the `lcm` module)."""
-    types = import_lcmtypes(python_dir)
+    certified_map_t = import_lcmtypes(python_dir)
     import lcm
     last = None
     log = lcm.EventLog(lcmlog_path, "r")
@@ -212,4 +213,4 @@ def read_last_map_message(lcmlog_path, channel="CPLSLAM_MAP", python_dir=None):
     log.close()
     if last is None:
         raise ValueError(f"{lcmlog_path}: no message on {channel}")
-    return estimate_from_map_message(types.certified_map_t.decode(last))
+    return estimate_from_map_message(certified_map_t.decode(last))

@@ -58,7 +58,8 @@ def _stop(proc, what, timeout=30):
 
 
 def run_lockstep(build_dir, dataset, outdir, timeout_s=30, quiet=True):
-    """Streams `dataset` to a fresh cplslamd in lock-step. Writes into outdir:
+    """Streams `dataset` to a fresh cplslamd in lock-step, one measurement_batch_t per
+    step (so the daemon solves once per pose, as iSAM2 updates once). Writes into outdir:
     cplslamd.jsonl (daemon log), latency.jsonl (replayer), map.g2o (--final-map),
     map.lcmlog (the last certified_map_t), *.stderr. Returns outdir's paths as a dict."""
     daemon = os.path.join(build_dir, "daemon", "cplslamd")
@@ -84,7 +85,8 @@ def run_lockstep(build_dir, dataset, outdir, timeout_s=30, quiet=True):
             daemon_proc = subprocess.Popen(ns.exec_prefix() + [daemon, "--lcm-url", URL, "--log", paths["log"],
                                            "--status-period", "0.5"], stderr=derr)
             time.sleep(0.5)  # let the daemon open its socket
-            cmd = ns.exec_prefix() + [replay, dataset, "--lcm-url", URL, "--lockstep", "--timeout", str(timeout_s),
+            cmd = ns.exec_prefix() + [replay, dataset, "--lcm-url", URL, "--lockstep", "--batch", "1",
+                                      "--timeout", str(timeout_s),
                                       "--latency", paths["latency"], "--final-map", paths["map"]]
             if quiet:
                 cmd.append("--quiet")

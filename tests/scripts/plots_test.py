@@ -180,14 +180,14 @@ class Pictures(unittest.TestCase):
         types_dir = os.environ.get("CPLSLAM_LCMTYPES_PYTHON_DIR")
         try:
             import lcm
-            types = logs.import_lcmtypes(types_dir)
+            certified_map_t = logs.import_lcmtypes(types_dir)
         except (ImportError, ValueError) as e:
             self.skipTest(f"no lcm module or generated types: {e}")
         est = logs.read_g2o_estimate(data("map.g2o"))
         path = os.path.join(WORKDIR, "maps.lcmlog")
         log = lcm.EventLog(path, "w", overwrite=True)
         for seq, certified in ((0, False), (1, True)):
-            m = types.certified_map_t()
+            m = certified_map_t()
             m.map_sequence, m.certified, m.objective, m.relative_gap = seq, certified, 1.25, 2e-6
             ids = sorted(est.poses)
             m.num_poses, m.pose_ids = len(ids), ids
