@@ -7,7 +7,7 @@ if(NOT Python3_EXECUTABLE)
   return()
 endif()
 set(cplslam_scripts_runner bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/with_python.sh
-    ${CMAKE_BINARY_DIR}/venv ${Python3_EXECUTABLE})
+    ${CMAKE_BINARY_DIR}/venv "${CPLSLAM_PYTHON},${Python3_EXECUTABLE}")
 
 add_test(NAME scripts_plots_unit
   COMMAND ${cplslam_scripts_runner} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/plots_test.py

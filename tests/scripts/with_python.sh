@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# Runs a Python test with the venv's interpreter (scripts/setup_python.sh) when it
-# exists at test time, else with FALLBACK (the Python found at configure time).
-#   Usage: with_python.sh VENV_DIR FALLBACK SCRIPT [ARGS...]
+# Runs a Python test with the first interpreter that exists at test time: the venv's
+# (scripts/setup_python.sh), then the given fallbacks (CPLSLAM_PYTHON, the Python
+# found at configure time).
+#   Usage: with_python.sh VENV_DIR FALLBACK[,FALLBACK...] SCRIPT [ARGS...]
 set -euo pipefail
-venv="$1" fallback="$2"
+venv="$1" fallbacks="$2"
 shift 2
-if [ -x "$venv/bin/python" ]; then
-  exec "$venv/bin/python" "$@"
-fi
-exec "$fallback" "$@"
+IFS=, read -r -a candidates <<<"$venv/bin/python,$fallbacks"
+for py in "${candidates[@]}"; do
+  if [ -n "$py" ] && [ -x "$py" ]; then exec "$py" "$@"; fi
+done
+echo "with_python.sh: no Python among: ${candidates[*]}" >&2
+exit 1
