@@ -58,6 +58,16 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
                                     : odometry_initialization(graph);
     y0 = Eigen::MatrixXcd::Zero(n, std::max(1, options.r0));
     y0.col(0) = z0;  // Y0 = [z0 0] (Algorithm 1, line 2)
+    if (options.init == Initialization::kChordal && graph.num_landmarks() > 0 &&
+        !options.rotation_block_preconditioner) {
+      // Chordal initialization sees only pose-pose rotations. One step of
+      // inverse iteration with M (the exact preconditioner's solve) folds the
+      // landmarks' information in; measured: victoriaPark then needs no saddle
+      // escape (3.5x fewer instructions), cityTrees10000 needs 1.8x more.
+      const Eigen::MatrixXcd w = precon->apply(y0.leftCols(1));
+      for (Eigen::Index k = 0; k < n; ++k)
+        if (std::abs(w(k, 0)) > 0) y0(k, 0) = w(k, 0) / std::abs(w(k, 0));
+    }
   }
   sol.stats.time_init = seconds_since(t0);
 

@@ -17,7 +17,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: cplslam-solve INPUT [--output SOL] [--tum TRAJ] [--json]\n"
     "                     [--init chordal|odometry] [--r0 R] [--max-rank R]\n"
-    "                     [--skip-unknown-tags]\n"
+    "                     [--preconditioner augmented|rotation-block] [--skip-unknown-tags]\n"
     "Solves a planar pose/landmark graph (g2o: EDGE_SE2, VERTEX_SE2, LANDMARK2,\n"
     "EDGE_SE2_XY, VERTEX_XY; TORO: EDGE2, VERTEX2) to global optimality with\n"
     "CPL-SLAM and certifies the result.\n"
@@ -27,6 +27,8 @@ constexpr const char* kUsage =
     "  --init I       chordal (default) or odometry initialization\n"
     "  --r0 R         initial staircase rank (default 2)\n"
     "  --max-rank R   highest rank tried before giving up (default 10)\n"
+    "  --preconditioner P  tCG preconditioner: augmented (exact M^-1, default)\n"
+    "                 or rotation-block (cheaper to factor, more iterations)\n"
     "Exit code: 0 certified, 1 solved but not certified, 2 bad input.\n";
 
 int usage_error(const std::string& msg) {
@@ -75,6 +77,10 @@ int main(int argc, char** argv) {
       if (!value(&v) || (v != "chordal" && v != "odometry"))
         return usage_error("--init takes chordal or odometry");
       options.init = v == "chordal" ? cplslam::Initialization::kChordal : cplslam::Initialization::kOdometry;
+    } else if (a == "--preconditioner") {
+      if (!value(&v) || (v != "augmented" && v != "rotation-block"))
+        return usage_error("--preconditioner takes augmented or rotation-block");
+      options.rotation_block_preconditioner = v == "rotation-block";
     } else if (a == "--r0") {
       if (!value(&v) || !parse_int(v, &options.r0)) return usage_error("--r0 takes an integer from 1 to 1000");
     } else if (a == "--max-rank") {

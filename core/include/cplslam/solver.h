@@ -10,6 +10,9 @@
 
 namespace cplslam {
 
+// kChordal: chordal relaxation of the pose-pose rotations; with landmarks it
+// is refined by one inverse-iteration step with M (see solver.cpp).
+// kOdometry: relative rotations composed along a spanning tree.
 enum class Initialization { kChordal, kOdometry };
 
 struct SolverOptions {
