@@ -14,12 +14,25 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(CPLSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CPLSLAM_BUILD_DAEMON "Build lcmtypes and the LCM daemon" ON)
 option(CPLSLAM_BUILD_REPLAY "Build the MRPT-based replayer" ON)
+# libFuzzer targets (tests/fuzz/, clang only). Instruments everything built
+# here with coverage, AddressSanitizer and UndefinedBehaviorSanitizer, so the
+# same build also runs the unit tests under the sanitizers (scripts/ci_sanitizers.sh).
+option(CPLSLAM_FUZZ "Build the libFuzzer targets with ASan + UBSan everywhere (clang)" OFF)
 
 # Shared datasets live beside the project, never inside it.
 set(CPLSLAM_DATASET_DIR "${CMAKE_SOURCE_DIR}/../shared/datasets/2D"
     CACHE PATH "Folder with the public planar benchmark .g2o files")
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(CPLSLAM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CPLSLAM_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++ "
+                        "-DCMAKE_C_COMPILER=clang; Debian packages clang, libclang-rt-14-dev)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
