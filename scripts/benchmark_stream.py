@@ -1,0 +1,68 @@
+#!/usr/bin/env python3
+"""Streaming benchmark (issue 3): each dataset through cplslamd in lock-step over
+LCM (cplslam-replay sends step k as one measurement_batch_t and waits for the map
+that includes it), inside a private network namespace (needs root).
+
+Prints per dataset: end-to-end latency p50/p90/p99/max per step, the share of
+maps certified, the final F against the batch optimum (cplslam-solve), next to
+the iSAM2 anchor measured on this machine (GTSAM 4.3, lock-step, from issue 3).
+
+Usage (with the venv's Python, for the lcm module):
+  build/venv/bin/python scripts/benchmark_stream.py [--build-dir build]
+      [--datasets ../shared/datasets/2D] [NAME ...]
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import cplslam_logs as logs  # noqa: E402
+import lcm_netns  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# iSAM2 on this machine (issue 3): p50, p99 [ms] and final F.
+ISAM2 = {"CSAIL": (0.124, 2.35, 31.7669), "FR079": (0.138, 1.42, 28.5871), "MITb": (0.091, 1.86, 61.1543),
+         "intel": (0.425, 2.64, 52.3674), "M3500": (0.986, 12.35, 193.899), "M3500c": (1.386, 47.83, 4575.10),
+         "manhattan": (1.097, 33.99, 6432.48), "kitti_00": (1.150, 26.76, 125.694),
+         "kitti_06": (0.154, 9.82, 35.4497), "victoriaPark": (2.787, 216.4, 467.503)}
+DEFAULT = ["CSAIL", "FR079", "MITb", "intel", "kitti_06", "M3500", "victoriaPark"]
+
+
+def batch_objective(build_dir, path):
+    out = subprocess.run([os.path.join(build_dir, "core", "cplslam-solve"), "--json", path],
+                         capture_output=True, text=True)
+    return json.loads(out.stdout)["objective"]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build-dir", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--datasets", default=os.path.join(os.path.dirname(ROOT), "shared", "datasets", "2D"))
+    ap.add_argument("names", nargs="*", default=DEFAULT)
+    args = ap.parse_args()
+    cols = ["dataset", "n", "steps", "p50 ms", "p90 ms", "p99 ms", "max ms", "certified", "final F", "batch F",
+            "iSAM2 p50", "iSAM2 p99", "iSAM2 F"]
+    print(" | ".join(cols))
+    for name in args.names:
+        path = os.path.join(args.datasets, name + ".g2o")
+        with tempfile.TemporaryDirectory() as tmp:
+            try:
+                paths = lcm_netns.run_lockstep(args.build_dir, path, tmp, timeout_s=60)
+            except lcm_netns.NetnsUnavailable as e:
+                sys.exit(f"benchmark_stream: {e}")
+            ms = [v for _, v in logs.step_latencies_ms(paths["latency"])]
+            updates = logs.daemon_updates(paths["log"])
+        last = updates[-1]
+        cert = sum(1 for u in updates if u["certified"]) / len(updates)
+        ref = ISAM2.get(name, ("", "", ""))
+        row = [name, last["n_poses"], len(ms), f"{logs.percentile(ms, 0.5):.3f}", f"{logs.percentile(ms, 0.9):.3f}",
+               f"{logs.percentile(ms, 0.99):.2f}", f"{max(ms):.1f}", f"{100 * cert:.1f}%",
+               f"{last['objective']:.10g}", f"{batch_objective(args.build_dir, path):.10g}", *ref]
+        print(" | ".join(str(x) for x in row), flush=True)
+
+
+if __name__ == "__main__":
+    main()
