@@ -13,6 +13,7 @@ add_library(cplslam_daemon_base STATIC
   options.cpp
   lcm_transport.cpp
   journal.cpp
+  gap_tracker.cpp
 )
 target_include_directories(cplslam_daemon_base PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(cplslam_daemon_base PUBLIC cplslam_core cplslam_lcmtypes Threads::Threads)

@@ -11,6 +11,7 @@ struct Channels {
   std::string batch = "CPLSLAM_BATCH";        // in:  measurement_batch_t
   std::string map = "CPLSLAM_MAP";            // out: certified_map_t
   std::string status = "CPLSLAM_STATUS";      // out: status_t
+  std::string gaps = "CPLSLAM_GAPS";          // out: gap_report_t
 };
 
 }  // namespace cplslam::daemon

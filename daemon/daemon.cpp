@@ -63,7 +63,10 @@ void Daemon::recover_from_journal() {
       stats_.count_rejection(rej);
       log_.log_rejection(rej, "journal");
     }
-    for (MeasurementRecord& rec : r.accepted) records.push_back(std::move(rec));
+    for (MeasurementRecord& rec : r.accepted) {
+      gaps_.observe(rec.source, rec.sequence);
+      records.push_back(std::move(rec));
+    }
   }
   recovered_ = static_cast<std::int64_t>(records.size());
   stats_.count_accepted(recovered_);
@@ -85,7 +88,10 @@ Daemon::~Daemon() { stop(true); }
 void Daemon::on_message(MessageKind kind, const void* data, std::size_t size,
                         const std::string& channel) {
   ValidationResult r = validator_.decode_and_validate(kind, data, size, Clock::now());
+  for (const MeasurementRecord& rec : r.accepted) gaps_.observe(rec.source, rec.sequence);
   for (const Rejection& rej : r.rejected) {
+    // A bad measurement was received all the same: it is no gap to resend.
+    if (rej.has_key && rej.reason != RejectReason::kDuplicate) gaps_.observe(rej.source, rej.sequence);
     stats_.count_rejection(rej);
     log_.log_rejection(rej, channel);
   }
@@ -101,7 +107,7 @@ void Daemon::start() {
   started_ = true;
   const Channels& c = options_.channels;
   log_.log_event("start", "cplslamd listening on " + c.pose + ", " + c.landmark + ", " + c.batch +
-                              "; publishing " + c.map + ", " + c.status);
+                              "; publishing " + c.map + ", " + c.status + ", " + c.gaps);
   // Rebuild from the journal before taking new input (and before the first
   // heartbeat, which tells senders the daemon listens).
   if (journal_) recover_from_journal();
@@ -113,8 +119,11 @@ void Daemon::start() {
 }
 
 void Daemon::publish_status() {
-  transport_->publish(to_status(stats_.snapshot(), static_cast<std::int64_t>(queue_.size()),
-                                now_utime()));
+  const GapSnapshot gaps = gaps_.snapshot();
+  const std::int64_t utime = now_utime();
+  transport_->publish(
+      to_status(stats_.snapshot(), gaps, static_cast<std::int64_t>(queue_.size()), utime));
+  if (!gaps.sources.empty()) transport_->publish(to_gap_report(gaps, utime));
 }
 
 void Daemon::status_loop() {

@@ -12,6 +12,7 @@
 #include "cplslam/solver.h"
 #include "daemon/channels.h"
 #include "daemon/daemon_stats.h"
+#include "daemon/gap_tracker.h"
 #include "daemon/measurement_queue.h"
 #include "daemon/message_validator.h"
 #include "daemon/update_log.h"
@@ -63,6 +64,7 @@ class Daemon {
   std::int64_t recovered() const { return recovered_; }
 
   StatsSnapshot stats() const { return stats_.snapshot(); }
+  GapSnapshot gaps() const { return gaps_.snapshot(); }
   std::size_t queue_depth() const { return queue_.size(); }
 
  private:
@@ -75,6 +77,7 @@ class Daemon {
   DaemonOptions options_;
   UpdateLog log_;
   DaemonStats stats_;
+  GapTracker gaps_;
   MeasurementQueue queue_;
   MessageValidator validator_;  // receive thread only (and start() before it runs)
   std::unique_ptr<Journal> journal_;

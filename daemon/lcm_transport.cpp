@@ -8,6 +8,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include <cplslam/certified_map_t.hpp>
+#include <cplslam/gap_report_t.hpp>
 #include <cplslam/status_t.hpp>
 
 namespace cplslam::daemon {
@@ -104,6 +105,13 @@ void LcmTransport::publish(const status_t& status) {
   std::lock_guard<std::mutex> lock(publish_mutex_);
   if (lcm_->publish(channels_.status, &status) != 0) {
     std::cerr << "cplslamd: failed to publish status_t on " << channels_.status << '\n';
+  }
+}
+
+void LcmTransport::publish(const gap_report_t& gaps) {
+  std::lock_guard<std::mutex> lock(publish_mutex_);
+  if (lcm_->publish(channels_.gaps, &gaps) != 0) {
+    std::cerr << "cplslamd: failed to publish gap_report_t on " << channels_.gaps << '\n';
   }
 }
 

@@ -24,6 +24,7 @@ struct ReceiveBuffer;
 namespace cplslam {
 class certified_map_t;
 class status_t;
+class gap_report_t;
 }  // namespace cplslam
 
 namespace cplslam::daemon {
@@ -53,6 +54,7 @@ class LcmTransport {
   // Thread-safe.
   void publish(const certified_map_t& map);
   void publish(const status_t& status);
+  void publish(const gap_report_t& gaps);
 
   const Channels& channels() const { return channels_; }
 

@@ -78,6 +78,34 @@ status_t to_status(const StatsSnapshot& s, std::int64_t queue_depth, std::int64_
   return st;
 }
 
+status_t to_status(const StatsSnapshot& stats, const GapSnapshot& gaps, std::int64_t queue_depth,
+                   std::int64_t utime) {
+  status_t st = to_status(stats, queue_depth, utime);
+  st.sources = static_cast<std::int64_t>(gaps.sources.size());
+  st.missing = gaps.missing;
+  return st;
+}
+
+gap_report_t to_gap_report(const GapSnapshot& gaps, std::int64_t utime) {
+  gap_report_t g;
+  g.utime = utime;
+  g.num_sources = static_cast<std::int32_t>(gaps.sources.size());
+  for (const SourceGaps& s : gaps.sources) {
+    g.source.push_back(s.source);
+    g.lowest.push_back(s.lowest);
+    g.highest.push_back(s.highest);
+    g.missing.push_back(s.missing);
+  }
+  g.num_ranges = static_cast<std::int32_t>(gaps.ranges.size());
+  for (const GapRange& r : gaps.ranges) {
+    g.range_source.push_back(r.source);
+    g.range_first.push_back(r.first);
+    g.range_last.push_back(r.last);
+  }
+  g.truncated = gaps.truncated;
+  return g;
+}
+
 std::int64_t now_utime() {
   using namespace std::chrono;
   return duration_cast<microseconds>(system_clock::now().time_since_epoch()).count();

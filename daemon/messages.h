@@ -4,10 +4,12 @@
 #include <cstdint>
 
 #include <cplslam/certified_map_t.hpp>
+#include <cplslam/gap_report_t.hpp>
 #include <cplslam/status_t.hpp>
 
 #include "cplslam/solver.h"
 #include "daemon/daemon_stats.h"
+#include "daemon/gap_tracker.h"
 
 namespace cplslam::daemon {
 
@@ -29,6 +31,11 @@ struct MapInfo {
 certified_map_t to_certified_map(const Solution& solution, const MapInfo& info);
 
 status_t to_status(const StatsSnapshot& stats, std::int64_t queue_depth, std::int64_t utime);
+// Also fills status_t's loss fields (sources, missing) from `gaps`.
+status_t to_status(const StatsSnapshot& stats, const GapSnapshot& gaps, std::int64_t queue_depth,
+                   std::int64_t utime);
+
+gap_report_t to_gap_report(const GapSnapshot& gaps, std::int64_t utime);
 
 // Microseconds since the Unix epoch (system clock), the utime of LCM messages.
 std::int64_t now_utime();

@@ -53,6 +53,8 @@ std::string usage() {
          "  --batch-channel NAME     measurement_batch_t input     (default " + c.batch + ")\n"
          "  --map-channel NAME       certified_map_t output        (default " + c.map + ")\n"
          "  --status-channel NAME    status_t heartbeat output     (default " + c.status + ")\n"
+         "  --gap-channel NAME       gap_report_t output (missing sequence numbers per source,\n"
+         "                           with every heartbeat)         (default " + c.gaps + ")\n"
          "  --log FILE               append a JSON Lines log (one line per update and per\n"
          "                           rejected message); '-' for standard output (default: none)\n"
          "  --journal DIR            append every accepted measurement to DIR/measurements.journal\n"
@@ -109,6 +111,8 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       o.channels.map = channel();
     } else if (flag == "--status-channel") {
       o.channels.status = channel();
+    } else if (flag == "--gap-channel") {
+      o.channels.gaps = channel();
     } else if (flag == "--log") {
       o.log_path = next();
       if (o.log_path.empty()) throw std::invalid_argument("--log: missing file name");

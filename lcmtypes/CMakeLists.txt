@@ -14,6 +14,7 @@ set(cplslam_lcm_types
   measurement_batch_t
   certified_map_t
   status_t
+  gap_report_t
 )
 
 set(cpp_dir ${CMAKE_CURRENT_BINARY_DIR}/cpp)
