@@ -5,6 +5,7 @@
 add_library(cplslam_replay_lib
   simulator.cpp
   online_order.cpp
+  graph_writer.cpp
 )
 target_include_directories(cplslam_replay_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cplslam_replay_lib PUBLIC cplslam_core)

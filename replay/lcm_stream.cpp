@@ -1,6 +1,9 @@
 #include "lcm_stream.h"
 
+#include "simulator.h"
+
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -29,8 +32,8 @@ pose_measurement_t to_message(const PoseMeasurement& m, std::int64_t source, std
   msg.dx = m.dx;
   msg.dy = m.dy;
   msg.dtheta = m.dtheta;
-  const double info[6] = {m.tau, 0.0, 0.0, m.tau, 0.0, m.kappa / 2.0};
-  std::copy(info, info + 6, msg.information);
+  const std::array<double, 6> info = pose_information({m.kappa, m.tau, 0});
+  std::copy(info.begin(), info.end(), msg.information);
   return msg;
 }
 
@@ -44,9 +47,8 @@ landmark_measurement_t to_message(const LandmarkMeasurement& m, std::int64_t sou
   msg.landmark_id = m.landmark;
   msg.dx = m.dx;
   msg.dy = m.dy;
-  msg.information[0] = m.nu;
-  msg.information[1] = 0.0;
-  msg.information[2] = m.nu;
+  const std::array<double, 3> info = landmark_information({0, 0, m.nu});
+  std::copy(info.begin(), info.end(), msg.information);
   return msg;
 }
 

@@ -16,6 +16,7 @@
 
 #include "cplslam/errors.h"
 #include "cplslam/graph_reader.h"
+#include "graph_writer.h"
 #include "online_order.h"
 #include "simulator.h"
 
@@ -50,7 +51,8 @@ Simulator (defaults are the paper's, per world):
   --seed S                 (1)
   --grid N --cell M        grid squares per side (25), square side (1 m)
   --landmark-range M       trees seen within this distance (1 m)
-  --output FILE.g2o        write the dataset (and then stop, unless --stream)
+  --output FILE.g2o        write the dataset (and then stop, unless --stream); with a
+                           graph file or a rawlog: write its graph as g2o
   --ground-truth FILE      TUM ground truth     (default: FILE.g2o -> FILE.tum)
   --landmarks-truth FILE   true tree positions  (default: FILE.landmarks.txt)
   --stream                 stream even though --output was given
@@ -268,6 +270,16 @@ int run(int argc, char** argv) {
     ReadOptions ro;
     graph = read_graph_file(*input, ro);
     what = *input;
+  }
+
+  if (auto out = a.get("--output"); out && !world) {
+    // A parsed file or a rawlog written as g2o (e.g. for cplslam-solve).
+    std::ofstream file(*out);
+    write_graph_g2o(file, graph);
+    if (!file) throw std::runtime_error("cannot write " + *out);
+    std::cerr << "cplslam-replay: wrote " << *out << " (" << graph.pose_measurements().size()
+              << " pose and " << graph.landmark_measurements().size() << " landmark measurements)\n";
+    if (!a.has("--stream") && !a.has("--dry-run")) return 0;
   }
 
   PoseOrder order = PoseOrder::ById;

@@ -16,6 +16,8 @@ PACKAGES=(
   libopenblas0-pthread
   liblcm-dev liblcm-bin libglib2.0-dev
   libmrpt-graphs-dev libmrpt-obs-dev mrpt-common
+  # simul-landmarks: MRPT's own rawlog simulator, for the rawlog compatibility test.
+  mrpt-apps
   libgtest-dev iproute2 python3 python3-venv
 )
 

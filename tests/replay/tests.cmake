@@ -43,3 +43,11 @@ if(TARGET cplslam-replay AND TARGET cplslamd AND TARGET cplslam-solve AND TARGET
   set_tests_properties(replay_e2e_netns_lockstep PROPERTIES
     LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 1800 RUN_SERIAL TRUE)
 endif()
+
+# A rawlog written by MRPT's simul-landmarks (mrpt-apps): load, write g2o, solve.
+if(TARGET cplslam-replay AND TARGET cplslam-solve AND TARGET cplslam_replay_mrpt)
+  add_test(NAME replay_simul_landmarks_rawlog
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/simul_landmarks.sh
+      $<TARGET_FILE:cplslam-replay> $<TARGET_FILE:cplslam-solve>)
+  set_tests_properties(replay_simul_landmarks_rawlog PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
