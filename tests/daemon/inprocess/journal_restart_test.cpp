@@ -1,0 +1,122 @@
+// cplslamd --journal in-process over memq://: a restarted daemon rebuilds the
+// graph from the journal, publishes the same map before taking input, and
+// still rejects what it had accepted before the restart as duplicates.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <cplslam/certified_map_t.hpp>
+
+#include "daemon/daemon.h"
+#include "daemon/journal.h"
+#include "test_graph.h"
+
+namespace cplslam::daemon {
+namespace {
+
+using namespace std::chrono_literals;
+
+class MapListener {
+ public:
+  void on_map(const lcm::ReceiveBuffer*, const std::string&, const certified_map_t* m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    maps_.push_back(*m);
+    changed_.notify_all();
+  }
+  bool wait(const std::function<bool(const certified_map_t&)>& pred,
+            std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return changed_.wait_for(lock, timeout, [&] { return !maps_.empty() && pred(maps_.back()); });
+  }
+  certified_map_t last() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return maps_.back();
+  }
+  void clear() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    maps_.clear();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::vector<certified_map_t> maps_;
+};
+
+TEST(JournalRestart, RebuildsTheSameMapAndKeepsDuplicatesOut) {
+  const std::string dir = ::testing::TempDir() + "cplslamd_journal_restart";
+  std::filesystem::remove_all(dir);
+  lcm::LCM lcm("memq://");
+  ASSERT_TRUE(lcm.good());
+  MapListener listener;
+  lcm.subscribe("CPLSLAM_MAP", &MapListener::on_map, &listener);
+  DaemonOptions options;
+  options.status_period = 0;
+  options.journal_dir = dir;
+  const auto stream = testing::circle_stream(/*source=*/5, /*n=*/30, /*num_landmarks=*/3);
+  const auto total = static_cast<std::int32_t>(stream.poses.size() + stream.landmarks.size());
+
+  certified_map_t before;
+  {
+    Daemon daemon(options, &lcm);
+    daemon.start();
+    EXPECT_EQ(daemon.recovered(), 0);
+    for (const auto& m : stream.poses) lcm.publish("CPLSLAM_POSE", &m);
+    for (const auto& m : stream.landmarks) lcm.publish("CPLSLAM_LANDMARK", &m);
+    ASSERT_TRUE(listener.wait([&](const certified_map_t& m) { return m.num_measurements == total; },
+                              60s));
+    daemon.stop();
+    before = listener.last();
+  }
+  ASSERT_TRUE(before.certified);
+  listener.clear();
+
+  // A half-written record at the end, as a crash would leave it.
+  {
+    const std::string rec = encode_record("torn", 4);
+    std::ofstream out(dir + "/measurements.journal", std::ios::binary | std::ios::app);
+    out.write(rec.data(), 6);
+  }
+
+  Daemon daemon(options, &lcm);
+  daemon.start();
+  EXPECT_EQ(daemon.recovered(), total);
+  ASSERT_TRUE(listener.wait([&](const certified_map_t& m) { return m.num_measurements == total; },
+                            30s))
+      << "no map after recovery";
+  const certified_map_t after = listener.last();
+  EXPECT_EQ(after.map_sequence, 0);
+  EXPECT_TRUE(after.certified);
+  EXPECT_EQ(after.num_poses, before.num_poses);
+  EXPECT_EQ(after.num_landmarks, before.num_landmarks);
+  EXPECT_NEAR(after.objective, before.objective, 1e-9 * before.objective);
+
+  // Everything again: all duplicates, no new measurement, no new map.
+  for (const auto& m : stream.poses) lcm.publish("CPLSLAM_POSE", &m);
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (daemon.stats().rejected < static_cast<std::int64_t>(stream.poses.size()) &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(10ms);
+  }
+  daemon.stop();
+  const StatsSnapshot s = daemon.stats();
+  EXPECT_EQ(s.accepted, total);  // the recovered ones
+  EXPECT_EQ(s.rejected_for(RejectReason::kDuplicate),
+            static_cast<std::int64_t>(stream.poses.size()));
+  EXPECT_EQ(s.num_measurements, total);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace cplslam::daemon
