@@ -1,6 +1,7 @@
 #include "daemon/journal.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -162,6 +163,13 @@ Journal::Journal(const std::string& dir) : path_(dir + "/measurements.journal") 
   fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
   if (fd_ < 0) throw JournalError("journal " + path_ + ": cannot open: " + errno_text());
   try {
+    // One writer per journal: a second daemon on the same file would
+    // interleave records.
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      throw JournalError("journal " + path_ + ": " +
+                         (errno == EWOULDBLOCK ? std::string("in use by another process (locked)")
+                                               : "cannot lock: " + errno_text()));
+    }
     std::string bytes;
     char buf[1 << 16];
     for (;;) {

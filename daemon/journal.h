@@ -66,6 +66,7 @@ JournalScan scan_journal(const std::string& bytes, const std::string& name);
 class Journal {
  public:
   // Opens (creating DIR and the file if needed) DIR/measurements.journal,
+  // takes an exclusive flock(2) on it (a second open fails while it is held),
   // reads every good record, truncates a torn tail (see warning()), and makes
   // the file ready for appending. Throws JournalError with a clear message.
   explicit Journal(const std::string& dir);

@@ -67,7 +67,9 @@ std::string usage() {
          "\n"
          "SIGINT/SIGTERM: stop receiving, finish the current solve, apply what is queued,\n"
          "publish the last map, flush the log and exit 0. A second signal skips applying\n"
-         "what is queued (the solve in progress still completes).\n";
+         "what is queued (the solve in progress still completes).\n"
+         "Exit status: 0 after a signal, 1 on a start-up error (LCM, log, a corrupt or locked\n"
+         "journal), 2 on a bad command line, 3 if the journal could not be written.\n";
 }
 
 CommandLine parse_command_line(const std::vector<std::string>& args) {

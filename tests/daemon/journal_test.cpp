@@ -228,6 +228,22 @@ TEST(Journal, EmptyOrTornHeaderFileStartsFresh) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Journal, OneWriterAtATime) {
+  const std::string dir = temp_dir("lock");
+  {
+    Journal first(dir);
+    try {
+      Journal second(dir);
+      FAIL() << "second writer not refused";
+    } catch (const JournalError& e) {
+      EXPECT_EQ(std::string(e.what()),
+                "journal " + dir + "/measurements.journal: in use by another process (locked)");
+    }
+  }
+  Journal again(dir);  // released with the first
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Journal, NotADirectory) {
   const std::string dir = temp_dir("file");
   write_file(dir, "a file");
