@@ -163,6 +163,10 @@ Journal::Journal(const std::string& dir) : path_(dir + "/measurements.journal") 
   fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
   if (fd_ < 0) throw JournalError("journal " + path_ + ": cannot open: " + errno_text());
   try {
+    struct stat fst {};
+    if (::fstat(fd_, &fst) != 0 || !S_ISREG(fst.st_mode)) {
+      throw JournalError("journal " + path_ + ": not a regular file");
+    }
     // One writer per journal: a second daemon on the same file would
     // interleave records.
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {

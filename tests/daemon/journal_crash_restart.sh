@@ -14,6 +14,9 @@
 # 3. A last run finishes the stream; its final map must equal the
 #    reference's: same measurement, pose and landmark counts, certified,
 #    F equal to 1e-9 relative.
+# 4. A journal that cannot grow (ulimit -f): cplslamd exits 3 by itself, and a
+#    restart on what it wrote recovers at least every measurement of any map
+#    it published.
 #   Usage: journal_crash_restart.sh CPLSLAMD STREAM_PUBLISHER WORKDIR [KILLS] [SEED]
 # Exit 0 pass, 1 fail, 77 skipped (not root, or no `ip netns`).
 set -euo pipefail
@@ -148,4 +151,44 @@ read -r _ gm gp gl gc gf <<<"$got"
 awk -v a="$rf" -v b="$gf" 'BEGIN { d = a - b; if (d < 0) d = -d; s = a < 0 ? -a : a;
   printf "F uninterrupted %.17g, after crashes %.17g, relative difference %.3g\n", a, b, d / s;
   exit !(d <= 1e-9 * s) }' || fail "F differs by more than 1e-9 relative"
-echo "PASS: $KILLS SIGKILLs, $recoveries restarts from the journal, final map equal"
+
+# 4. A journal that cannot grow (file size limit, SIGXFSZ ignored: writes fail
+#    with EFBIG): cplslamd must stop publishing and exit 3 by itself, and no
+#    map may hold more measurements than the journal.
+J4="$WORKDIR/full-journal"
+ERR4="$WORKDIR/full.stderr"
+: >"$ERR4"
+# The log goes through a FIFO (not limited by RLIMIT_FSIZE) to a file.
+mkfifo "$WORKDIR/full.fifo"
+cat "$WORKDIR/full.fifo" >"$WORKDIR/full.jsonl" &
+cat_pid=$!
+( trap '' XFSZ; ulimit -f 8  # KiB
+  exec ip netns exec "$NS" "$CPLSLAMD" --lcm-url "$URL" --journal "$J4" --status-period 0.1 \
+    --log - >"$WORKDIR/full.fifo" 2>>"$ERR4" ) &
+daemon_pid=$!
+ip netns exec "$NS" "$PUBLISHER" --lcm-url "$URL" --poses "$POSES" --landmarks "$LANDMARKS" \
+  --timeout 30 2>/dev/null || true
+rc=0
+for _ in $(seq 1 100); do kill -0 "$daemon_pid" 2>/dev/null || break; sleep 0.1; done
+if kill -0 "$daemon_pid" 2>/dev/null; then fail "cplslamd still running after its journal failed"; fi
+wait "$daemon_pid" || rc=$?
+daemon_pid=""
+wait "$cat_pid" || true
+[ "$rc" -eq 3 ] || { cat "$ERR4"; fail "cplslamd exited $rc with an unwritable journal (want 3)"; }
+grep -q '"event":"journal_error"' "$WORKDIR/full.jsonl" || fail "no journal_error log event"
+max_m=$(grep '"event":"update"' "$WORKDIR/full.jsonl" | grep -v '"map_seq":-1' \
+          | sed 's/.*"m":\([0-9]*\).*/\1/' | sort -n | tail -1)
+size4=$(stat -c %s "$J4/measurements.journal")
+echo "unwritable journal: cplslamd exited 3; journal $size4 bytes; largest map $max_m measurements"
+grep 'journal' "$ERR4" | head -3
+[ "$size4" -le 8192 ] || fail "journal grew past the limit"
+# What it did journal is intact and covers every map it published.
+start_daemon "$J4" "$ERR4"
+for _ in $(seq 1 100); do grep -q "rebuilt the graph from" "$ERR4" && break; sleep 0.1; done
+stop_daemon
+journaled=$(sed -n 's/.*rebuilt the graph from \([0-9]*\) journaled.*/\1/p' "$ERR4" | tail -1)
+[ -n "$journaled" ] || fail "no recovery from the journal written before the failure"
+echo "restart on it: $journaled measurements recovered"
+[ -z "$max_m" ] || [ "$max_m" -le "$journaled" ] \
+  || fail "a map held $max_m measurements but only $journaled were journaled"
+echo "PASS: $KILLS SIGKILLs, $recoveries restarts from the journal, final map equal; unwritable journal -> exit 3"
