@@ -14,7 +14,10 @@
 # 3. A last run finishes the stream; its final map must equal the
 #    reference's: same measurement, pose and landmark counts, certified,
 #    F equal to 1e-9 relative.
-# 4. A journal that cannot grow (ulimit -f): cplslamd exits 3 by itself, and a
+# 4. Injected loss: the publisher skips 20 % of the first transmissions and
+#    resends from the daemon's gap reports; the final map must again equal
+#    the reference (every measurement exactly once: duplicates are rejected).
+# 5. A journal that cannot grow (ulimit -f): cplslamd exits 3 by itself, and a
 #    restart on what it wrote recovers at least every measurement of any map
 #    it published.
 #   Usage: journal_crash_restart.sh CPLSLAMD STREAM_PUBLISHER WORKDIR [KILLS] [SEED]
@@ -76,11 +79,11 @@ stop_daemon() {  # clean stop, exit 0 expected
   daemon_pid=""
   [ "$rc" -eq 0 ] || fail "cplslamd exited $rc after SIGTERM"
 }
-final_run() {  # journal-dir stderr-file -> prints the FINAL line
+final_run() {  # journal-dir stderr-file [publisher args] -> prints the FINAL line
   # The publisher listens before the daemon starts, so it also sees the map
   # published right after recovery (all it gets if the journal was complete).
   ip netns exec "$NS" "$PUBLISHER" --lcm-url "$URL" --poses "$POSES" --landmarks "$LANDMARKS" \
-    --wait-final --timeout 90 >"$WORKDIR/final.out" &
+    --wait-final --timeout 90 "${@:3}" >"$WORKDIR/final.out" 2>>"$2" &
   publisher_pid=$!
   sleep 0.5
   start_daemon "$1" "$2"
@@ -152,7 +155,18 @@ awk -v a="$rf" -v b="$gf" 'BEGIN { d = a - b; if (d < 0) d = -d; s = a < 0 ? -a 
   printf "F uninterrupted %.17g, after crashes %.17g, relative difference %.3g\n", a, b, d / s;
   exit !(d <= 1e-9 * s) }' || fail "F differs by more than 1e-9 relative"
 
-# 4. A journal that cannot grow (file size limit, SIGXFSZ ignored: writes fail
+# 4. Injected loss: 20 % of the first transmissions skipped, resent from the
+#    daemon's gap reports.
+lossy=$(final_run "$WORKDIR/lossy-journal" "$WORKDIR/lossy.stderr" --drop 0.2)
+grep 'stream_publisher' "$WORKDIR/lossy.stderr"
+echo "with 20 % loss and resends: $lossy"
+read -r _ lm lp ll lc lf <<<"$lossy"
+[ "$lm" = "$rm" ] && [ "$lp" = "$rp" ] && [ "$ll" = "$rl" ] && [ "$lc" = 1 ] \
+  || fail "lossy run's map differs in size or certification: $lossy vs $ref"
+awk -v a="$rf" -v b="$lf" 'BEGIN { d = a - b; if (d < 0) d = -d; s = a < 0 ? -a : a;
+  exit !(d <= 1e-9 * s) }' || fail "lossy run's F differs by more than 1e-9 relative"
+
+# 5. A journal that cannot grow (file size limit, SIGXFSZ ignored: writes fail
 #    with EFBIG): cplslamd must stop publishing and exit 3 by itself, and no
 #    map may hold more measurements than the journal.
 J4="$WORKDIR/full-journal"
@@ -191,4 +205,4 @@ journaled=$(sed -n 's/.*rebuilt the graph from \([0-9]*\) journaled.*/\1/p' "$ER
 echo "restart on it: $journaled measurements recovered"
 [ -z "$max_m" ] || [ "$max_m" -le "$journaled" ] \
   || fail "a map held $max_m measurements but only $journaled were journaled"
-echo "PASS: $KILLS SIGKILLs, $recoveries restarts from the journal, final map equal; unwritable journal -> exit 3"
+echo "PASS: $KILLS SIGKILLs, $recoveries restarts from the journal, final map equal; 20 % loss recovered from gap reports; unwritable journal -> exit 3"

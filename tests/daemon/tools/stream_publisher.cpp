@@ -4,18 +4,27 @@
 // and with --wait-final waits for the map that holds every measurement and
 // prints one line:
 //   FINAL <num_measurements> <num_poses> <num_landmarks> <certified 0|1> <objective %.17g>
+// With --drop P, each measurement's first transmission is skipped with
+// probability P (a deterministic hash of its sequence number: injected loss),
+// and --wait-final resends whatever the daemon's gap_report_t says is missing
+// (the missing ranges, and everything above the highest sequence received)
+// until the map holds every measurement.
 // Exit 0 on success, 1 on failure or timeout, 2 on bad usage.
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <lcm/lcm-cpp.hpp>
 
 #include <cplslam/certified_map_t.hpp>
+#include <cplslam/gap_report_t.hpp>
 #include <cplslam/status_t.hpp>
 
 #include "test_graph.h"
@@ -38,6 +47,15 @@ struct Received {
     std::lock_guard<std::mutex> lock(mutex);
     have_status = true;
   }
+  bool have_gaps = false;
+  int gap_reports = 0;
+  cplslam::gap_report_t gaps;
+  void on_gaps(const lcm::ReceiveBuffer*, const std::string&, const cplslam::gap_report_t* g) {
+    std::lock_guard<std::mutex> lock(mutex);
+    gaps = *g;
+    have_gaps = true;
+    ++gap_reports;
+  }
 };
 
 }  // namespace
@@ -49,6 +67,7 @@ int main(int argc, char** argv) {
   double timeout_s = 60;
   long pace_us = 1000;
   bool wait_final = false;
+  double drop = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -68,11 +87,13 @@ int main(int argc, char** argv) {
       timeout_s = std::atof(value().c_str());
     } else if (a == "--pace-us") {
       pace_us = std::atol(value().c_str());
+    } else if (a == "--drop") {
+      drop = std::atof(value().c_str());
     } else if (a == "--wait-final") {
       wait_final = true;
     } else {
       std::cerr << "usage: cplslam_stream_publisher [--lcm-url URL] [--poses N] [--landmarks K]"
-                   " [--pace-us US] [--timeout SECONDS] [--wait-final]\n";
+                   " [--pace-us US] [--timeout SECONDS] [--wait-final] [--drop P]\n";
       return 2;
     }
   }
@@ -86,6 +107,7 @@ int main(int argc, char** argv) {
   Received rx;
   lcm.subscribe("CPLSLAM_MAP", &Received::on_map, &rx);
   lcm.subscribe("CPLSLAM_STATUS", &Received::on_status, &rx);
+  lcm.subscribe("CPLSLAM_GAPS", &Received::on_gaps, &rx);
   const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                            std::chrono::duration<double>(timeout_s));
   auto pump_until = [&](auto done) {
@@ -110,16 +132,77 @@ int main(int argc, char** argv) {
     lcm.handleTimeout(0);
     std::this_thread::sleep_for(std::chrono::microseconds(pace_us));
   };
-  for (const auto& m : stream.poses) {
-    lcm.publish("CPLSLAM_POSE", &m);
+  // Sequence numbers are 0 .. total-1 in stream order (see circle_stream).
+  auto send = [&](std::int64_t seq) {
+    const auto np = static_cast<std::int64_t>(stream.poses.size());
+    if (seq < np) {
+      lcm.publish("CPLSLAM_POSE", &stream.poses[static_cast<std::size_t>(seq)]);
+    } else {
+      lcm.publish("CPLSLAM_LANDMARK", &stream.landmarks[static_cast<std::size_t>(seq - np)]);
+    }
     pace();
+  };
+  auto dropped = [&](std::int64_t seq) {  // deterministic pseudo-random loss
+    std::uint64_t h = static_cast<std::uint64_t>(seq) * 0x9E3779B97F4A7C15ull;
+    h ^= h >> 29;
+    h *= 0xBF58476D1CE4E5B9ull;
+    h ^= h >> 32;
+    return static_cast<double>(h % 1000000) / 1e6 < drop;
+  };
+  std::int64_t skipped = 0;
+  for (std::int64_t seq = 0; seq < total; ++seq) {
+    if (drop > 0 && dropped(seq)) {
+      ++skipped;
+      continue;
+    }
+    send(seq);
   }
-  for (const auto& m : stream.landmarks) {
-    lcm.publish("CPLSLAM_LANDMARK", &m);
-    pace();
-  }
-  std::cerr << "stream_publisher: sent " << total << " measurements\n";
+  std::cerr << "stream_publisher: sent " << total - skipped << " of " << total
+            << " measurements (" << skipped << " dropped on purpose)\n";
   if (!wait_final) return 0;
+
+  // Resend what the gap reports say is missing until the map is complete.
+  std::int64_t resent = 0;
+  int rounds = 0;
+  for (;;) {
+    const int seen_reports = [&] {
+      std::lock_guard<std::mutex> lock(rx.mutex);
+      return rx.gap_reports;
+    }();
+    if (!pump_until([&] {
+          return (rx.have_map && rx.map.num_measurements == total) ||
+                 rx.gap_reports >= seen_reports + 2;  // a report after the last resend
+        })) {
+      break;
+    }
+    std::vector<std::int64_t> missing;
+    {
+      std::lock_guard<std::mutex> lock(rx.mutex);
+      if (rx.have_map && rx.map.num_measurements == total) break;
+      std::int64_t lowest = 0, highest = -1;
+      for (int i = 0; i < rx.gaps.num_sources; ++i) {
+        if (rx.gaps.source[static_cast<std::size_t>(i)] != 21) continue;
+        lowest = rx.gaps.lowest[static_cast<std::size_t>(i)];
+        highest = rx.gaps.highest[static_cast<std::size_t>(i)];
+      }
+      for (std::int64_t s = 0; s < std::min<std::int64_t>(lowest, total); ++s) missing.push_back(s);
+      for (int i = 0; i < rx.gaps.num_ranges; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        if (rx.gaps.range_source[k] != 21) continue;
+        for (std::int64_t s = rx.gaps.range_first[k]; s <= rx.gaps.range_last[k]; ++s) {
+          missing.push_back(s);
+        }
+      }
+      for (std::int64_t s = highest + 1; s < total; ++s) missing.push_back(s);
+    }
+    ++rounds;
+    for (std::int64_t s : missing) send(s);
+    resent += static_cast<std::int64_t>(missing.size());
+  }
+  if (drop > 0) {
+    std::cerr << "stream_publisher: resent " << resent << " measurements in " << rounds
+              << " rounds from gap reports\n";
+  }
 
   if (!pump_until([&] { return rx.have_map && rx.map.num_measurements == total; })) {
     std::lock_guard<std::mutex> lock(rx.mutex);
