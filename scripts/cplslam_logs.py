@@ -166,6 +166,36 @@ def gauge_aligned(est, reference_ids=None):
     return in_frame_of(est, ids[0])
 
 
+def best_fit_aligned(est, reference):
+    """`est` moved by the rigid planar motion that best fits its positions onto
+    `reference`'s over their common pose ids (least squares, 2D Kabsch)."""
+    common = sorted(set(est.poses) & set(reference.poses))
+    if not common:
+        raise ValueError("no pose in common to align")
+    n = len(common)
+    ax = sum(est.poses[k][0] for k in common) / n
+    ay = sum(est.poses[k][1] for k in common) / n
+    bx = sum(reference.poses[k][0] for k in common) / n
+    by = sum(reference.poses[k][1] for k in common) / n
+    dot = cross = 0.0
+    for k in common:
+        px, py = est.poses[k][0] - ax, est.poses[k][1] - ay
+        qx, qy = reference.poses[k][0] - bx, reference.poses[k][1] - by
+        dot += px * qx + py * qy
+        cross += px * qy - py * qx
+    phi = math.atan2(cross, dot)
+    c, s = math.cos(phi), math.sin(phi)
+
+    def point(x, y):
+        dx, dy = x - ax, y - ay
+        return (c * dx - s * dy + bx, s * dx + c * dy + by)
+
+    poses = {k: (*point(x, y), math.atan2(math.sin(th + phi), math.cos(th + phi)))
+             for k, (x, y, th) in est.poses.items()}
+    landmarks = {k: point(x, y) for k, (x, y) in est.landmarks.items()}
+    return Estimate(poses, landmarks, dict(est.info))
+
+
 def ate_rmse(a, b):
     """Root mean square position difference over the poses both estimates have."""
     common = sorted(set(a.poses) & set(b.poses))

@@ -35,15 +35,18 @@ done
 [ -r "$INPUT" ] || { echo "demo: cannot read $INPUT" >&2; exit 1; }
 
 mkdir -p "$OUT"
-rm -f "$OUT/cplslamd.jsonl" "$OUT/latency.jsonl"
+rm -f "$OUT/cplslamd.jsonl" "$OUT/latency.jsonl" "$OUT/map.lcmlog" "$OUT/recorder.out"
 # ttl=0: never leaves the host; a 4 MiB receive buffer, since LCM over UDP
 # silently drops a message larger than the socket buffer (big maps).
 URL='udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304'
 RUN=()
 NS=""
 daemon_pid=""
+recorder_pid=""
 cleanup() {
-  if [ -n "$daemon_pid" ] && kill -0 "$daemon_pid" 2>/dev/null; then kill -KILL "$daemon_pid" 2>/dev/null || true; fi
+  for pid in $daemon_pid $recorder_pid; do
+    if kill -0 "$pid" 2>/dev/null; then kill -KILL "$pid" 2>/dev/null || true; fi
+  done
   if [ -n "$NS" ]; then ip netns delete "$NS" 2>/dev/null || true; fi
 }
 trap cleanup EXIT
@@ -55,6 +58,23 @@ if [ "$(id -u)" -eq 0 ] && command -v ip >/dev/null 2>&1 && ip netns add "cplsla
   echo "demo: private network namespace $NS, $URL"
 else
   echo "demo: $URL (ttl=0: this host only)"
+fi
+
+# The venv's Python (scripts/setup_python.sh) records the last certified_map_t
+# message itself, decoded later with the lcm-gen Python types for map.png.
+PY="${CPLSLAM_PYTHON:-$BUILD_DIR/venv/bin/python}"
+HAVE_PY=0
+if [ -x "$PY" ] && "$PY" -c "import lcm, matplotlib" 2>/dev/null; then HAVE_PY=1; fi
+if [ "$HAVE_PY" = 1 ]; then
+  "${RUN[@]}" "$PY" "$ROOT/scripts/record_last_map.py" --lcm-url "$URL" --output "$OUT/map.lcmlog" \
+    >"$OUT/recorder.out" 2>"$OUT/recorder.stderr" &
+  recorder_pid=$!  # ip netns exec execs the command: this is the recorder itself
+  ready=""
+  for _ in $(seq 300); do
+    if grep -q '^ready' "$OUT/recorder.out" 2>/dev/null; then ready=ready; break; fi
+    sleep 0.1
+  done
+  [ "${ready:-}" = ready ] || { echo "demo: map recorder did not start, see $OUT/recorder.stderr" >&2; exit 1; }
 fi
 
 "${RUN[@]}" "$DAEMON" --lcm-url "$URL" --log "$OUT/cplslamd.jsonl" --status-period 0.5 \
@@ -69,25 +89,32 @@ echo "demo: streaming $(basename "$INPUT") in lock-step, one measurement_batch_t
 kill -INT "$daemon_pid"
 wait "$daemon_pid" || { echo "demo: cplslamd exited with an error, see $OUT/cplslamd.stderr" >&2; exit 1; }
 daemon_pid=""
+if [ -n "$recorder_pid" ]; then
+  sleep 0.2  # the daemon's last map is in flight
+  kill -INT "$recorder_pid"
+  wait "$recorder_pid" || echo "demo: the map recorder saw no map, see $OUT/recorder.stderr" >&2
+  recorder_pid=""
+fi
 
 python3 "$ROOT/scripts/demo_summary.py" --log "$OUT/cplslamd.jsonl" --latency "$OUT/latency.jsonl" \
   --map "$OUT/map.g2o" --tum "$OUT/map.tum"
 echo "demo: results in $OUT (map.g2o, map.tum, cplslamd.jsonl, latency.jsonl)"
 
-# Pictures (scripts/plot_*.py) with the Python venv of scripts/setup_python.sh;
-# ground truth drawn when INPUT.tum (and INPUT.landmarks.txt) lie beside the input.
-PY="${CPLSLAM_PYTHON:-$BUILD_DIR/venv/bin/python}"
-if [ -x "$PY" ] && "$PY" -c "import matplotlib" 2>/dev/null; then
+# Pictures (scripts/plot_*.py) with the venv's Python; ground truth drawn when
+# INPUT.tum (and INPUT.landmarks.txt) lie beside the input.
+if [ "$HAVE_PY" = 1 ]; then
   TRUTH=()
   if [ -r "${INPUT%.g2o}.tum" ]; then
     TRUTH+=(--ground-truth "${INPUT%.g2o}.tum")
     if [ -r "${INPUT%.g2o}.landmarks.txt" ]; then TRUTH+=(--ground-truth-landmarks "${INPUT%.g2o}.landmarks.txt"); fi
   fi
-  "$PY" "$ROOT/scripts/plot_map.py" --map "$OUT/map.g2o" "${TRUTH[@]}" --output "$OUT/map.png"
+  MAP=(--map "$OUT/map.g2o")
+  if [ -s "$OUT/map.lcmlog" ]; then MAP=(--map-log "$OUT/map.lcmlog" --lcmtypes "$BUILD_DIR/lcmtypes/python"); fi
+  "$PY" "$ROOT/scripts/plot_map.py" "${MAP[@]}" "${TRUTH[@]}" --output "$OUT/map.png"
   "$PY" "$ROOT/scripts/plot_latency.py" --log "$OUT/cplslamd.jsonl" --latency "$OUT/latency.jsonl" \
     --output "$OUT/latency.png"
   "$PY" "$ROOT/scripts/plot_certification.py" --log "$OUT/cplslamd.jsonl" --output "$OUT/certification.png"
-  echo "demo: pictures in $OUT (map.png, latency.png, certification.png)"
+  echo "demo: pictures in $OUT (map.png from the certified_map_t message, latency.png, certification.png)"
 else
-  echo "demo: pictures skipped: no Python with matplotlib at $PY (run scripts/setup_python.sh)"
+  echo "demo: pictures skipped: no Python with lcm and matplotlib at $PY (run scripts/setup_python.sh)"
 fi

@@ -3,8 +3,9 @@
 
 The map comes from g2o vertices (--map, e.g. cplslam-replay --final-map) or from the
 last certified_map_t of an LCM log (--map-log, decoded with the lcm-gen Python types).
-Both are drawn in the gauge of the solver: the first pose at the origin with heading 0;
-the ground truth is transformed into its own first pose's frame, which is the same gauge.
+The map is drawn in the gauge of the solver (the first pose at the origin, heading 0);
+the ground truth is moved onto it by the rigid motion that best fits the trajectories
+(least squares over all poses), so drift shows as it is rather than as a rotation.
 """
 import argparse
 import sys
@@ -77,7 +78,7 @@ def main():
             truth = logs.Estimate(logs.read_tum(args.ground_truth))
             if args.ground_truth_landmarks:
                 truth.landmarks = logs.read_landmarks_txt(args.ground_truth_landmarks)
-            truth = logs.gauge_aligned(truth, est.poses)
+            truth = logs.best_fit_aligned(truth, est)
         draw(est, truth, args.output, title_of(est))
     except (OSError, ValueError) as e:
         sys.exit(f"plot_map: {e}")
