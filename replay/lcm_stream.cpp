@@ -90,10 +90,59 @@ Streamer::Streamer(lcm::LCM* live, lcm::LCM* log, StreamOptions options)
   if (!opt_.progress_out) opt_.progress_out = &std::cerr;
   tty_ = opt_.progress_out == &std::cerr && isatty(STDERR_FILENO);
   if (live_) sub_ = live_->subscribe(opt_.channels.map, &Streamer::on_map, this);
+  if (live_ && opt_.resend) gap_sub_ = live_->subscribe(opt_.channels.gaps, &Streamer::on_gaps, this);
+  drop_state_ = opt_.drop_seed * 0x9E3779B97F4A7C15ull + 1;
 }
 
 Streamer::~Streamer() {
   if (live_ && sub_) live_->unsubscribe(sub_);
+  if (live_ && gap_sub_) live_->unsubscribe(gap_sub_);
+}
+
+bool Streamer::drop_first_transmission() {
+  if (opt_.drop <= 0) return false;
+  // xorshift64*: a deterministic stream for a seed, independent of libstdc++.
+  drop_state_ ^= drop_state_ >> 12;
+  drop_state_ ^= drop_state_ << 25;
+  drop_state_ ^= drop_state_ >> 27;
+  const double u = static_cast<double>((drop_state_ * 2685821657736338717ull) >> 11) * 0x1.0p-53;
+  return u < opt_.drop;
+}
+
+void Streamer::resend(std::int64_t sequence) {
+  const std::int64_t k = sequence - opt_.first_sequence;
+  if (k < 0 || k >= static_cast<std::int64_t>(sent_.size())) return;  // not ours
+  Sent& m = sent_[static_cast<std::size_t>(k)];
+  const double t = clock_s();
+  if (t - m.sent_s < opt_.resend_after_s) return;  // sent recently: may be in flight
+  m.sent_s = t;
+  if (m.is_pose) {
+    if (live_->publish(opt_.channels.pose, &m.pose) != 0) throw std::runtime_error("LCM resend failed");
+  } else if (live_->publish(opt_.channels.landmark, &m.landmark) != 0) {
+    throw std::runtime_error("LCM resend failed");
+  }
+  ++summary_.resent;
+}
+
+// The documented protocol (lcmtypes/gap_report_t.lcm): resend every missing
+// range of our source, and whatever we sent outside [lowest, highest].
+void Streamer::on_gaps(const lcm::ReceiveBuffer*, const std::string&, const gap_report_t* msg) {
+  ++summary_.gap_reports;
+  const std::int64_t last = opt_.first_sequence + static_cast<std::int64_t>(sent_.size()) - 1;
+  bool ours = false;
+  for (std::int32_t i = 0; i < msg->num_sources; ++i) {
+    if (msg->source[i] != opt_.source) continue;
+    ours = true;
+    for (std::int64_t q = opt_.first_sequence; q < msg->lowest[i]; ++q) resend(q);
+    for (std::int64_t q = msg->highest[i] + 1; q <= last; ++q) resend(q);
+  }
+  for (std::int32_t j = 0; j < msg->num_ranges; ++j) {
+    if (msg->range_source[j] != opt_.source) continue;
+    for (std::int64_t q = msg->range_first[j]; q <= msg->range_last[j]; ++q) resend(q);
+  }
+  // Nothing of ours arrived yet: all of it is missing.
+  if (!ours)
+    for (std::int64_t q = opt_.first_sequence; q <= last; ++q) resend(q);
 }
 
 double Streamer::clock_s() const {
@@ -105,7 +154,9 @@ double Streamer::clock_s() const {
 
 template <class Msg>
 void Streamer::publish(const std::string& channel, const Msg& msg) {
-  if (live_ && live_->publish(channel, &msg) != 0)
+  if (live_ && drop_first_transmission()) {
+    ++summary_.dropped;
+  } else if (live_ && live_->publish(channel, &msg) != 0)
     throw std::runtime_error("LCM publish on " + channel + " failed");
   if (log_ && log_->publish(channel, &msg) != 0)
     throw std::runtime_error("LCM log write on " + channel + " failed");
@@ -205,6 +256,7 @@ StreamSummary Streamer::run(const std::vector<Step>& steps) {
   summary_ = StreamSummary{};
   summary_.steps = steps.size();
   records_.assign(steps.size(), StepRecord{});
+  sent_.clear();
   first_unresolved_ = 0;
   processed_ = 0;
   std::int64_t seq = opt_.first_sequence;
@@ -236,12 +288,14 @@ StreamSummary Streamer::run(const std::vector<Step>& steps) {
       r.sent_s = t;
       auto send_pose = [&](const PoseMeasurement& m) {
         const pose_measurement_t msg = to_message(m, opt_.source, seq++, utime);
+        sent_.push_back({true, msg, {}, t});
         if (opt_.batch > 0) batch.poses.push_back(msg); else publish(opt_.channels.pose, msg);
       };
       for (const auto& m : s.odometry) send_pose(m);
       for (const auto& m : s.loop_closures) send_pose(m);
       for (const auto& m : s.landmarks) {
         const landmark_measurement_t msg = to_message(m, opt_.source, seq++, utime);
+        sent_.push_back({false, {}, msg, t});
         if (opt_.batch > 0) batch.landmarks.push_back(msg); else publish(opt_.channels.landmark, msg);
       }
       r.last_sequence = seq - 1;
@@ -331,7 +385,9 @@ void Streamer::print_summary(std::ostream& out, const StreamSummary& s) {
       << "  maps received    " << s.maps_received << " (" << s.maps_certified << " certified, "
       << s.maps_foreign << " for other sources)\n"
       << "  steps in a map   " << s.steps_with_map << "/" << s.steps_sent << "\n"
-      << "  lockstep timeouts " << s.lockstep_timeouts << "\n";
+      << "  lockstep timeouts " << s.lockstep_timeouts << "\n"
+      << "  resent           " << s.resent << " (gap reports " << s.gap_reports << ", dropped on purpose "
+      << s.dropped << ")\n";
   if (s.steps_with_map > 0)
     out << "  latency [ms]     min " << 1e3 * s.latency_min_s << ", median " << 1e3 * s.latency_median_s
         << ", p95 " << 1e3 * s.latency_p95_s << ", max " << 1e3 * s.latency_max_s << "\n";

@@ -12,6 +12,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include <cplslam/certified_map_t.hpp>
+#include <cplslam/gap_report_t.hpp>
 #include <cplslam/landmark_measurement_t.hpp>
 #include <cplslam/measurement_batch_t.hpp>
 #include <cplslam/pose_measurement_t.hpp>
@@ -27,6 +28,7 @@ struct Channels {
   std::string landmark = "CPLSLAM_LANDMARK";
   std::string batch = "CPLSLAM_BATCH";
   std::string map = "CPLSLAM_MAP";
+  std::string gaps = "CPLSLAM_GAPS";  // in: gap_report_t (what the daemon is missing)
 };
 
 // Microseconds since the Unix epoch (system clock).
@@ -57,6 +59,14 @@ struct StreamOptions {
   double lockstep_timeout_s = 10.0; // per send; a timeout is reported, not fatal
   std::size_t batch = 0;            // > 0: K steps per measurement_batch_t
   double drain_s = 5.0;             // after the last send, wait up to this for maps
+  // Resend what gap_report_t says the daemon is missing (and what it has not
+  // seen after resend_after_s), as single pose/landmark messages.
+  bool resend = true;
+  double resend_after_s = 0.5;
+  // Fault injection for tests: skip the live first transmission of a message
+  // with this probability (the log, if any, still gets it).
+  double drop = 0.0;
+  std::uint64_t drop_seed = 1;
   bool progress = true;             // progress lines on `progress_out`
   std::ostream* progress_out = nullptr;  // default std::cerr
 };
@@ -79,6 +89,7 @@ struct StreamSummary {
   std::size_t steps = 0, steps_sent = 0, messages = 0, measurements = 0;
   std::size_t maps_received = 0, maps_certified = 0, maps_foreign = 0;
   std::size_t steps_with_map = 0, lockstep_timeouts = 0;
+  std::size_t dropped = 0, resent = 0, gap_reports = 0;
   double elapsed_s = 0.0;
   double latency_min_s = 0, latency_median_s = 0, latency_p95_s = 0, latency_max_s = 0;
   std::int64_t last_map_sequence = -1;
@@ -106,6 +117,9 @@ class Streamer {
 
  private:
   void on_map(const lcm::ReceiveBuffer* rbuf, const std::string& channel, const certified_map_t* msg);
+  void on_gaps(const lcm::ReceiveBuffer* rbuf, const std::string& channel, const gap_report_t* msg);
+  void resend(std::int64_t sequence);
+  bool drop_first_transmission();
   template <class Msg>
   void publish(const std::string& channel, const Msg& msg);
   void pump(double seconds);                     // handle incoming maps for up to `seconds`
@@ -117,6 +131,16 @@ class Streamer {
   lcm::LCM* log_;
   StreamOptions opt_;
   lcm::Subscription* sub_ = nullptr;
+  lcm::Subscription* gap_sub_ = nullptr;
+  // Every measurement sent, by sequence - first_sequence, for resending.
+  struct Sent {
+    bool is_pose = true;
+    pose_measurement_t pose;
+    landmark_measurement_t landmark;
+    double sent_s = 0.0;  // last (re)transmission, steady clock
+  };
+  std::vector<Sent> sent_;
+  std::uint64_t drop_state_ = 0;
   std::vector<StepRecord> records_;
   std::size_t first_unresolved_ = 0;  // first sent step without a map
   std::size_t processed_ = 0;         // steps [0, processed_) have been sent

@@ -81,6 +81,10 @@ Stream:
   --final-map FILE         write the last map received (VERTEX_SE2 / VERTEX_XY lines,
                            certificate in '#' lines); exit code 3 if none arrived
   --channel-pose / --channel-landmark / --channel-batch / --channel-map NAME
+  --channel-gaps NAME      gap_report_t from the daemon (CPLSLAM_GAPS): what it reports
+                           missing is resent (--no-resend to switch off)
+  --drop P                 testing: skip the live first transmission of a message with
+                           probability P (seeded by --seed); resending repairs it
   --quiet                  no progress lines
   --dry-run                load, print the online order's counts, send nothing
 
@@ -107,14 +111,14 @@ struct Args {
   std::exit(2);
 }
 
-const std::vector<std::string> kBoolFlags = {"--lockstep", "--stream", "--quiet", "--dry-run", "--help", "-h"};
+const std::vector<std::string> kBoolFlags = {"--lockstep", "--stream", "--quiet", "--dry-run", "--no-resend", "--help", "-h"};
 const std::vector<std::string> kValueFlags = {
     "--input", "--rawlog", "--simulate", "--n", "--landmarks", "--p-loop", "--p-landmark", "--sigma-t",
     "--sigma-r", "--sigma-l", "--tau", "--kappa", "--nu", "--seed", "--grid", "--cell",
     "--landmark-range", "--output", "--ground-truth", "--landmarks-truth", "--odometry-sigma-xy",
     "--odometry-sigma-theta", "--range-sigma", "--yaw-sigma", "--first-pose-id", "--lcm-url", "--rate",
     "--timeout", "--batch", "--source", "--first-sequence", "--order", "--drain", "--write-log",
-    "--latency", "--final-map", "--channel-pose", "--channel-landmark", "--channel-batch", "--channel-map"};
+    "--latency", "--final-map", "--channel-pose", "--channel-landmark", "--channel-batch", "--channel-map", "--channel-gaps", "--drop"};
 
 Args parse_args(int argc, char** argv) {
   Args a;
@@ -313,6 +317,13 @@ int run(int argc, char** argv) {
   if (auto v = a.get("--channel-landmark")) so.channels.landmark = *v;
   if (auto v = a.get("--channel-batch")) so.channels.batch = *v;
   if (auto v = a.get("--channel-map")) so.channels.map = *v;
+  if (auto v = a.get("--channel-gaps")) so.channels.gaps = *v;
+  so.resend = !a.has("--no-resend");
+  if (auto v = a.get("--drop")) {
+    so.drop = to_double("--drop", *v);
+    if (!(so.drop >= 0 && so.drop < 1)) usage_error("--drop must be in [0, 1)");
+  }
+  if (auto v = a.get("--seed")) so.drop_seed = static_cast<std::uint64_t>(to_int("--seed", *v));
   so.progress = !quiet;
   if (so.rate_hz < 0) usage_error("--rate must be >= 0");
   if (so.lockstep_timeout_s <= 0) usage_error("--timeout must be > 0");

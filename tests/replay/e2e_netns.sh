@@ -6,6 +6,9 @@
 # cplslam-solve (same objective, same poses after a rigid alignment).
 #
 # usage: e2e_netns.sh REPLAY DAEMON SOLVE DATASET...
+# Environment: REPLAY_ARGS / DAEMON_ARGS, extra arguments (word-split), e.g. a
+# lossy stream: REPLAY_ARGS="--batch 1 --drop 0.05" DAEMON_ARGS="--status-period 0.2"
+# (the replayer resends what the daemon's gap reports say is missing).
 # Exit 77 (skipped) when not root or without iproute2 / python3.
 set -euo pipefail
 
@@ -42,12 +45,14 @@ status=0
 for DATASET in "$@"; do
   name=$(basename "$DATASET")
   echo "== $name"
-  ip netns exec "$NS" "$DAEMON" --lcm-url "$URL" --status-period 0 >"$TMP/daemon.out" 2>&1 &
+  # shellcheck disable=SC2086  # extra arguments are meant to be word-split
+  ip netns exec "$NS" "$DAEMON" --lcm-url "$URL" ${DAEMON_ARGS:---status-period 0} >"$TMP/daemon.out" 2>&1 &
   DPID=$!
   sleep 1
   set +e
+  # shellcheck disable=SC2086
   ip netns exec "$NS" "$REPLAY" "$DATASET" --lcm-url "$URL" --lockstep --timeout 60 --quiet \
-    --final-map "$TMP/map.g2o" --latency "$TMP/latency.jsonl" 2>"$TMP/replay.err"
+    --final-map "$TMP/map.g2o" --latency "$TMP/latency.jsonl" ${REPLAY_ARGS:-} 2>"$TMP/replay.err"
   rc=$?
   set -e
   kill -INT "$DPID"
@@ -60,6 +65,15 @@ for DATASET in "$@"; do
     status=1
     continue
   fi
+  case " ${REPLAY_ARGS:-} " in
+    *" --drop "*)  # the loss must have happened and been repaired by resending
+      read -r resent dropped < <(sed -n 's/^ *resent *\([0-9]*\) .*dropped on purpose \([0-9]*\).*/\1 \2/p' "$TMP/replay.err")
+      if [ -z "${dropped:-}" ] || [ "$dropped" -eq 0 ] || [ "$resent" -lt "$dropped" ]; then
+        echo "FAIL $name: expected resends to cover the dropped messages (resent ${resent:-?}, dropped ${dropped:-?})"
+        status=1
+        continue
+      fi ;;
+  esac
   set +e
   "$SOLVE" "$DATASET" --json --output "$TMP/batch.g2o" >"$TMP/batch.json"
   src=$?

@@ -42,6 +42,15 @@ if(TARGET cplslam-replay AND TARGET cplslamd AND TARGET cplslam-solve AND TARGET
       ${CPLSLAM_DATASET_DIR}/intel.g2o ${CPLSLAM_DATASET_DIR}/victoriaPark.g2o)
   set_tests_properties(replay_e2e_netns_lockstep PROPERTIES
     LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 1800 RUN_SERIAL TRUE)
+  # 5 % of the first transmissions dropped on purpose: the replayer resends what
+  # the daemon's gap reports list, and the final map is still the batch optimum.
+  add_test(NAME replay_e2e_netns_loss_resend
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/e2e_netns.sh
+      $<TARGET_FILE:cplslam-replay> $<TARGET_FILE:cplslamd> $<TARGET_FILE:cplslam-solve>
+      ${CPLSLAM_DATASET_DIR}/MITb.g2o)
+  set_tests_properties(replay_e2e_netns_loss_resend PROPERTIES
+    ENVIRONMENT "REPLAY_ARGS=--batch 1 --drop 0.05 --seed 5;DAEMON_ARGS=--status-period 0.2"
+    LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
 
 # A rawlog written by MRPT's simul-landmarks (mrpt-apps): load, write g2o, solve.
