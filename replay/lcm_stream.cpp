@@ -115,6 +115,8 @@ void Streamer::resend(std::int64_t sequence) {
   Sent& m = sent_[static_cast<std::size_t>(k)];
   const double t = clock_s();
   if (t - m.sent_s < opt_.resend_after_s) return;  // sent recently: may be in flight
+  if (resend_budget_ == 0) return;  // paced: the rest waits for the next report
+  --resend_budget_;
   m.sent_s = t;
   if (m.is_pose) {
     if (live_->publish(opt_.channels.pose, &m.pose) != 0) throw std::runtime_error("LCM resend failed");
@@ -128,6 +130,7 @@ void Streamer::resend(std::int64_t sequence) {
 // range of our source, and whatever we sent outside [lowest, highest].
 void Streamer::on_gaps(const lcm::ReceiveBuffer*, const std::string&, const gap_report_t* msg) {
   ++summary_.gap_reports;
+  resend_budget_ = kResendsPerReport;
   const std::int64_t last = opt_.first_sequence + static_cast<std::int64_t>(sent_.size()) - 1;
   bool ours = false;
   for (std::int32_t i = 0; i < msg->num_sources; ++i) {

@@ -140,6 +140,10 @@ class Streamer {
     double sent_s = 0.0;  // last (re)transmission, steady clock
   };
   std::vector<Sent> sent_;
+  // Resends per gap report: a burst of resends into a receiver that just lost a
+  // burst would be lost again.
+  static constexpr std::size_t kResendsPerReport = 200;
+  std::size_t resend_budget_ = 0;
   std::uint64_t drop_state_ = 0;
   std::vector<StepRecord> records_;
   std::size_t first_unresolved_ = 0;  // first sent step without a map

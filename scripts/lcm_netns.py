@@ -45,6 +45,18 @@ class PrivateNetns:
         return False
 
 
+def _rss_mb(pid):
+    """Resident memory of a process in MB (0 if it is gone)."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return 0.0
+
+
 def _stop(proc, what, timeout=30):
     """SIGINT, then wait; returns the exit code (kills and raises after timeout)."""
     if proc.poll() is None:
@@ -62,6 +74,14 @@ def run_lockstep(build_dir, dataset, outdir, timeout_s=30, quiet=True):
     step (so the daemon solves once per pose, as iSAM2 updates once). Writes into outdir:
     cplslamd.jsonl (daemon log), latency.jsonl (replayer), map.g2o (--final-map),
     map.lcmlog (the last certified_map_t), *.stderr. Returns outdir's paths as a dict."""
+    return run_stream(build_dir, dataset, outdir, ["--lockstep", "--batch", "1", "--timeout", str(timeout_s)],
+                      quiet=quiet)
+
+
+def run_stream(build_dir, dataset, outdir, replay_args, quiet=True):
+    """As run_lockstep, with the replayer's pacing given by `replay_args` (e.g.
+    ["--rate", "100"], or [] for as fast as possible). Also samples the daemon's
+    peak resident memory (paths["daemon_peak_rss_mb"])."""
     daemon = os.path.join(build_dir, "daemon", "cplslamd")
     replay = os.path.join(build_dir, "replay", "cplslam-replay")
     for b in (daemon, replay):
@@ -85,12 +105,20 @@ def run_lockstep(build_dir, dataset, outdir, timeout_s=30, quiet=True):
             daemon_proc = subprocess.Popen(ns.exec_prefix() + [daemon, "--lcm-url", URL, "--log", paths["log"],
                                            "--status-period", "0.5"], stderr=derr)
             time.sleep(0.5)  # let the daemon open its socket
-            cmd = ns.exec_prefix() + [replay, dataset, "--lcm-url", URL, "--lockstep", "--batch", "1",
-                                      "--timeout", str(timeout_s),
+            cmd = ns.exec_prefix() + [replay, dataset, "--lcm-url", URL, *replay_args,
                                       "--latency", paths["latency"], "--final-map", paths["map"]]
             if quiet:
                 cmd.append("--quiet")
-            r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            out_path = os.path.join(outdir, "replay.out")  # a file: a pipe could fill and block
+            with open(out_path, "w") as out:
+                replay_proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, text=True)
+                paths["daemon_peak_rss_mb"] = 0.0
+                while replay_proc.poll() is None:
+                    paths["daemon_peak_rss_mb"] = max(paths["daemon_peak_rss_mb"], _rss_mb(daemon_proc.pid))
+                    time.sleep(0.05)
+            r = replay_proc
+            with open(out_path) as f:
+                r.stdout = f.read()
             paths["replay_output"] = r.stdout
             if r.returncode != 0:
                 raise RuntimeError(f"cplslam-replay exited with {r.returncode}:\n{r.stdout}")

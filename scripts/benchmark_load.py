@@ -1,0 +1,71 @@
+#!/usr/bin/env python3
+"""Load benchmark (issue 6): each dataset streamed to cplslamd at a robot-like
+rate, at 10x that rate and as fast as possible (no lock-step), inside a private
+network namespace (needs root). The daemon coalesces whatever is queued into one
+update, so the queue and memory must stay bounded and latency must not explode.
+
+Prints per dataset and rate: measurements/s sustained (stream length over the
+time until the last measurement is in a map), updates, end-to-end latency
+p50/p99/max per step, the largest queue depth seen, the daemon's peak RSS, and
+whether the final map is certified at the batch optimum.
+
+Usage (the venv's Python, for the lcm module):
+  build/venv/bin/python scripts/benchmark_load.py [--rate 10] [--build-dir build] [NAME ...]
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import cplslam_logs as logs  # noqa: E402
+import lcm_netns  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DEFAULT = ["intel", "M3500", "victoriaPark"]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build-dir", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--datasets", default=os.path.join(os.path.dirname(ROOT), "shared", "datasets", "2D"))
+    ap.add_argument("--rate", type=float, default=10.0, help="the robot's pose rate, steps/s (1x)")
+    ap.add_argument("names", nargs="*", default=DEFAULT)
+    args = ap.parse_args()
+    print("dataset | rate | measurements | sustained meas/s | updates | p50 ms | p99 ms | max ms | "
+          "max queue | daemon peak MB | final certified | final F = batch")
+    for name in args.names:
+        path = os.path.join(args.datasets, name + ".g2o")
+        batch = json.loads(subprocess.run([os.path.join(args.build_dir, "core", "cplslam-solve"), "--json", path],
+                                          capture_output=True, text=True).stdout)["objective"]
+        for label, pacing in ((f"1x ({args.rate:g}/s)", ["--rate", str(args.rate)]),
+                              (f"10x ({10 * args.rate:g}/s)", ["--rate", str(10 * args.rate)]),
+                              ("max", [])):
+            with tempfile.TemporaryDirectory() as tmp:
+                try:
+                    paths = lcm_netns.run_stream(args.build_dir, path, tmp, pacing + ["--drain", "60"])
+                except lcm_netns.NetnsUnavailable as e:
+                    sys.exit(f"benchmark_load: {e}")
+                steps = [json.loads(line) for line in open(paths["latency"]) if line.strip()]
+                updates = logs.daemon_updates(paths["log"])
+                rss = paths["daemon_peak_rss_mb"]
+            ms = [1e3 * s["latency_s"] for s in steps if s.get("latency_s") is not None]
+            sent = [s for s in steps if s["measurements"] > 0]
+            n_meas = sum(s["measurements"] for s in sent)
+            # From the first send to the last step's map.
+            t_end = max(s["sent_utime"] / 1e6 + (s["latency_s"] or 0) for s in sent)
+            t_begin = min(s["sent_utime"] for s in sent) / 1e6
+            last = updates[-1]
+            print(" | ".join(str(x) for x in [
+                name, label, n_meas, f"{n_meas / max(t_end - t_begin, 1e-9):.0f}", len(updates),
+                f"{logs.percentile(ms, 0.5):.2f}", f"{logs.percentile(ms, 0.99):.1f}", f"{max(ms):.1f}",
+                max(u.get("queue_depth", 0) for u in updates), f"{rss:.1f}",
+                "yes" if last["certified"] else "NO",
+                "yes" if abs(last["objective"] - batch) <= 1e-6 * batch else f"NO ({last['objective']:.10g})"]),
+                flush=True)
+
+
+if __name__ == "__main__":
+    main()
