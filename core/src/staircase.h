@@ -17,7 +17,7 @@ namespace cplslam {
 struct StaircaseOptions {
   int max_rank = 10;
   double eta_rel = 1e-6;  // eta = eta_rel * tr(Lambda) / n (+ tiny floor)
-  double grad_tol_rel = 1e-6;
+  double grad_tol_rel = 1e-4;
   TrustRegionOptions trust_region;
 };
 

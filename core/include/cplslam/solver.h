@@ -28,7 +28,12 @@ struct SolverOptions {
   double max_relative_gap = 1e-5;
   // Trust region stops at ||grad F(Y)|| <= grad_tol_rel * F / sqrt(n), i.e. a
   // relative accuracy of the multipliers (each ~ F / n); floored at round-off.
-  double grad_tol_rel = 1e-6;
+  // Loose on purpose: the certificate decides, and if S + eta I is not proved
+  // positive definite because Y is not accurate enough, the staircase tightens
+  // the tolerance 100x (twice) before it escalates. F near a minimum is off by
+  // O(||grad||^2), so 1e-4 still gives F to ~1e-8 (measured: every benchmark at
+  // the reference optimum to 1e-6, streams equal to batch to 1e-8).
+  double grad_tol_rel = 1e-4;
   int max_rtr_iterations = 500;
   int max_tcg_iterations = 1000;
   // tCG preconditioner: false uses the exact M^-1 through the sparse
