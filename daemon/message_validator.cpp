@@ -193,6 +193,29 @@ bool is_positive_definite(const std::array<double, 6>& u) {
   return f - l31 * l31 - l32 * l32 > 0;
 }
 
+template <class Msg>
+std::variant<MeasurementRecord, Rejection> MessageValidator::accept(const Msg& msg, MeasurementRecord rec,
+                                                                    std::string range_why,
+                                                                    Clock::time_point received) {
+  if (!range_why.empty()) {
+    range_why.resize(range_why.size() - 2);  // the last "; "
+    return make_rejection(RejectReason::kOther, describe(msg) + ": " + range_why, msg.source,
+                          msg.sequence);
+  }
+  if (seen(msg.source, msg.sequence)) {
+    return make_rejection(RejectReason::kDuplicate,
+                          describe(msg) + ": duplicate (source, sequence) already accepted",
+                          msg.source, msg.sequence);
+  }
+  remember(msg.source, msg.sequence);
+  rec.source = msg.source;
+  rec.sequence = msg.sequence;
+  rec.utime = msg.utime;
+  rec.received = received;
+  rec.wire = encode_wire(msg);
+  return rec;
+}
+
 std::variant<MeasurementRecord, Rejection> MessageValidator::validate(
     const pose_measurement_t& msg, Clock::time_point received) {
   const std::array<double, 6> info = to_array(msg.information);
@@ -212,26 +235,11 @@ std::variant<MeasurementRecord, Rejection> MessageValidator::validate(
     }
     return make_rejection(reason, describe(msg) + ": " + e.what(), msg.source, msg.sequence);
   }
-  if (std::string why = range_problem("dx", msg.dx, kMaxTranslation, "m") +
-                        range_problem("dy", msg.dy, kMaxTranslation, "m") +
-                        range_problem("dtheta", msg.dtheta, kMaxRotation, "rad");
-      !why.empty()) {
-    why.resize(why.size() - 2);  // the last "; "
-    return make_rejection(RejectReason::kOther, describe(msg) + ": " + why, msg.source,
-                          msg.sequence);
-  }
-  if (seen(msg.source, msg.sequence)) {
-    return make_rejection(RejectReason::kDuplicate,
-                          describe(msg) + ": duplicate (source, sequence) already accepted",
-                          msg.source, msg.sequence);
-  }
-  remember(msg.source, msg.sequence);
-  rec.source = msg.source;
-  rec.sequence = msg.sequence;
-  rec.utime = msg.utime;
-  rec.received = received;
-  rec.wire = encode_wire(msg);
-  return rec;
+  return accept(msg, std::move(rec),
+                range_problem("dx", msg.dx, kMaxTranslation, "m") +
+                    range_problem("dy", msg.dy, kMaxTranslation, "m") +
+                    range_problem("dtheta", msg.dtheta, kMaxRotation, "rad"),
+                received);
 }
 
 std::variant<MeasurementRecord, Rejection> MessageValidator::validate(
@@ -249,25 +257,10 @@ std::variant<MeasurementRecord, Rejection> MessageValidator::validate(
     }
     return make_rejection(reason, describe(msg) + ": " + e.what(), msg.source, msg.sequence);
   }
-  if (std::string why = range_problem("dx", msg.dx, kMaxTranslation, "m") +
-                        range_problem("dy", msg.dy, kMaxTranslation, "m");
-      !why.empty()) {
-    why.resize(why.size() - 2);  // the last "; "
-    return make_rejection(RejectReason::kOther, describe(msg) + ": " + why, msg.source,
-                          msg.sequence);
-  }
-  if (seen(msg.source, msg.sequence)) {
-    return make_rejection(RejectReason::kDuplicate,
-                          describe(msg) + ": duplicate (source, sequence) already accepted",
-                          msg.source, msg.sequence);
-  }
-  remember(msg.source, msg.sequence);
-  rec.source = msg.source;
-  rec.sequence = msg.sequence;
-  rec.utime = msg.utime;
-  rec.received = received;
-  rec.wire = encode_wire(msg);
-  return rec;
+  return accept(msg, std::move(rec),
+                range_problem("dx", msg.dx, kMaxTranslation, "m") +
+                    range_problem("dy", msg.dy, kMaxTranslation, "m"),
+                received);
 }
 
 ValidationResult MessageValidator::decode_and_validate(MessageKind kind, const void* data,

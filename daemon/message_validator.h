@@ -70,6 +70,11 @@ class MessageValidator {
   std::size_t num_remembered() const;
 
  private:
+  // The checks shared by both kinds once the core accepted the values: range
+  // (`range_why`, empty when fine), duplicate, then the accepted record.
+  template <class Msg>
+  std::variant<MeasurementRecord, Rejection> accept(const Msg& msg, MeasurementRecord rec,
+                                                    std::string range_why, Clock::time_point received);
   bool seen(std::int64_t source, std::int64_t sequence) const;
   void remember(std::int64_t source, std::int64_t sequence);
 
