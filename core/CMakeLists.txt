@@ -4,6 +4,7 @@ add_library(cplslam_core
   src/measurement_graph.cpp
   src/graph_reader.cpp
   src/sparse_cholesky.cpp
+  src/fill_ordering.cpp
   src/problem_matrices.cpp
   src/data_matrix.cpp
   src/augmented_system.cpp

@@ -1,10 +1,12 @@
 // time_incremental: streams a g2o file pose by pose through IncrementalSolver
 // (no transport) and prints per-update solve latency percentiles, the share
 // of trivial extensions, certification rate and the final F against batch.
-// Usage: time_incremental FILE [FILE...]
+// Usage: time_incremental FILE [FILE...]   (CPLSLAM_DUMP=FILE for per-solve lines,
+//        CPLSLAM_R0=r for the staircase's starting rank)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "cplslam/graph_reader.h"
@@ -28,6 +30,9 @@ int main(int argc, char** argv) {
   }
   std::printf("%-16s %6s %6s %9s %8s %8s %8s %8s %7s %6s %14s %14s\n", "dataset", "n", "n'", "total s",
               "p50 ms", "p90 ms", "p99 ms", "max ms", "trivial", "cert", "final F", "batch F");
+  // CPLSLAM_DUMP=FILE: one line per non-trivial solve (step, ms, RTR and tCG
+  // iterations, escalations, build/optimize/certify/recover ms, rank).
+  FILE* dump = std::getenv("CPLSLAM_DUMP") != nullptr ? std::fopen(std::getenv("CPLSLAM_DUMP"), "w") : nullptr;
   for (int a = 1; a < argc; ++a) {
     const cplslam::MeasurementGraph g = cplslam::read_graph_file(argv[a]);
     // Online order by first appearance: step k carries the measurements whose
@@ -37,7 +42,9 @@ int main(int argc, char** argv) {
     for (const auto& m : g.pose_measurements())
       pose_steps[std::max(*g.pose_index(m.from), *g.pose_index(m.to))].push_back(&m);
     for (const auto& m : g.landmark_measurements()) lm_steps[*g.pose_index(m.pose)].push_back(&m);
-    cplslam::IncrementalSolver inc;
+    cplslam::SolverOptions options;
+    if (const char* r0 = std::getenv("CPLSLAM_R0")) options.r0 = std::atoi(r0);
+    cplslam::IncrementalSolver inc(options);
     std::vector<double> ms;
     int trivial = 0, certified = 0;
     double t_build = 0, t_opt = 0, t_cert = 0, t_rec = 0, rtr = 0;
@@ -49,6 +56,11 @@ int main(int argc, char** argv) {
       if (inc.num_unsolved() == 0) continue;
       const cplslam::Solution& s = inc.solve();
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      if (dump != nullptr && !s.stats.trivial_extension)
+        std::fprintf(dump, "%zu %.3f %d %d %d %.3f %.3f %.3f %.3f %d\n", k, ms.back(), s.stats.rtr_iterations,
+                     s.stats.tcg_iterations, s.stats.rank_escalations, 1e3 * s.stats.time_build,
+                     1e3 * s.stats.time_optimize, 1e3 * s.stats.time_certify, 1e3 * s.stats.time_recover,
+                     s.certificate.rank);
       trivial += s.stats.trivial_extension ? 1 : 0;
       t_build += s.stats.time_build;
       t_opt += s.stats.time_optimize;

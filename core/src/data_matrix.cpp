@@ -5,6 +5,7 @@
 namespace cplslam {
 
 DataMatrix::DataMatrix(const ProblemMatrices& problem) : problem_(problem) {
+  if (problem.num_beta > 0) lambda_factor_.analyze(problem.lambda_lower, problem.orderings.beta);
   if (problem.num_beta > 0 && !lambda_factor_.factorize(problem.lambda_lower))
     throw std::runtime_error("translation block Lambda is not positive definite (graph not connected?)");
 }

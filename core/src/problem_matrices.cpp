@@ -83,6 +83,8 @@ ProblemMatrices build_problem_matrices(const MeasurementGraph& graph) {
   p.q.makeCompressed();
   p.rotation_laplacian.makeCompressed();
 
+  p.orderings = compute_fill_orderings(graph);
+
   double scale = 0;
   for (SpIndex k = 0; k < p.lambda_lower.outerSize(); ++k)
     scale = std::max(scale, p.lambda_lower.coeff(k, k));

@@ -13,6 +13,7 @@
 #include <cstddef>
 
 #include "cplslam/measurement_graph.h"
+#include "fill_ordering.h"
 
 namespace cplslam {
 
@@ -30,6 +31,7 @@ struct ProblemMatrices {
   ComplexSparse theta_adjoint;  // n x N, Theta^H (kept for fast products)
   ComplexSparse q;          // n x n, full Hermitian Q = L(G~z) + Sigma~z
   ComplexSparse rotation_laplacian;  // n x n, full L(G~z): chordal initialization
+  FillOrderings orderings;  // for Lambda's and the augmented factorization
   double scale = 1;         // largest diagonal entry of Gamma~, for tolerances
 
   // Row of beta holding landmark l / pose k's translation (k >= 1).

@@ -85,6 +85,21 @@ void SparseCholesky<Scalar>::analyze(const SparseMatrix& lower) {
 }
 
 template <typename Scalar>
+void SparseCholesky<Scalar>::analyze(const SparseMatrix& lower, const std::vector<Index>& perm) {
+  if (perm.size() != static_cast<std::size_t>(lower.rows()))
+    throw std::logic_error("SparseCholesky: permutation size does not match the matrix");
+  if (factor_ != nullptr) cholmod_l_free_factor(&factor_, &common_);
+  factorized_ = false;
+  cholmod_sparse a = view_of(lower);
+  common_.method[0].ordering = CHOLMOD_GIVEN;
+  factor_ = cholmod_l_analyze_p(&a, const_cast<Index*>(perm.data()), nullptr, 0, &common_);
+  common_.method[0].ordering = CHOLMOD_AMD;
+  if (factor_ == nullptr)
+    throw std::runtime_error("CHOLMOD analyze (given ordering) failed (status " +
+                             std::to_string(common_.status) + ")");
+}
+
+template <typename Scalar>
 bool SparseCholesky<Scalar>::factorize(const SparseMatrix& lower) {
   if (factor_ == nullptr || factor_->n != static_cast<size_t>(lower.rows())) analyze(lower);
   cholmod_sparse a = view_of(lower);
@@ -125,6 +140,20 @@ Eigen::MatrixXcd SparseCholesky<Scalar>::solve_complex(const Eigen::MatrixXcd& r
 template <typename Scalar>
 double SparseCholesky<Scalar>::factor_nonzeros() const {
   return common_.lnz;
+}
+
+std::vector<SuiteSparse_long> amd_ordering(
+    const Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>& lower) {
+  std::vector<SuiteSparse_long> perm(static_cast<std::size_t>(lower.rows()));
+  if (perm.empty()) return perm;
+  cholmod_common common;
+  cholmod_l_start(&common);
+  common.print = 0;
+  cholmod_sparse a = view_of(lower);
+  const int ok = cholmod_l_amd(&a, nullptr, 0, perm.data(), &common);
+  cholmod_l_finish(&common);
+  if (ok == 0) throw std::runtime_error("CHOLMOD AMD ordering failed");
+  return perm;
 }
 
 template class SparseCholesky<double>;

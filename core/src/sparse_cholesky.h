@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <complex>
+#include <vector>
 
 namespace cplslam {
 
@@ -30,6 +31,9 @@ class SparseCholesky {
   // Fill-reducing ordering and symbolic factorization of the pattern of
   // `lower` (compressed, lower triangle only). Needed once per pattern.
   void analyze(const SparseMatrix& lower);
+  // Symbolic factorization with a given fill-reducing permutation (perm[k] =
+  // the variable eliminated k-th), skipping CHOLMOD's own ordering.
+  void analyze(const SparseMatrix& lower, const std::vector<Index>& perm);
   // Numeric factorization of `lower` (same pattern as analyzed). Returns true
   // iff the matrix is numerically positive definite (CHOLMOD reached the last
   // column). Analyzes first if needed.
@@ -54,6 +58,11 @@ class SparseCholesky {
   mutable cholmod_dense* y_work_ = nullptr;
   mutable cholmod_dense* e_work_ = nullptr;
 };
+
+// AMD ordering of the symmetric pattern whose lower triangle is `lower`
+// (values ignored): perm[k] = the variable to eliminate k-th.
+std::vector<SuiteSparse_long> amd_ordering(
+    const Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>& lower);
 
 extern template class SparseCholesky<double>;
 extern template class SparseCholesky<std::complex<double>>;

@@ -1,0 +1,30 @@
+// Fill-reducing orderings for the two factorizations of every solve: Lambda
+// (translations and landmarks, DataMatrix) and the augmented matrix
+// [[Lambda, Theta], [Theta^H, Q + diag(d)]] (preconditioner and certificate).
+//
+// Both patterns are the measurement graph with one or two variables per node
+// (pose k: c_k and z_k; landmark l: s_l), so one AMD ordering of the graph
+// itself (n + n' nodes) serves both: Lambda's ordering is the graph order
+// without the anchor c_0, the augmented one lists c_k, z_k together.
+// Measured against AMD on each matrix (2026-12-14): augmented factor size
+// within -2%..+5% (intel +1.9%, city10000 -1.2%, victoriaPark +3.4%),
+// symbolic analysis 2-3x faster (intel 2.0 -> 1.05 ms, city10000 28 -> 13.5
+// ms), streaming CSAIL pose by pose 10% fewer instructions.
+#pragma once
+
+#include <vector>
+
+#include "cplslam/measurement_graph.h"
+
+namespace cplslam {
+
+struct FillOrderings {
+  std::vector<long> beta;       // permutation of Lambda's N rows
+  std::vector<long> augmented;  // permutation of the augmented matrix's N + n rows
+};
+
+// Beta rows are [landmarks, poses 1..n-1] as in ProblemMatrices (N = n' + n - 1),
+// the augmented rows [beta, z_0..z_{n-1}].
+FillOrderings compute_fill_orderings(const MeasurementGraph& graph);
+
+}  // namespace cplslam
