@@ -28,7 +28,7 @@ class LcmTransport;
 class SolverWorker;
 
 struct DaemonOptions {
-  std::string lcm_url;        // "" = LCM's default (honours LCM_DEFAULT_URL)
+  std::string lcm_url;        // "" = $LCM_DEFAULT_URL, else LcmTransport::kDefaultUrl
   Channels channels;
   std::string log_path;       // "" = no log, "-" = standard output
   std::string journal_dir;    // "" = no journal (see daemon/journal.h)

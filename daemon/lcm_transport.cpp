@@ -1,6 +1,7 @@
 #include "daemon/lcm_transport.h"
 
 #include <chrono>
+#include <cstdlib>
 #include <iostream>
 #include <stdexcept>
 #include <utility>
@@ -13,11 +14,26 @@
 
 namespace cplslam::daemon {
 
+std::string LcmTransport::effective_url(const std::string& url, const char* lcm_default_url) {
+  if (!url.empty()) return url;
+  if (lcm_default_url != nullptr && *lcm_default_url != '\0') return lcm_default_url;
+  return kDefaultUrl;
+}
+
+bool LcmTransport::udpm_without_receive_buffer(const std::string& url) {
+  return url.rfind("udpm://", 0) == 0 && url.find("recv_buf_size=") == std::string::npos;
+}
+
 LcmTransport::LcmTransport(const std::string& url, Channels channels)
-    : owned_(std::make_unique<lcm::LCM>(url)), lcm_(owned_.get()), channels_(std::move(channels)) {
-  if (!lcm_->good()) {
-    throw std::runtime_error("cannot initialise LCM with URL '" +
-                             (url.empty() ? std::string("<LCM default>") : url) + "'");
+    : url_(effective_url(url, std::getenv("LCM_DEFAULT_URL"))), channels_(std::move(channels)) {
+  owned_ = std::make_unique<lcm::LCM>(url_);
+  lcm_ = owned_.get();
+  if (!lcm_->good()) throw std::runtime_error("cannot initialise LCM with URL '" + url_ + "'");
+  if (udpm_without_receive_buffer(url_)) {
+    std::cerr << "cplslamd: warning: LCM URL '" << url_
+              << "' sets no recv_buf_size: the kernel's default socket buffer (~208 kB) "
+                 "drops bursts of measurements (resent only from gap reports); add e.g. "
+                 "&recv_buf_size=4194304 (capped by net.core.rmem_max)\n";
   }
 }
 
@@ -65,6 +81,15 @@ void LcmTransport::start(Handler handler) {
   for (const auto& [channel, method] : inputs) {
     lcm::Subscription* sub = lcm_->subscribe(regex_escape(*channel), method, this);
     if (sub == nullptr) throw std::runtime_error("cannot subscribe to LCM channel " + *channel);
+    // LCM's UDP provider reads every datagram on its own thread and queues it
+    // for handle(), but by default drops it when 30 messages of the
+    // subscription are already waiting: a burst of a few ms while this
+    // thread is not scheduled lost most of a fast stream. Our handler only
+    // decodes, validates and enqueues (microseconds), so the queue drains
+    // as fast as it fills; the bound only stops a pathological flood.
+    if (sub->setQueueCapacity(kReceiveQueueCapacity) != 0) {
+      throw std::runtime_error("cannot set the LCM receive queue capacity of " + *channel);
+    }
     subscriptions_.push_back(sub);
   }
   // LCM's UDP provider opens its receive socket lazily, on the first

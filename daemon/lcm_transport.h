@@ -35,9 +35,25 @@ class LcmTransport {
   using Handler = std::function<void(MessageKind kind, const void* data, std::size_t size,
                                      const std::string& channel)>;
 
-  // Own LCM instance; "" means LCM's default (LCM_DEFAULT_URL, else UDP
-  // multicast). Throws std::runtime_error if LCM cannot be initialised.
+  // Own LCM instance from effective_url(url, $LCM_DEFAULT_URL); warns on
+  // stderr about a udpm URL without recv_buf_size. Throws std::runtime_error
+  // if LCM cannot be initialised.
   LcmTransport(const std::string& url, Channels channels);
+
+  // UDP multicast on this host only, with a 4 MiB socket receive buffer (the
+  // kernel caps it at net.core.rmem_max): the ~208 kB default overflows
+  // within a few thousand back-to-back measurements.
+  static constexpr const char* kDefaultUrl =
+      "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+  // Messages per input subscription that LCM queues between its receive
+  // thread and ours before it drops (LCM's default is 30).
+  static constexpr int kReceiveQueueCapacity = 100000;
+  // `url` if not empty, else `lcm_default_url` (the environment's
+  // LCM_DEFAULT_URL) if set and not empty, else kDefaultUrl.
+  static std::string effective_url(const std::string& url, const char* lcm_default_url);
+  static bool udpm_without_receive_buffer(const std::string& url);
+  // The URL in use ("" for a shared instance).
+  const std::string& url() const { return url_; }
   // Shared instance (e.g. memq:// in tests, whose messages stay inside one
   // instance). The caller keeps it alive; the receive thread calls its
   // handle(), so other subscribers of it are called on that thread too.
@@ -64,6 +80,7 @@ class LcmTransport {
   void on_landmark(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_batch(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
 
+  std::string url_;
   std::unique_ptr<lcm::LCM> owned_;
   lcm::LCM* lcm_ = nullptr;
   Channels channels_;

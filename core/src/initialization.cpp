@@ -62,7 +62,7 @@ Eigen::VectorXcd odometry_initialization(const MeasurementGraph& graph) {
   return spanning_tree_rotations(graph, nullptr);
 }
 
-Eigen::VectorXcd chordal_initialization(const MeasurementGraph& graph, const ProblemMatrices& p) {
+Eigen::VectorXcd chordal_initialization(const MeasurementGraph& graph) {
   std::vector<bool> is_root;
   Eigen::VectorXcd z_tree = spanning_tree_rotations(graph, &is_root);
   const Eigen::Index n = static_cast<Eigen::Index>(graph.num_poses());
@@ -73,20 +73,24 @@ Eigen::VectorXcd chordal_initialization(const MeasurementGraph& graph, const Pro
     if (!is_root[static_cast<std::size_t>(k)]) free_index[static_cast<std::size_t>(k)] = nf++;
   if (nf == 0) return z_tree;
 
-  // L_ff z_f = -L_fr z_r (z_r = 1 for every root).
+  // L_ff z_f = -L_fr z_r (z_r = 1 for every root), with L = L(G~z) assembled
+  // edge by edge: kappa on both diagonals, -kappa z~ at (j, i).
   std::vector<Eigen::Triplet<Complex, SpIndex>> t;
+  t.reserve(3 * graph.pose_measurements().size());
   Eigen::MatrixXcd rhs = Eigen::MatrixXcd::Zero(nf, 1);
-  const ComplexSparse& l = p.rotation_laplacian;
-  for (SpIndex c = 0; c < l.outerSize(); ++c) {
-    for (ComplexSparse::InnerIterator it(l, c); it; ++it) {
-      const SpIndex fr = free_index[static_cast<std::size_t>(it.row())];
-      const SpIndex fc = free_index[static_cast<std::size_t>(it.col())];
-      if (fr < 0) continue;
-      if (fc >= 0) {
-        if (fr >= fc) t.emplace_back(fr, fc, it.value());
-      } else {
-        rhs(fr, 0) -= it.value();  // z of a root is 1
-      }
+  for (const PoseMeasurement& m : graph.pose_measurements()) {
+    const std::size_t i = *graph.pose_index(m.from), j = *graph.pose_index(m.to);
+    const SpIndex fi = free_index[i], fj = free_index[j];
+    const Complex lji = -m.kappa * std::polar(1.0, m.dtheta);  // L(j, i); L(i, j) = conj
+    if (fi >= 0) t.emplace_back(fi, fi, m.kappa);
+    if (fj >= 0) t.emplace_back(fj, fj, m.kappa);
+    if (fi >= 0 && fj >= 0) {
+      if (fj > fi) t.emplace_back(fj, fi, lji);
+      else t.emplace_back(fi, fj, std::conj(lji));
+    } else if (fj >= 0) {
+      rhs(fj, 0) -= lji;  // z of a root is 1
+    } else if (fi >= 0) {
+      rhs(fi, 0) -= std::conj(lji);
     }
   }
   ComplexSparse lff(nf, nf);

@@ -22,13 +22,12 @@ ProblemMatrices build_problem_matrices(const MeasurementGraph& graph) {
   const SpIndex big_n = static_cast<SpIndex>(p.num_beta);
 
   Triplets<double> lambda;   // lower triangle only
-  Triplets<Complex> theta, q, rot;
+  Triplets<Complex> theta, q;
   const auto& pm = graph.pose_measurements();
   const auto& lm = graph.landmark_measurements();
   lambda.reserve(3 * (pm.size() + lm.size()));
   theta.reserve(2 * (pm.size() + lm.size()));
   q.reserve(4 * pm.size() + lm.size());
-  rot.reserve(4 * pm.size());
 
   // Adds weight w to the Laplacian entries of the edge (a, b) of beta rows;
   // a row of -1 is the anchor c_0 and is dropped (Eq. 12 with c_0 = 0).
@@ -50,12 +49,10 @@ ProblemMatrices build_problem_matrices(const MeasurementGraph& graph) {
     if (pose_row(i) >= 0) theta.emplace_back(pose_row(i), i, m.tau * ct);
     q.emplace_back(i, i, m.tau * std::norm(ct));
     // kappa |z_j - z_i z~|^2: connection Laplacian L(G~z), Q(j,i) = -kappa z~.
-    for (auto* t : {&q, &rot}) {
-      t->emplace_back(i, i, m.kappa);
-      t->emplace_back(j, j, m.kappa);
-      t->emplace_back(j, i, -m.kappa * zt);
-      t->emplace_back(i, j, -m.kappa * std::conj(zt));
-    }
+    q.emplace_back(i, i, m.kappa);
+    q.emplace_back(j, j, m.kappa);
+    q.emplace_back(j, i, -m.kappa * zt);
+    q.emplace_back(i, j, -m.kappa * std::conj(zt));
   }
   for (const LandmarkMeasurement& m : lm) {
     const std::size_t i = *graph.pose_index(m.pose);
@@ -76,12 +73,9 @@ ProblemMatrices build_problem_matrices(const MeasurementGraph& graph) {
   p.theta_adjoint = p.theta.adjoint();
   p.q.resize(sn, sn);
   p.q.setFromTriplets(q.begin(), q.end());
-  p.rotation_laplacian.resize(sn, sn);
-  p.rotation_laplacian.setFromTriplets(rot.begin(), rot.end());
   for (auto* mat : {&p.lambda_lower}) mat->makeCompressed();
   p.theta.makeCompressed();
   p.q.makeCompressed();
-  p.rotation_laplacian.makeCompressed();
 
   p.orderings = compute_fill_orderings(graph);
 

@@ -30,7 +30,6 @@ struct ProblemMatrices {
   ComplexSparse theta;      // N x n
   ComplexSparse theta_adjoint;  // n x N, Theta^H (kept for fast products)
   ComplexSparse q;          // n x n, full Hermitian Q = L(G~z) + Sigma~z
-  ComplexSparse rotation_laplacian;  // n x n, full L(G~z): chordal initialization
   FillOrderings orderings;  // for Lambda's and the augmented factorization
   double scale = 1;         // largest diagonal entry of Gamma~, for tolerances
 

@@ -54,7 +54,7 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
     if (y0.cols() < options.r0) y0.conservativeResizeLike(Eigen::MatrixXcd::Zero(n, options.r0));
   } else {
     const Eigen::VectorXcd z0 = options.init == Initialization::kChordal
-                                    ? chordal_initialization(graph, problem)
+                                    ? chordal_initialization(graph)
                                     : odometry_initialization(graph);
     y0 = Eigen::MatrixXcd::Zero(n, std::max(1, options.r0));
     y0.col(0) = z0;  // Y0 = [z0 0] (Algorithm 1, line 2)
