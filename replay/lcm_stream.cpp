@@ -91,6 +91,10 @@ Streamer::Streamer(lcm::LCM* live, lcm::LCM* log, StreamOptions options)
   tty_ = opt_.progress_out == &std::cerr && isatty(STDERR_FILENO);
   if (live_) sub_ = live_->subscribe(opt_.channels.map, &Streamer::on_map, this);
   if (live_ && opt_.resend) gap_sub_ = live_->subscribe(opt_.channels.gaps, &Streamer::on_gaps, this);
+  // LCM drops a message when 30 of its subscription wait for handle() (its
+  // default); while we send unpaced, maps and gap reports may pile up.
+  for (lcm::Subscription* s : {sub_, gap_sub_})
+    if (s) s->setQueueCapacity(kReceiveQueueCapacity);
   drop_state_ = opt_.drop_seed * 0x9E3779B97F4A7C15ull + 1;
 }
 

@@ -143,6 +143,7 @@ class Streamer {
   // Resends per gap report: a burst of resends into a receiver that just lost a
   // burst would be lost again.
   static constexpr std::size_t kResendsPerReport = 200;
+  static constexpr int kReceiveQueueCapacity = 10000;  // maps and gap reports
   std::size_t resend_budget_ = 0;
   std::uint64_t drop_state_ = 0;
   std::vector<StepRecord> records_;

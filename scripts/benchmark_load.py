@@ -6,8 +6,10 @@ update, so the queue and memory must stay bounded and latency must not explode.
 
 Prints per dataset and rate: measurements/s sustained (stream length over the
 time until the last measurement is in a map), updates, end-to-end latency
-p50/p99/max per step, the largest queue depth seen, the daemon's peak RSS, and
-whether the final map is certified at the batch optimum.
+p50/p99/max per step, the largest queue depth seen, the daemon's peak RSS,
+measurements the replayer resent from gap reports (first transmissions that did
+not arrive), datagrams the kernel dropped for a full socket buffer in the
+namespace, and whether the final map is certified at the batch optimum.
 
 Usage (the venv's Python, for the lcm module):
   build/venv/bin/python scripts/benchmark_load.py [--rate 10] [--build-dir build] [NAME ...]
@@ -15,6 +17,7 @@ Usage (the venv's Python, for the lcm module):
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -35,7 +38,7 @@ def main():
     ap.add_argument("names", nargs="*", default=DEFAULT)
     args = ap.parse_args()
     print("dataset | rate | measurements | sustained meas/s | updates | p50 ms | p99 ms | max ms | "
-          "max queue | daemon peak MB | final certified | final F = batch")
+          "max queue | daemon peak MB | resent | kernel UDP drops | final certified | final F = batch")
     for name in args.names:
         path = os.path.join(args.datasets, name + ".g2o")
         batch = json.loads(subprocess.run([os.path.join(args.build_dir, "core", "cplslam-solve"), "--json", path],
@@ -51,6 +54,8 @@ def main():
                 steps = [json.loads(line) for line in open(paths["latency"]) if line.strip()]
                 updates = logs.daemon_updates(paths["log"])
                 rss = paths["daemon_peak_rss_mb"]
+                drops = paths["udp_rcvbuf_errors"]
+                resent = re.search(r"resent\s+(\d+)", paths["replay_output"])
             ms = [1e3 * s["latency_s"] for s in steps if s.get("latency_s") is not None]
             sent = [s for s in steps if s["measurements"] > 0]
             n_meas = sum(s["measurements"] for s in sent)
@@ -62,6 +67,7 @@ def main():
                 name, label, n_meas, f"{n_meas / max(t_end - t_begin, 1e-9):.0f}", len(updates),
                 f"{logs.percentile(ms, 0.5):.2f}", f"{logs.percentile(ms, 0.99):.1f}", f"{max(ms):.1f}",
                 max(u.get("queue_depth", 0) for u in updates), f"{rss:.1f}",
+                resent.group(1) if resent else "?", drops,
                 "yes" if last["certified"] else "NO",
                 "yes" if abs(last["objective"] - batch) <= 1e-6 * batch else f"NO ({last['objective']:.10g})"]),
                 flush=True)

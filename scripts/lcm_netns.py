@@ -45,6 +45,14 @@ class PrivateNetns:
         return False
 
 
+def udp_counters(ns):
+    """The namespace's kernel UDP counters (/proc/net/snmp "Udp:" lines), e.g.
+    RcvbufErrors: datagrams dropped because a socket's receive buffer was full."""
+    lines = [l.split() for l in subprocess.run(ns.exec_prefix() + ["cat", "/proc/net/snmp"], capture_output=True,
+                                               text=True, check=True).stdout.splitlines() if l.startswith("Udp:")]
+    return {k: int(v) for k, v in zip(lines[0][1:], lines[1][1:])} if len(lines) >= 2 else {}
+
+
 def _rss_mb(pid):
     """Resident memory of a process in MB (0 if it is gone)."""
     try:
@@ -81,7 +89,9 @@ def run_lockstep(build_dir, dataset, outdir, timeout_s=30, quiet=True):
 def run_stream(build_dir, dataset, outdir, replay_args, quiet=True):
     """As run_lockstep, with the replayer's pacing given by `replay_args` (e.g.
     ["--rate", "100"], or [] for as fast as possible). Also samples the daemon's
-    peak resident memory (paths["daemon_peak_rss_mb"])."""
+    peak resident memory (paths["daemon_peak_rss_mb"]) and counts the datagrams the
+    namespace's kernel dropped for a full socket buffer (paths["udp_rcvbuf_errors"]; the
+    replayer's and the map recorder's sockets count too)."""
     daemon = os.path.join(build_dir, "daemon", "cplslamd")
     replay = os.path.join(build_dir, "replay", "cplslam-replay")
     for b in (daemon, replay):
@@ -117,6 +127,7 @@ def run_stream(build_dir, dataset, outdir, replay_args, quiet=True):
                     paths["daemon_peak_rss_mb"] = max(paths["daemon_peak_rss_mb"], _rss_mb(daemon_proc.pid))
                     time.sleep(0.05)
             r = replay_proc
+            paths["udp_rcvbuf_errors"] = udp_counters(ns).get("RcvbufErrors", 0)
             with open(out_path) as f:
                 r.stdout = f.read()
             paths["replay_output"] = r.stdout

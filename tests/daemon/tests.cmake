@@ -53,3 +53,13 @@ add_test(NAME daemon_journal_crash_restart
           ${CMAKE_CURRENT_BINARY_DIR}/daemon_journal 4)
 set_tests_properties(daemon_journal_crash_restart PROPERTIES
   LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+
+# A burst of a few thousand measurements, unpaced, nothing resent: every first
+# transmission must reach the map (LCM receive queue and socket buffer sized
+# for it). UDP multicast (ttl=0) in a private netns; skipped (77) without root.
+add_test(NAME daemon_multicast_burst
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/multicast_burst.sh
+          $<TARGET_FILE:cplslamd> $<TARGET_FILE:cplslam_stream_publisher>
+          ${CMAKE_CURRENT_BINARY_DIR}/daemon_burst)
+set_tests_properties(daemon_multicast_burst PROPERTIES
+  LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)

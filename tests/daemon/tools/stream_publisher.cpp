@@ -8,7 +8,8 @@
 // probability P (a deterministic hash of its sequence number: injected loss),
 // and --wait-final resends whatever the daemon's gap_report_t says is missing
 // (the missing ranges, and everything above the highest sequence received)
-// until the map holds every measurement.
+// until the map holds every measurement; with --no-resend it only waits (a
+// lost first transmission then makes it time out: the burst test).
 // Exit 0 on success, 1 on failure or timeout, 2 on bad usage.
 #include <algorithm>
 #include <chrono>
@@ -68,6 +69,7 @@ int main(int argc, char** argv) {
   long pace_us = 1000;
   bool wait_final = false;
   double drop = 0;
+  bool resend = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -91,9 +93,11 @@ int main(int argc, char** argv) {
       drop = std::atof(value().c_str());
     } else if (a == "--wait-final") {
       wait_final = true;
+    } else if (a == "--no-resend") {
+      resend = false;
     } else {
       std::cerr << "usage: cplslam_stream_publisher [--lcm-url URL] [--poses N] [--landmarks K]"
-                   " [--pace-us US] [--timeout SECONDS] [--wait-final] [--drop P]\n";
+                   " [--pace-us US] [--timeout SECONDS] [--wait-final] [--no-resend] [--drop P]\n";
       return 2;
     }
   }
@@ -164,7 +168,7 @@ int main(int argc, char** argv) {
   // Resend what the gap reports say is missing until the map is complete.
   std::int64_t resent = 0;
   int rounds = 0;
-  for (;;) {
+  while (resend) {
     const int seen_reports = [&] {
       std::lock_guard<std::mutex> lock(rx.mutex);
       return rx.gap_reports;
