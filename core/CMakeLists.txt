@@ -22,6 +22,13 @@ target_include_directories(cplslam_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${SPECTRA_INCLUDE_DIR})
 target_link_libraries(cplslam_core PUBLIC Eigen3::Eigen PRIVATE cholmod_external)
+# Complex products by the textbook formula: without it GCC guards every
+# complex multiply with an inf/NaN recovery branch (C99 Annex G) that keeps
+# Eigen's sparse complex products from vectorizing. Inputs are validated
+# finite, so the recovery never applies.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(cplslam_core PRIVATE -fcx-limited-range)
+endif()
 
 # Batch command-line solver (does file output, so it lives outside the library).
 add_executable(cplslam-solve tools/cplslam_solve.cpp tools/solution_writer.cpp)
