@@ -13,6 +13,8 @@ add_library(cplslam_daemon_base STATIC
   options.cpp
   lcm_transport.cpp
   journal.cpp
+  journal_compaction.cpp
+  journal_file.cpp
   gap_tracker.cpp
 )
 target_include_directories(cplslam_daemon_base PUBLIC ${CMAKE_SOURCE_DIR})

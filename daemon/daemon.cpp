@@ -20,6 +20,10 @@ Daemon::Daemon(DaemonOptions options, lcm::LCM* shared)
       std::cerr << "cplslamd: warning: " << journal_->warning() << '\n';
       log_.log_event("journal_truncated", journal_->warning());
     }
+    if (!journal_->leftover_note().empty()) {
+      std::cerr << "cplslamd: " << journal_->leftover_note() << '\n';
+      log_.log_event("journal_compaction", journal_->leftover_note());
+    }
   }
   transport_ = shared != nullptr ? std::make_unique<LcmTransport>(*shared, options_.channels)
                                  : std::make_unique<LcmTransport>(options_.lcm_url,
@@ -44,7 +48,6 @@ void Daemon::recover_from_journal() {
   std::vector<MeasurementRecord> records;
   records.reserve(payloads.size());
   const auto now = Clock::now();
-  std::int64_t bad = 0;
   for (const std::string& p : payloads) {
     MessageKind kind = MessageKind::kPose;
     ValidationResult r;
@@ -59,7 +62,6 @@ void Daemon::recover_from_journal() {
     for (const Rejection& rej : r.rejected) {
       // A record that passed its CRC but no longer validates: only possible
       // with a journal written by a different version. Reported, skipped.
-      ++bad;
       stats_.count_rejection(rej);
       log_.log_rejection(rej, "journal");
     }
@@ -68,19 +70,47 @@ void Daemon::recover_from_journal() {
       records.push_back(std::move(rec));
     }
   }
-  recovered_ = static_cast<std::int64_t>(records.size());
-  stats_.count_accepted(recovered_);
-  worker_->recover(std::move(records));
+  stats_.count_accepted(static_cast<std::int64_t>(records.size()));
+  std::vector<std::string> kept;
+  worker_->recover(std::move(records), &kept);
+  recovered_ = static_cast<std::int64_t>(kept.size());
+  const auto journaled = static_cast<std::int64_t>(payloads.size());
   journal_->release_recovered();
+  if (recovered_ < journaled) compact_journal(kept, journaled);
   const auto& map = worker_->last_map();
   std::string message = "rebuilt the graph from " + std::to_string(recovered_) +
                         " journaled measurements in " + journal_->path();
-  if (bad > 0) message += " (" + std::to_string(bad) + " records skipped)";
+  if (recovered_ < journaled) {
+    message += " (" + std::to_string(journaled - recovered_) + " of " + std::to_string(journaled) +
+               " records skipped)";
+  }
   message += map ? "; published map " + std::to_string(map->map_sequence) +
                        (map->certified ? " (certified)" : " (not certified)")
                  : "; no map (nothing solvable yet)";
   log_.log_event("recovered", message);
   std::cerr << "cplslamd: " << message << '\n';
+}
+
+// Compaction policy: the journal never gets a measurement twice (duplicates
+// are rejected before the solver takes them; recovered records are not
+// appended again), so it only holds records a restart cannot use when some
+// were skipped above (they no longer validate, repeat a (source, sequence),
+// or the solver refuses them). Then it is rewritten to exactly the kept set,
+// atomically (Journal::compact), before any new input. A failed compaction
+// is not fatal: the old journal is intact and stays in use.
+void Daemon::compact_journal(const std::vector<std::string>& kept, std::int64_t journaled) {
+  try {
+    journal_->compact(kept);
+  } catch (const JournalError& e) {
+    const std::string message = std::string("compaction failed, the journal is kept as it was: ") + e.what();
+    std::cerr << "cplslamd: warning: " << message << '\n';
+    log_.log_event("journal_compaction", message);
+    return;
+  }
+  const std::string message = "compacted " + journal_->path() + ": " + std::to_string(kept.size()) +
+                              " of " + std::to_string(journaled) + " records kept";
+  std::cerr << "cplslamd: " << message << '\n';
+  log_.log_event("journal_compaction", message);
 }
 
 Daemon::~Daemon() { stop(true); }

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "cplslam/solver.h"
 #include "daemon/channels.h"
@@ -73,6 +74,7 @@ class Daemon {
   void status_loop();
   void publish_status();
   void recover_from_journal();
+  void compact_journal(const std::vector<std::string>& kept, std::int64_t journaled);
 
   DaemonOptions options_;
   UpdateLog log_;

@@ -1,5 +1,7 @@
 #include "daemon/journal.h"
 
+#include "daemon/journal_file.h"
+
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
@@ -11,6 +13,10 @@
 
 namespace cplslam::daemon {
 namespace {
+
+using journal_file::errno_text;
+using journal_file::sync_dir;
+using journal_file::write_all;
 
 std::array<std::uint32_t, 256> make_crc_table() {
   std::array<std::uint32_t, 256> table{};
@@ -32,33 +38,11 @@ std::uint32_t get_u32(const char* p) {
   return v;
 }
 
-std::string errno_text() { return std::strerror(errno); }
-
 bool all_zero(const std::string& bytes, std::size_t from) {
   for (std::size_t i = from; i < bytes.size(); ++i) {
     if (bytes[i] != 0) return false;
   }
   return true;
-}
-
-// fsync of a directory, so a newly created file's entry is durable too.
-void sync_dir(const std::string& dir) {
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) return;
-  ::fsync(fd);
-  ::close(fd);
-}
-
-void write_all(int fd, const std::string& data, const std::string& path) {
-  std::size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw JournalError("journal " + path + ": write failed: " + errno_text());
-    }
-    done += static_cast<std::size_t>(n);
-  }
 }
 
 }  // namespace
@@ -149,7 +133,7 @@ JournalScan scan_journal(const std::string& bytes, const std::string& name) {
   return scan;
 }
 
-Journal::Journal(const std::string& dir) : path_(dir + "/measurements.journal") {
+Journal::Journal(const std::string& dir) : dir_(dir), path_(dir + "/" + kJournalFileName) {
   if (dir.empty()) throw JournalError("--journal: missing directory");
   struct stat st {};
   if (::stat(dir.c_str(), &st) != 0) {
@@ -173,6 +157,16 @@ Journal::Journal(const std::string& dir) : path_(dir + "/measurements.journal") 
       throw JournalError("journal " + path_ + ": " +
                          (errno == EWOULDBLOCK ? std::string("in use by another process (locked)")
                                                : "cannot lock: " + errno_text()));
+    }
+    // Only the lock holder may touch the compaction temp file: a leftover
+    // one is an interrupted compaction, whose journal is still the old one.
+    const std::string temp = dir_ + "/" + kCompactionTempName;
+    if (::unlink(temp.c_str()) == 0) {
+      leftover_note_ = "removed " + temp + " left by an interrupted compaction; " + path_ +
+                       " itself is intact";
+    } else if (errno != ENOENT) {
+      throw JournalError("journal " + temp + ": cannot remove a leftover compaction file: " +
+                         errno_text());
     }
     std::string bytes;
     char buf[1 << 16];

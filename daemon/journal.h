@@ -22,6 +22,12 @@
 // Durability: append() only writes (one write(2) per call); sync() makes
 // everything appended so far durable with fdatasync(2). cplslamd appends and
 // syncs once per update batch, before the solve whose map includes it.
+//
+// Compaction (compact(), journal_compaction.cpp): the journal is rewritten to
+// a given record set through DIR/measurements.journal.compact (written,
+// locked, fsynced), renamed over the journal, then DIR is fsynced. rename(2)
+// is atomic, so a crash at any point leaves either the old or the new journal
+// whole under its name; a leftover temp file is removed on the next open.
 #pragma once
 
 #include <cstddef>
@@ -45,6 +51,8 @@ inline constexpr char kJournalMagic[8] = {'C', 'P', 'L', 'S', 'J', 'R', 'N', '1'
 inline constexpr std::size_t kJournalHeaderSize = 8;
 inline constexpr std::size_t kRecordHeaderSize = 8;
 inline constexpr std::uint32_t kMaxPayload = 1u << 20;
+inline constexpr char kJournalFileName[] = "measurements.journal";
+inline constexpr char kCompactionTempName[] = "measurements.journal.compact";
 
 // Encodes one record (header + payload). Throws JournalError if the payload
 // is empty or larger than kMaxPayload.
@@ -67,8 +75,10 @@ class Journal {
  public:
   // Opens (creating DIR and the file if needed) DIR/measurements.journal,
   // takes an exclusive flock(2) on it (a second open fails while it is held),
-  // reads every good record, truncates a torn tail (see warning()), and makes
-  // the file ready for appending. Throws JournalError with a clear message.
+  // removes a temp file left by an interrupted compaction (see
+  // leftover_note()), reads every good record, truncates a torn tail (see
+  // warning()), and makes the file ready for appending. Throws JournalError
+  // with a clear message.
   explicit Journal(const std::string& dir);
   ~Journal();
   Journal(const Journal&) = delete;
@@ -86,13 +96,25 @@ class Journal {
   // fdatasync. Throws JournalError on an I/O error.
   void sync();
 
+  // Replaces the whole journal by `payloads` (in order), atomically (see the
+  // top of this file); afterwards appends go to the new file, still locked.
+  // Throws JournalError if the new journal could not be made durable; the
+  // old one is then still in place and in use, unchanged. (If only the final
+  // directory fsync fails, the new journal is already in use; a power loss
+  // may then bring back the old name's old contents, which are whole too.)
+  void compact(const std::vector<std::string>& payloads);
+  // Non-empty if open removed a leftover compaction temp file.
+  const std::string& leftover_note() const { return leftover_note_; }
+
   std::int64_t records() const { return records_; }
 
  private:
+  std::string dir_;
   std::string path_;
   int fd_ = -1;
   std::vector<std::string> recovered_;
   std::string warning_;
+  std::string leftover_note_;
   std::int64_t records_ = 0;
 };
 

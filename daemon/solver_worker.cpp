@@ -36,19 +36,21 @@ void SolverWorker::publish(const certified_map_t& map) {
 }
 
 bool SolverWorker::update(std::vector<MeasurementRecord> records) {
-  return apply(std::move(records), journal_);
+  return apply(std::move(records), journal_, nullptr);
 }
 
-bool SolverWorker::recover(std::vector<MeasurementRecord> records) {
-  return apply(std::move(records), nullptr);
+bool SolverWorker::recover(std::vector<MeasurementRecord> records, std::vector<std::string>* kept) {
+  return apply(std::move(records), nullptr, kept);
 }
 
-bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journal) {
+bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journal,
+                         std::vector<std::string>* kept) {
   UpdateRecord u;
   u.measurements = static_cast<std::int64_t>(records.size());
 
+  const bool collect = journal != nullptr || kept != nullptr;
   std::vector<std::string> durable;  // journal payloads of what the solver took
-  if (journal) durable.reserve(records.size());
+  if (collect) durable.reserve(records.size());
   for (MeasurementRecord& r : records) {
     try {
       std::visit([this](const auto& m) { solver_.add(m); }, r.measurement);
@@ -66,13 +68,14 @@ bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journa
       log_.log_rejection(rej, "solver");
       continue;
     }
-    if (journal) durable.push_back(std::move(r.wire));
+    if (collect) durable.push_back(std::move(r.wire));
     waiting_.push_back(std::move(r));
   }
   if (journal && !durable.empty()) {
     journal->append(durable);
     journal->sync();
   }
+  if (kept) *kept = std::move(durable);
   // Whatever got connected is in the graph now, in arrival order.
   std::vector<MeasurementRecord> still_waiting;
   for (MeasurementRecord& r : waiting_) {

@@ -42,8 +42,9 @@ class SolverWorker {
   // throws JournalError if that fails (then nothing is published).
   bool update(std::vector<MeasurementRecord> records);
   // Like update(), for measurements read back from the journal (not
-  // appended again). Call before run().
-  bool recover(std::vector<MeasurementRecord> records);
+  // appended again). Call before run(). With `kept`, the journal payloads
+  // (`wire`) of the records the solver took are stored there, in order.
+  bool recover(std::vector<MeasurementRecord> records, std::vector<std::string>* kept = nullptr);
 
   // The journal to append to (nullptr: none). Set before run().
   void set_journal(Journal* journal) { journal_ = journal; }
@@ -58,7 +59,8 @@ class SolverWorker {
   const std::optional<certified_map_t>& last_map() const { return last_map_; }
 
  private:
-  bool apply(std::vector<MeasurementRecord> records, Journal* journal);
+  bool apply(std::vector<MeasurementRecord> records, Journal* journal,
+             std::vector<std::string>* kept);
   bool connected(const MeasurementRecord& r) const;
   void publish(const certified_map_t& map);
 
