@@ -3,6 +3,42 @@
 #include <stdexcept>
 
 namespace cplslam {
+namespace {
+
+using Complex = std::complex<double>;
+
+// out += A Y for a compressed column-major A (a scatter per column of A).
+void add_product(const ComplexSparse& a, const Eigen::MatrixXcd& y, Eigen::MatrixXcd& out) {
+  const SpIndex* outer = a.outerIndexPtr();
+  const SpIndex* inner = a.innerIndexPtr();
+  const Complex* value = a.valuePtr();
+  for (Eigen::Index j = 0; j < y.cols(); ++j) {
+    Complex* o = out.col(j).data();
+    const Complex* yj = y.col(j).data();
+    for (SpIndex c = 0; c < a.outerSize(); ++c) {
+      const Complex yc = yj[c];
+      for (SpIndex p = outer[c]; p < outer[c + 1]; ++p) o[inner[p]] += value[p] * yc;
+    }
+  }
+}
+
+// out -= A^H X for a compressed column-major A (a dot product per column of A).
+void subtract_adjoint_product(const ComplexSparse& a, const Eigen::MatrixXcd& x, Eigen::MatrixXcd& out) {
+  const SpIndex* outer = a.outerIndexPtr();
+  const SpIndex* inner = a.innerIndexPtr();
+  const Complex* value = a.valuePtr();
+  for (Eigen::Index j = 0; j < x.cols(); ++j) {
+    Complex* o = out.col(j).data();
+    const Complex* xj = x.col(j).data();
+    for (SpIndex c = 0; c < a.outerSize(); ++c) {
+      Complex sum = 0;
+      for (SpIndex p = outer[c]; p < outer[c + 1]; ++p) sum += std::conj(value[p]) * xj[inner[p]];
+      o[c] -= sum;
+    }
+  }
+}
+
+}  // namespace
 
 DataMatrix::DataMatrix(const ProblemMatrices& problem) : problem_(problem) {
   if (problem.num_beta > 0) lambda_factor_.analyze(problem.lambda_lower, problem.orderings.beta);
@@ -12,16 +48,19 @@ DataMatrix::DataMatrix(const ProblemMatrices& problem) : problem_(problem) {
 
 Eigen::MatrixXcd DataMatrix::apply(const Eigen::MatrixXcd& y) const {
   ++products_;
-  Eigen::MatrixXcd out = problem_.q * y;
+  Eigen::MatrixXcd out = Eigen::MatrixXcd::Zero(y.rows(), y.cols());
+  add_product(problem_.q, y, out);
   if (problem_.num_beta == 0) return out;
-  const Eigen::MatrixXcd ty = problem_.theta * y;
-  out.noalias() -= problem_.theta_adjoint * lambda_factor_.solve_complex(ty);
+  Eigen::MatrixXcd ty = Eigen::MatrixXcd::Zero(static_cast<Eigen::Index>(problem_.num_beta), y.cols());
+  add_product(problem_.theta, y, ty);
+  subtract_adjoint_product(problem_.theta, lambda_factor_.solve_complex(ty), out);
   return out;
 }
 
 Eigen::VectorXcd DataMatrix::recover_beta(const Eigen::VectorXcd& z) const {
   if (problem_.num_beta == 0) return Eigen::VectorXcd();
-  const Eigen::MatrixXcd tz = problem_.theta * z;
+  Eigen::MatrixXcd tz = Eigen::MatrixXcd::Zero(static_cast<Eigen::Index>(problem_.num_beta), 1);
+  add_product(problem_.theta, z, tz);
   return -lambda_factor_.solve_complex(tz).col(0);
 }
 

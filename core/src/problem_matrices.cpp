@@ -70,7 +70,6 @@ ProblemMatrices build_problem_matrices(const MeasurementGraph& graph) {
   p.lambda_lower.setFromTriplets(lambda.begin(), lambda.end());
   p.theta.resize(big_n, sn);
   p.theta.setFromTriplets(theta.begin(), theta.end());
-  p.theta_adjoint = p.theta.adjoint();
   p.q.resize(sn, sn);
   p.q.setFromTriplets(q.begin(), q.end());
   for (auto* mat : {&p.lambda_lower}) mat->makeCompressed();

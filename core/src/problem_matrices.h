@@ -28,7 +28,6 @@ struct ProblemMatrices {
 
   RealSparse lambda_lower;  // N x N, lower triangle of Lambda (reduced)
   ComplexSparse theta;      // N x n
-  ComplexSparse theta_adjoint;  // n x N, Theta^H (kept for fast products)
   ComplexSparse q;          // n x n, full Hermitian Q = L(G~z) + Sigma~z
   FillOrderings orderings;  // for Lambda's and the augmented factorization
   double scale = 1;         // largest diagonal entry of Gamma~, for tolerances
