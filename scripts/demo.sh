@@ -11,6 +11,8 @@
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source=netns.sh
+. "$ROOT/scripts/netns.sh"
 INPUT="$ROOT/replay/data/tree_demo.g2o"
 OUT="$ROOT/demo-output"
 SETUP=1
@@ -47,16 +49,16 @@ cleanup() {
   for pid in $daemon_pid $recorder_pid; do
     if kill -0 "$pid" 2>/dev/null; then kill -KILL "$pid" 2>/dev/null || true; fi
   done
-  if [ -n "$NS" ]; then ip netns delete "$NS" 2>/dev/null || true; fi
+  netns_delete "$NS"
 }
 trap cleanup EXIT
-if [ "$(id -u)" -eq 0 ] && command -v ip >/dev/null 2>&1 && ip netns add "cplslam-demo-$$" 2>/dev/null; then
+if netns_available && netns_create "cplslam-demo-$$"; then
   NS="cplslam-demo-$$"
-  ip netns exec "$NS" ip link set lo up multicast on
-  ip netns exec "$NS" ip route add 224.0.0.0/4 dev lo
   RUN=(ip netns exec "$NS")
   echo "demo: private network namespace $NS, $URL"
 else
+  # A namespace that was created but could not get loopback multicast is an error.
+  case "$NETNS_WHY" in "cannot set up"*) echo "demo: $NETNS_WHY" >&2; exit 1 ;; esac
   echo "demo: $URL (ttl=0: this host only)"
 fi
 

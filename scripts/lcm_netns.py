@@ -20,28 +20,31 @@ class NetnsUnavailable(RuntimeError):
     pass
 
 
+def _netns_sh(*commands):
+    """Runs `commands` (a shell snippet) after sourcing scripts/netns.sh, the helper the
+    shell scripts share; returns the CompletedProcess (stderr has the reason on failure)."""
+    snippet = '. "$1"; shift; ' + "; ".join(commands)
+    return subprocess.run(["bash", "-c", snippet, "netns", os.path.join(SCRIPTS, "netns.sh")],
+                          capture_output=True, text=True)
+
+
 class PrivateNetns:
     def __init__(self, prefix="cplslam-py"):
         self.name = f"{prefix}-{os.getpid()}"
 
     def __enter__(self):
-        if os.geteuid() != 0 or shutil.which("ip") is None:
+        if shutil.which("ip") is None:
             raise NetnsUnavailable("a private network namespace needs root and iproute2 ('ip')")
-        if subprocess.run(["ip", "netns", "add", self.name], capture_output=True).returncode != 0:
-            raise NetnsUnavailable(f"'ip netns add {self.name}' failed")
-        try:
-            subprocess.run(self.exec_prefix() + ["ip", "link", "set", "lo", "up", "multicast", "on"], check=True)
-            subprocess.run(self.exec_prefix() + ["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
-        except subprocess.CalledProcessError:
-            self.__exit__(None, None, None)
-            raise NetnsUnavailable(f"could not set up loopback multicast in {self.name}") from None
+        r = _netns_sh(f'netns_available && netns_create "{self.name}" || {{ echo "$NETNS_WHY" >&2; exit 1; }}')
+        if r.returncode != 0:
+            raise NetnsUnavailable(r.stderr.strip() or f"cannot create network namespace {self.name}")
         return self
 
     def exec_prefix(self):
         return ["ip", "netns", "exec", self.name]
 
     def __exit__(self, *exc):
-        subprocess.run(["ip", "netns", "delete", self.name], capture_output=True)
+        _netns_sh(f'netns_delete "{self.name}"')
         return False
 
 

@@ -35,18 +35,10 @@ SKIP=77
 RANDOM="$SEED"
 echo "seed $SEED (rerun: $0 ... $KILLS $SEED)"
 
-if [ "$(id -u)" -ne 0 ]; then
-  echo "SKIP: needs root to create a network namespace"
-  exit "$SKIP"
-fi
-if ! command -v ip >/dev/null 2>&1 || ! ip netns list >/dev/null 2>&1; then
-  echo "SKIP: 'ip netns' is not available"
-  exit "$SKIP"
-fi
-if ! ip netns add "$NS" 2>/dev/null; then
-  echo "SKIP: cannot create network namespace $NS"
-  exit "$SKIP"
-fi
+# shellcheck source=../../scripts/netns.sh
+. "$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/scripts/netns.sh"
+netns_available || { echo "SKIP: $NETNS_WHY"; exit "$SKIP"; }
+netns_create "$NS" || { echo "SKIP: $NETNS_WHY"; exit "$SKIP"; }
 
 daemon_pid=""
 publisher_pid=""
@@ -54,12 +46,9 @@ cleanup() {
   for pid in "$daemon_pid" "$publisher_pid"; do
     if [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null; then kill -KILL "$pid" 2>/dev/null || true; fi
   done
-  ip netns delete "$NS" 2>/dev/null || true
+  netns_delete "$NS"
 }
 trap cleanup EXIT
-
-ip netns exec "$NS" ip link set lo up multicast on
-ip netns exec "$NS" ip route add 224.0.0.0/4 dev lo
 
 rm -rf "$WORKDIR"
 mkdir -p "$WORKDIR"

@@ -12,31 +12,20 @@ WORKDIR="$3"
 URL='udpm://239.255.76.67:7667?ttl=0'
 NS="cplslam-test-$$"
 SKIP=77
+# shellcheck source=../../scripts/netns.sh
+. "$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/scripts/netns.sh"
 
-if [ "$(id -u)" -ne 0 ]; then
-  echo "SKIP: needs root to create a network namespace"
-  exit "$SKIP"
-fi
-if ! command -v ip >/dev/null 2>&1 || ! ip netns list >/dev/null 2>&1; then
-  echo "SKIP: 'ip netns' is not available"
-  exit "$SKIP"
-fi
-if ! ip netns add "$NS" 2>/dev/null; then
-  echo "SKIP: cannot create network namespace $NS"
-  exit "$SKIP"
-fi
+netns_available || { echo "SKIP: $NETNS_WHY"; exit "$SKIP"; }
+netns_create "$NS" || { echo "SKIP: $NETNS_WHY"; exit "$SKIP"; }
 
 daemon_pid=""
 cleanup() {
   if [ -n "$daemon_pid" ] && kill -0 "$daemon_pid" 2>/dev/null; then
     kill -KILL "$daemon_pid" 2>/dev/null || true
   fi
-  ip netns delete "$NS" 2>/dev/null || true
+  netns_delete "$NS"
 }
 trap cleanup EXIT
-
-ip netns exec "$NS" ip link set lo up multicast on
-ip netns exec "$NS" ip route add 224.0.0.0/4 dev lo
 
 mkdir -p "$WORKDIR"
 LOG="$WORKDIR/cplslamd.jsonl"

@@ -18,7 +18,9 @@ if [ $# -lt 4 ]; then
 fi
 REPLAY=$1 DAEMON=$2 SOLVE=$3
 shift 3
-if [ "$(id -u)" != 0 ] || ! command -v ip >/dev/null || ! command -v python3 >/dev/null; then
+# shellcheck source=../../scripts/netns.sh
+. "$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/scripts/netns.sh"
+if ! netns_available || ! command -v python3 >/dev/null; then
   echo "skipped: needs root, iproute2 and python3 for a private network namespace"
   exit 77
 fi
@@ -31,15 +33,13 @@ cleanup() {
     kill -INT "$DPID" 2>/dev/null || true
     wait "$DPID" 2>/dev/null || true
   fi
-  ip netns del "$NS" 2>/dev/null || true
+  netns_delete "$NS"
   rm -rf "$TMP"
 }
 trap cleanup EXIT
 
-ip netns add "$NS"
-ip netns exec "$NS" ip link set lo up multicast on
-ip netns exec "$NS" ip route add 224.0.0.0/4 dev lo
-URL='udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304'
+netns_create "$NS" || { echo "FAIL: $NETNS_WHY"; exit 1; }
+URL="$NETNS_URL"
 
 status=0
 for DATASET in "$@"; do

@@ -9,10 +9,9 @@ set -euo pipefail
 BUILD_DIR="$1" WORK="$2"
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 SKIP=77
-if [ "$(id -u)" -ne 0 ]; then echo "SKIP: needs root for a private network namespace"; exit "$SKIP"; fi
-if ! command -v ip >/dev/null 2>&1 || ! ip netns list >/dev/null 2>&1; then
-  echo "SKIP: 'ip netns' is not available"; exit "$SKIP"
-fi
+# shellcheck source=../../scripts/netns.sh
+. "$ROOT/scripts/netns.sh"
+netns_available || { echo "SKIP: $NETNS_WHY (the demo would leave the private namespace)"; exit "$SKIP"; }
 PY="${CPLSLAM_PYTHON:-$BUILD_DIR/venv/bin/python}"
 if ! [ -x "$PY" ] || ! "$PY" -c "import matplotlib" 2>/dev/null; then
   echo "SKIP: no Python with matplotlib at $PY (run scripts/setup_python.sh)"; exit "$SKIP"
