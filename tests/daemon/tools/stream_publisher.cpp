@@ -12,54 +12,15 @@
 // lost first transmission then makes it time out: the burst test).
 // Exit 0 on success, 1 on failure or timeout, 2 on bad usage.
 #include <algorithm>
-#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
-#include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include <lcm/lcm-cpp.hpp>
-
-#include <cplslam/certified_map_t.hpp>
-#include <cplslam/gap_report_t.hpp>
-#include <cplslam/status_t.hpp>
-
+#include "publisher_session.h"
 #include "test_graph.h"
-
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-struct Received {
-  std::mutex mutex;
-  bool have_status = false;
-  bool have_map = false;
-  cplslam::certified_map_t map;
-  void on_map(const lcm::ReceiveBuffer*, const std::string&, const cplslam::certified_map_t* m) {
-    std::lock_guard<std::mutex> lock(mutex);
-    map = *m;
-    have_map = true;
-  }
-  void on_status(const lcm::ReceiveBuffer*, const std::string&, const cplslam::status_t*) {
-    std::lock_guard<std::mutex> lock(mutex);
-    have_status = true;
-  }
-  bool have_gaps = false;
-  int gap_reports = 0;
-  cplslam::gap_report_t gaps;
-  void on_gaps(const lcm::ReceiveBuffer*, const std::string&, const cplslam::gap_report_t* g) {
-    std::lock_guard<std::mutex> lock(mutex);
-    gaps = *g;
-    have_gaps = true;
-    ++gap_reports;
-  }
-};
-
-}  // namespace
 
 int main(int argc, char** argv) {
   std::string url;
@@ -103,48 +64,20 @@ int main(int argc, char** argv) {
   }
   if (n < 6) n = 6;
 
-  lcm::LCM lcm(url);
-  if (!lcm.good()) {
-    std::cerr << "stream_publisher: cannot initialise LCM with '" << url << "'\n";
-    return 1;
-  }
-  Received rx;
-  lcm.subscribe("CPLSLAM_MAP", &Received::on_map, &rx);
-  lcm.subscribe("CPLSLAM_STATUS", &Received::on_status, &rx);
-  lcm.subscribe("CPLSLAM_GAPS", &Received::on_gaps, &rx);
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                           std::chrono::duration<double>(timeout_s));
-  auto pump_until = [&](auto done) {
-    while (Clock::now() < deadline) {
-      {
-        std::lock_guard<std::mutex> lock(rx.mutex);
-        if (done()) return true;
-      }
-      lcm.handleTimeout(20);
-    }
-    std::lock_guard<std::mutex> lock(rx.mutex);
-    return done();
-  };
-  if (!pump_until([&] { return rx.have_status; })) {
-    std::cerr << "stream_publisher: no status_t heartbeat from cplslamd\n";
-    return 1;
-  }
+  cplslam::daemon::testing::PublisherSession session(url, timeout_s, "stream_publisher");
+  if (!session.good() || !session.wait_for_heartbeat()) return 1;
+  using cplslam::daemon::testing::Received;
 
   const auto stream = cplslam::daemon::testing::circle_stream(/*source=*/21, n, num_landmarks);
   const auto total = static_cast<std::int32_t>(stream.poses.size() + stream.landmarks.size());
-  auto pace = [&] {
-    lcm.handleTimeout(0);
-    std::this_thread::sleep_for(std::chrono::microseconds(pace_us));
-  };
   // Sequence numbers are 0 .. total-1 in stream order (see circle_stream).
   auto send = [&](std::int64_t seq) {
     const auto np = static_cast<std::int64_t>(stream.poses.size());
     if (seq < np) {
-      lcm.publish("CPLSLAM_POSE", &stream.poses[static_cast<std::size_t>(seq)]);
+      session.send("CPLSLAM_POSE", stream.poses[static_cast<std::size_t>(seq)], pace_us);
     } else {
-      lcm.publish("CPLSLAM_LANDMARK", &stream.landmarks[static_cast<std::size_t>(seq - np)]);
+      session.send("CPLSLAM_LANDMARK", stream.landmarks[static_cast<std::size_t>(seq - np)], pace_us);
     }
-    pace();
   };
   auto dropped = [&](std::int64_t seq) {  // deterministic pseudo-random loss
     std::uint64_t h = static_cast<std::uint64_t>(seq) * 0x9E3779B97F4A7C15ull;
@@ -166,39 +99,34 @@ int main(int argc, char** argv) {
   if (!wait_final) return 0;
 
   // Resend what the gap reports say is missing until the map is complete.
+  auto complete = [&](const Received& r) { return r.have_map && r.map.num_measurements == total; };
   std::int64_t resent = 0;
   int rounds = 0;
   while (resend) {
-    const int seen_reports = [&] {
-      std::lock_guard<std::mutex> lock(rx.mutex);
-      return rx.gap_reports;
-    }();
-    if (!pump_until([&] {
-          return (rx.have_map && rx.map.num_measurements == total) ||
-                 rx.gap_reports >= seen_reports + 2;  // a report after the last resend
+    const int seen_reports = session.received().gap_reports;
+    if (!session.pump_until([&](const Received& r) {
+          return complete(r) || r.gap_reports >= seen_reports + 2;  // a report after the last resend
         })) {
       break;
     }
+    const Received rx = session.received();
+    if (complete(rx)) break;
     std::vector<std::int64_t> missing;
-    {
-      std::lock_guard<std::mutex> lock(rx.mutex);
-      if (rx.have_map && rx.map.num_measurements == total) break;
-      std::int64_t lowest = 0, highest = -1;
-      for (int i = 0; i < rx.gaps.num_sources; ++i) {
-        if (rx.gaps.source[static_cast<std::size_t>(i)] != 21) continue;
-        lowest = rx.gaps.lowest[static_cast<std::size_t>(i)];
-        highest = rx.gaps.highest[static_cast<std::size_t>(i)];
-      }
-      for (std::int64_t s = 0; s < std::min<std::int64_t>(lowest, total); ++s) missing.push_back(s);
-      for (int i = 0; i < rx.gaps.num_ranges; ++i) {
-        const auto k = static_cast<std::size_t>(i);
-        if (rx.gaps.range_source[k] != 21) continue;
-        for (std::int64_t s = rx.gaps.range_first[k]; s <= rx.gaps.range_last[k]; ++s) {
-          missing.push_back(s);
-        }
-      }
-      for (std::int64_t s = highest + 1; s < total; ++s) missing.push_back(s);
+    std::int64_t lowest = 0, highest = -1;
+    for (int i = 0; i < rx.gaps.num_sources; ++i) {
+      if (rx.gaps.source[static_cast<std::size_t>(i)] != 21) continue;
+      lowest = rx.gaps.lowest[static_cast<std::size_t>(i)];
+      highest = rx.gaps.highest[static_cast<std::size_t>(i)];
     }
+    for (std::int64_t s = 0; s < std::min<std::int64_t>(lowest, total); ++s) missing.push_back(s);
+    for (int i = 0; i < rx.gaps.num_ranges; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (rx.gaps.range_source[k] != 21) continue;
+      for (std::int64_t s = rx.gaps.range_first[k]; s <= rx.gaps.range_last[k]; ++s) {
+        missing.push_back(s);
+      }
+    }
+    for (std::int64_t s = highest + 1; s < total; ++s) missing.push_back(s);
     ++rounds;
     for (std::int64_t s : missing) send(s);
     resent += static_cast<std::int64_t>(missing.size());
@@ -208,13 +136,13 @@ int main(int argc, char** argv) {
               << " rounds from gap reports\n";
   }
 
-  if (!pump_until([&] { return rx.have_map && rx.map.num_measurements == total; })) {
-    std::lock_guard<std::mutex> lock(rx.mutex);
+  const bool done = session.pump_until(complete);
+  const Received rx = session.received();
+  if (!done) {
     std::cerr << "stream_publisher: timed out; last map has " << rx.map.num_measurements
               << " of " << total << " measurements\n";
     return 1;
   }
-  std::lock_guard<std::mutex> lock(rx.mutex);
   std::printf("FINAL %d %d %d %d %.17g\n", rx.map.num_measurements, rx.map.num_poses,
               rx.map.num_landmarks, rx.map.certified ? 1 : 0, rx.map.objective);
   return 0;

@@ -3,62 +3,22 @@
 // plus one batch) with a known set of bad messages mixed in, then waits for a
 // map holding every pose and landmark and a status counting each bad message.
 // Exit 0 on success, 1 on failure (the reason on stderr), 2 on bad usage.
-#include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <iostream>
 #include <limits>
-#include <mutex>
 #include <set>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include <lcm/lcm-cpp.hpp>
-
-#include <cplslam/certified_map_t.hpp>
-#include <cplslam/status_t.hpp>
-
+#include "publisher_session.h"
 #include "test_graph.h"
 #include "test_messages.h"
 
 namespace {
-
 using namespace cplslam;
-using Clock = std::chrono::steady_clock;
-
-struct Received {
-  std::mutex mutex;
-  bool have_map = false;
-  certified_map_t map;
-  bool have_status = false;
-  status_t status;
-  int maps = 0;
-  int uncertified = 0;
-
-  void on_map(const lcm::ReceiveBuffer*, const std::string&, const certified_map_t* m) {
-    std::lock_guard<std::mutex> lock(mutex);
-    map = *m;
-    have_map = true;
-    ++maps;
-    if (!m->certified) ++uncertified;
-  }
-  void on_status(const lcm::ReceiveBuffer*, const std::string&, const status_t* s) {
-    std::lock_guard<std::mutex> lock(mutex);
-    status = *s;
-    have_status = true;
-  }
-};
-
-// Handles incoming messages until `done()` or the deadline; true if done.
-template <typename Pred>
-bool pump_until(lcm::LCM& lcm, Clock::time_point deadline, Pred done) {
-  while (Clock::now() < deadline) {
-    if (done()) return true;
-    lcm.handleTimeout(20);
-  }
-  return done();
-}
-
+using daemon::testing::Received;
+constexpr long kPaceUs = 500;
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -91,27 +51,11 @@ int main(int argc, char** argv) {
   }
   if (n < 6) n = 6;
 
-  lcm::LCM lcm(url);
-  if (!lcm.good()) {
-    std::cerr << "test_publisher: cannot initialise LCM with '" << url << "'\n";
-    return 1;
-  }
-  Received rx;
-  lcm.subscribe("CPLSLAM_MAP", &Received::on_map, &rx);
-  lcm.subscribe("CPLSLAM_STATUS", &Received::on_status, &rx);
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                           std::chrono::duration<double>(timeout_s));
-
-  if (!pump_until(lcm, deadline, [&] { return rx.have_status; })) {
-    std::cerr << "test_publisher: no status_t heartbeat from cplslamd\n";
-    return 1;
-  }
+  daemon::testing::PublisherSession session(url, timeout_s, "test_publisher");
+  if (!session.good() || !session.wait_for_heartbeat()) return 1;
+  lcm::LCM& lcm = session.lcm();
 
   const auto stream = daemon::testing::circle_stream(/*source=*/11, n, num_landmarks, 1000, 9000);
-  auto pace = [&] {  // keep the socket buffers comfortable; also lets the daemon coalesce
-    lcm.handleTimeout(0);
-    std::this_thread::sleep_for(std::chrono::microseconds(500));
-  };
   // Bad messages: one of each reason.
   const std::vector<std::uint8_t> garbage = {1, 2, 3, 4, 5, 6, 7, 8, 9};
   lcm.publish("CPLSLAM_POSE", garbage.data(), static_cast<unsigned>(garbage.size()));
@@ -123,8 +67,7 @@ int main(int argc, char** argv) {
 
   std::size_t half = stream.poses.size() / 2;
   for (std::size_t i = 0; i < half; ++i) {
-    lcm.publish("CPLSLAM_POSE", &stream.poses[i]);
-    pace();
+    session.send("CPLSLAM_POSE", stream.poses[i], kPaceUs);
   }
   lcm.publish("CPLSLAM_POSE", &self_loop);
   lcm.publish("CPLSLAM_POSE", &non_finite);
@@ -137,8 +80,7 @@ int main(int argc, char** argv) {
       {});
   lcm.publish("CPLSLAM_BATCH", &batch);
   for (const auto& l : stream.landmarks) {
-    lcm.publish("CPLSLAM_LANDMARK", &l);
-    pace();
+    session.send("CPLSLAM_LANDMARK", l, kPaceUs);
   }
   const auto total = static_cast<std::int64_t>(stream.poses.size() + stream.landmarks.size());
   std::cerr << "test_publisher: sent " << total << " measurements and 5 bad messages\n";
@@ -146,12 +88,11 @@ int main(int argc, char** argv) {
   const std::set<std::int64_t> want_poses(stream.pose_ids.begin(), stream.pose_ids.end());
   const std::set<std::int64_t> want_landmarks(stream.landmark_ids.begin(),
                                               stream.landmark_ids.end());
-  const bool complete = pump_until(lcm, deadline, [&] {
-    std::lock_guard<std::mutex> lock(rx.mutex);
-    return rx.have_map && rx.map.num_measurements == total && rx.status.accepted == total &&
-           rx.status.rejected == 5;
+  const bool complete = session.pump_until([&](const Received& r) {
+    return r.have_map && r.map.num_measurements == total && r.status.accepted == total &&
+           r.status.rejected == 5;
   });
-  std::lock_guard<std::mutex> lock(rx.mutex);
+  const Received rx = session.received();
   if (!complete) {
     std::cerr << "test_publisher: timed out; last map has " << rx.map.num_poses << " poses, "
               << rx.map.num_measurements << " of " << total << " measurements; status accepted "
