@@ -2,9 +2,11 @@
 // (no transport) and prints per-update solve latency percentiles, the share
 // of trivial extensions, certification rate and the final F against batch.
 // Usage: time_incremental FILE [FILE...]   (CPLSLAM_DUMP=FILE for per-solve lines,
-//        CPLSLAM_R0=r for the staircase's starting rank)
+//        CPLSLAM_R0=r for the staircase's starting rank, CPLSLAM_ROTATION_BLOCK=1
+//        for the rotation-block preconditioner, CPLSLAM_GRAD_TOL=x for grad_tol_rel)
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <vector>
@@ -28,8 +30,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: time_incremental FILE [FILE...]\n");
     return 2;
   }
-  std::printf("%-16s %6s %6s %9s %8s %8s %8s %8s %7s %6s %14s %14s\n", "dataset", "n", "n'", "total s",
-              "p50 ms", "p90 ms", "p99 ms", "max ms", "trivial", "cert", "final F", "batch F");
+  std::printf("%-16s %6s %6s %9s %8s %8s %8s %8s %7s %6s %14s %14s %8s\n", "dataset", "n", "n'", "total s",
+              "p50 ms", "p90 ms", "p99 ms", "max ms", "trivial", "cert", "final F", "batch F", "rel dF");
   // CPLSLAM_DUMP=FILE: one line per non-trivial solve (step, ms, RTR and tCG
   // iterations, escalations, build/optimize/certify/recover ms, rank).
   FILE* dump = std::getenv("CPLSLAM_DUMP") != nullptr ? std::fopen(std::getenv("CPLSLAM_DUMP"), "w") : nullptr;
@@ -44,6 +46,8 @@ int main(int argc, char** argv) {
     for (const auto& m : g.landmark_measurements()) lm_steps[*g.pose_index(m.pose)].push_back(&m);
     cplslam::SolverOptions options;
     if (const char* r0 = std::getenv("CPLSLAM_R0")) options.r0 = std::atoi(r0);
+    if (std::getenv("CPLSLAM_ROTATION_BLOCK") != nullptr) options.rotation_block_preconditioner = true;
+    if (const char* g = std::getenv("CPLSLAM_GRAD_TOL")) options.grad_tol_rel = std::atof(g);
     cplslam::IncrementalSolver inc(options);
     std::vector<double> ms;
     int trivial = 0, certified = 0;
@@ -73,11 +77,13 @@ int main(int argc, char** argv) {
     const double batch = cplslam::solve(g).certificate.objective;
     std::string name = argv[a];
     name = name.substr(name.find_last_of('/') + 1);
-    std::printf("%-16s %6zu %6zu %9.2f %8.3f %8.3f %8.2f %8.1f %6.1f%% %5.1f%% %14.8g %14.8g\n",
+    const double final_f = inc.solution().certificate.objective;
+    std::printf("%-16s %6zu %6zu %9.2f %8.3f %8.3f %8.2f %8.1f %6.1f%% %5.1f%% %14.8g %14.8g %8.1e\n",
                 name.c_str(), g.num_poses(), g.num_landmarks(), total, percentile(ms, 0.5),
                 percentile(ms, 0.9), percentile(ms, 0.99), percentile(ms, 1.0),
                 100.0 * trivial / static_cast<double>(ms.size()),
-                100.0 * certified / static_cast<double>(ms.size()), inc.solution().certificate.objective, batch);
+                100.0 * certified / static_cast<double>(ms.size()), final_f, batch,
+                std::abs(final_f - batch) / std::abs(batch));
     const double solves = static_cast<double>(ms.size() - static_cast<std::size_t>(trivial));
     std::printf("    per non-trivial solve: build %.2f ms, optimize %.2f ms (%.1f RTR it), certify %.2f ms, "
                 "recover %.2f ms\n",

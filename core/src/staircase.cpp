@@ -68,6 +68,7 @@ StaircaseResult riemannian_staircase(const DataMatrix& m, const Preconditioner& 
                         std::sqrt(static_cast<double>(n)));
   };
   int refinements = 0;
+  bool escaped = false;
   while (true) {
     auto t0 = std::chrono::steady_clock::now();
     tr.grad_tol = grad_tolerance(oblique::inner(y, my)) * std::pow(1e-2, refinements);
@@ -87,6 +88,15 @@ StaircaseResult riemannian_staircase(const DataMatrix& m, const Preconditioner& 
       res.time_certify += seconds_since(t0);
       break;
     }
+    // The first failure after a converged run is most often Y not being
+    // accurate enough for multipliers this precise: refine once before paying
+    // for the Lanczos eigenpair (a saddle is still found after the refinement).
+    // Only before the first escape: past a saddle, the eigenpair is the news.
+    if (refinements == 0 && opt.converged && !escaped) {
+      res.time_certify += seconds_since(t0);
+      ++refinements;
+      continue;
+    }
     const MinEigenpair eig = checker.min_eigenpair(res.lambda, res.eta);
     res.time_certify += seconds_since(t0);
     res.lambda_min = eig.value;
@@ -104,6 +114,7 @@ StaircaseResult riemannian_staircase(const DataMatrix& m, const Preconditioner& 
     if (!escape_saddle(m, y, oblique::inner(y, my), eig.vector, &y_next, &my_next)) break;
     y = std::move(y_next);
     my = std::move(my_next);
+    escaped = true;
     if (escalate) {
       ++res.rank;
       ++res.escalations;

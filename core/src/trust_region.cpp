@@ -32,7 +32,11 @@ InnerResult truncated_cg(const DataMatrix& m, const Preconditioner& precon, cons
   out.heta = out.eta;
   Eigen::MatrixXcd r = grad;
   const double r0 = norm(r);
-  const double target = r0 * std::min(std::pow(r0, opt.theta), opt.kappa);
+  // Superlinear target r0 min(r0^theta, kappa), but no tighter than half the
+  // outer tolerance: the gradient after the step is about the CG residual, so
+  // solving the model beyond that polishes digits nobody asked for (measured:
+  // -19% inner iterations streaming intel, same outer iterations).
+  const double target = std::max(r0 * std::min(std::pow(r0, opt.theta), opt.kappa), 0.5 * opt.grad_tol);
   Eigen::MatrixXcd z = project(y, precon.apply(r));
   double z_r = inner(z, r);
   Eigen::MatrixXcd delta = -z;
