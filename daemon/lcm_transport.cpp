@@ -29,6 +29,12 @@ LcmTransport::LcmTransport(const std::string& url, Channels channels)
   owned_ = std::make_unique<lcm::LCM>(url_);
   lcm_ = owned_.get();
   if (!lcm_->good()) throw std::runtime_error("cannot initialise LCM with URL '" + url_ + "'");
+  out_ = lcm_;
+  if (url_.rfind("udpm://", 0) == 0) {
+    sender_ = std::make_unique<lcm::LCM>(url_);
+    if (!sender_->good()) throw std::runtime_error("cannot initialise LCM (sender) with URL '" + url_ + "'");
+    out_ = sender_.get();
+  }
   if (udpm_without_receive_buffer(url_)) {
     std::cerr << "cplslamd: warning: LCM URL '" << url_
               << "' sets no recv_buf_size: the kernel's default socket buffer (~208 kB) "
@@ -38,7 +44,7 @@ LcmTransport::LcmTransport(const std::string& url, Channels channels)
 }
 
 LcmTransport::LcmTransport(lcm::LCM& shared, Channels channels)
-    : lcm_(&shared), channels_(std::move(channels)) {
+    : lcm_(&shared), out_(&shared), channels_(std::move(channels)) {
   if (!lcm_->good()) throw std::runtime_error("the shared LCM instance is not usable");
 }
 
@@ -121,21 +127,21 @@ void LcmTransport::stop() {
 
 void LcmTransport::publish(const certified_map_t& map) {
   std::lock_guard<std::mutex> lock(publish_mutex_);
-  if (lcm_->publish(channels_.map, &map) != 0) {
+  if (out_->publish(channels_.map, &map) != 0) {
     std::cerr << "cplslamd: failed to publish certified_map_t on " << channels_.map << '\n';
   }
 }
 
 void LcmTransport::publish(const status_t& status) {
   std::lock_guard<std::mutex> lock(publish_mutex_);
-  if (lcm_->publish(channels_.status, &status) != 0) {
+  if (out_->publish(channels_.status, &status) != 0) {
     std::cerr << "cplslamd: failed to publish status_t on " << channels_.status << '\n';
   }
 }
 
 void LcmTransport::publish(const gap_report_t& gaps) {
   std::lock_guard<std::mutex> lock(publish_mutex_);
-  if (lcm_->publish(channels_.gaps, &gaps) != 0) {
+  if (out_->publish(channels_.gaps, &gaps) != 0) {
     std::cerr << "cplslamd: failed to publish gap_report_t on " << channels_.gaps << '\n';
   }
 }

@@ -83,6 +83,13 @@ class LcmTransport {
   std::string url_;
   std::unique_ptr<lcm::LCM> owned_;
   lcm::LCM* lcm_ = nullptr;
+  // Maps, status and gap reports go out through a second, send-only udpm
+  // instance: it never opens a receive socket, so the daemon does not read
+  // back its own maps (a 30 kB datagram per update for 1000 poses, and a
+  // wake-up of LCM's receive thread just when the front-end needs the CPU).
+  // For other providers (memq://, file://) the one instance does both.
+  std::unique_ptr<lcm::LCM> sender_;
+  lcm::LCM* out_ = nullptr;
   Channels channels_;
   Handler handler_;
   std::vector<lcm::Subscription*> subscriptions_;

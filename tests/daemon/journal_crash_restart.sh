@@ -99,6 +99,13 @@ for k in $(seq 1 "$KILLS"); do
   now=$(stat -c %s "$J/measurements.journal" 2>/dev/null || echo 8)
   threshold=$(( now + (ref_size - now) * pct / 100 ))
   start_daemon "$J" "$ERR"
+  # Kill during the stream, not during start-up: wait for this run's "running"
+  # line (printed after the journal is replayed). Otherwise a journal that is
+  # already complete gets its SIGKILL before the recovery is even logged.
+  for _ in $(seq 1 600); do
+    [ "$(grep -c "cplslamd: running" "$ERR" || true)" -ge "$k" ] && break
+    sleep 0.05
+  done
   ip netns exec "$NS" "$PUBLISHER" --lcm-url "$URL" --poses "$POSES" --landmarks "$LANDMARKS" \
     --timeout 60 2>/dev/null &
   publisher_pid=$!

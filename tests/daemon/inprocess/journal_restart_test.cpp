@@ -56,6 +56,14 @@ class MapListener {
   std::vector<certified_map_t> maps_;
 };
 
+// memq:// keeps what a stopped daemon published last (its final map) until
+// someone calls handle(): deliver it now, so that the next daemon's receive
+// thread does not hand it to the listener as if it were the new daemon's.
+void drain_stale_messages(lcm::LCM& lcm) {
+  while (lcm.handleTimeout(0) > 0) {
+  }
+}
+
 TEST(JournalRestart, RebuildsTheSameMapAndKeepsDuplicatesOut) {
   const std::string dir = ::testing::TempDir() + "cplslamd_journal_restart";
   std::filesystem::remove_all(dir);
@@ -82,6 +90,7 @@ TEST(JournalRestart, RebuildsTheSameMapAndKeepsDuplicatesOut) {
     before = listener.last();
   }
   ASSERT_TRUE(before.certified);
+  drain_stale_messages(lcm);
   listener.clear();
 
   // A half-written record at the end, as a crash would leave it.
@@ -180,6 +189,7 @@ TEST(JournalRestart, CompactsToTheKeptSetAndRestartsIdentically) {
   }
   EXPECT_EQ(count_events(options.log_path, "journal_compaction"), 1);
   EXPECT_EQ(Journal(dir).recovered(), kept);  // exactly the kept set, in order
+  drain_stale_messages(lcm);
   listener.clear();
 
   Daemon daemon(options, &lcm);
