@@ -26,6 +26,6 @@ add_library(cplslam_daemon_lib STATIC
 )
 target_link_libraries(cplslam_daemon_lib PUBLIC cplslam_daemon_base)
 
-add_executable(cplslamd main.cpp)
+add_executable(cplslamd main.cpp allocator_tuning.cpp)
 target_link_libraries(cplslamd PRIVATE cplslam_daemon_lib)
 install(TARGETS cplslamd RUNTIME DESTINATION bin)

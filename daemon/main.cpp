@@ -11,11 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "daemon/allocator_tuning.h"
 #include "daemon/daemon.h"
 #include "daemon/options.h"
 
 int main(int argc, char** argv) {
   using namespace cplslam::daemon;
+  keep_freed_memory_mapped();
   CommandLine cl;
   try {
     cl = parse_command_line(std::vector<std::string>(argv + 1, argv + argc));

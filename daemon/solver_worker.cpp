@@ -1,5 +1,6 @@
 #include "daemon/solver_worker.h"
 
+#include <algorithm>
 #include <chrono>
 #include <exception>
 #include <string>
@@ -45,6 +46,7 @@ bool SolverWorker::recover(std::vector<MeasurementRecord> records, std::vector<s
 
 bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journal,
                          std::vector<std::string>* kept) {
+  const auto taken = Clock::now();
   UpdateRecord u;
   u.measurements = static_cast<std::int64_t>(records.size());
 
@@ -139,8 +141,12 @@ bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journa
   if (!unpublished_.empty()) {
     u.latency_newest_ms = ms_between(unpublished_.back().received, published);
     u.latency_oldest_ms = ms_between(unpublished_.front().received, published);
+    // A measurement that waited for its pose was taken in an earlier update.
+    u.wait_ms = std::max(0.0, ms_between(unpublished_.back().received, taken));
   }
+  u.apply_ms = ms_between(taken, t0);
   u.solve_ms = ms_between(t0, t1);
+  u.publish_ms = ms_between(t1, published);
   u.certify_ms = solution->stats.time_certify * 1e3;
   u.rank = solution->certificate.rank;
   u.escalations = solution->stats.rank_escalations;

@@ -25,6 +25,12 @@ struct UpdateRecord {
   std::int64_t queue_depth = 0;    // queued when the map was published
   double latency_newest_ms = -1;   // arrival -> publish, newest included measurement (-1: none)
   double latency_oldest_ms = -1;   // arrival -> publish, oldest included measurement (-1: none)
+  // Where latency_newest_ms goes: queued (arrival of the newest measurement ->
+  // the solver took it), applied (-> solve starts: adding, journal fsync),
+  // solve_ms, then publishing (map built, encoded and sent). -1: no map.
+  double wait_ms = -1;
+  double apply_ms = -1;
+  double publish_ms = -1;
   double solve_ms = 0;             // wall time of the solve
   double certify_ms = 0;
   int rank = 0;

@@ -37,7 +37,10 @@ TEST(UpdateLog, UpdateLineHasEveryField) {
   u.queue_depth = 1;
   u.latency_newest_ms = 1.25;
   u.latency_oldest_ms = 2.5;
+  u.wait_ms = 0.125;
+  u.apply_ms = 0.0625;
   u.solve_ms = 0.75;
+  u.publish_ms = 0.3125;
   u.certify_ms = 0.25;
   u.rank = 2;
   u.escalations = 1;
@@ -52,7 +55,8 @@ TEST(UpdateLog, UpdateLineHasEveryField) {
   for (const char* field :
        {"\"event\":\"update\"", "\"map_seq\":3", "\"n_poses\":10", "\"n_landmarks\":2", "\"m\":14",
         "\"measurements\":4", "\"queue_depth\":1", "\"latency_newest_ms\":1.25",
-        "\"latency_oldest_ms\":2.5", "\"solve_ms\":0.75", "\"certify_ms\":0.25", "\"rank\":2",
+        "\"latency_oldest_ms\":2.5", "\"wait_ms\":0.125", "\"apply_ms\":0.0625",
+        "\"solve_ms\":0.75", "\"publish_ms\":0.3125", "\"certify_ms\":0.25", "\"rank\":2",
         "\"escalations\":1", "\"certified\":true", "\"trivial\":false", "\"objective\":12.5",
         "\"relative_gap\":1.0000000000000001e-09", "\"utime\":"}) {
     EXPECT_NE(line.find(field), std::string::npos) << field << " missing in " << line;
@@ -67,6 +71,7 @@ TEST(UpdateLog, MissingLatencyIsNullAndErrorsAreLogged) {
   u.error = "graph is \"empty\"";
   log.log_update(u);
   EXPECT_NE(out.str().find("\"latency_newest_ms\":null"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("\"publish_ms\":null"), std::string::npos) << out.str();
   EXPECT_NE(out.str().find("\"error\":\"graph is \\\"empty\\\"\""), std::string::npos);
 }
 
