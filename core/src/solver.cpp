@@ -92,30 +92,46 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   // so the denominator is at least a resolution of 1e-10 n scale(Gamma~)
   // (scale * n is the size of F for unit residuals).
   const double resolution = 1e-10 * static_cast<double>(n) * problem.scale;
-  const double f_rounded = oblique::inner(z, m.apply(z));
+  // Poses and landmarks for rotations z (Eq. 13), and F evaluated directly
+  // (= z^H M z: beta is optimal for z).
+  sol.pose_ids = graph.pose_ids();
+  sol.landmark_ids = graph.landmark_ids();
+  auto recover = [&](const Eigen::VectorXcd& rotations) {
+    const Eigen::VectorXcd beta = m.recover_beta(rotations);
+    sol.poses.resize(graph.num_poses());
+    sol.landmarks.resize(graph.num_landmarks());
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const Complex c = k == 0 ? Complex(0) : beta(static_cast<Eigen::Index>(problem.pose_row(k)));
+      sol.poses[k] = Pose2::from_complex(c, rotations(k));
+    }
+    for (std::size_t l = 0; l < graph.num_landmarks(); ++l) {
+      const Complex s = beta(static_cast<Eigen::Index>(problem.landmark_row(l)));
+      sol.landmarks[l] = {s.real(), s.imag()};
+    }
+    return evaluate_objective(graph, sol.poses, sol.landmarks);
+  };
+  double f_rounded = recover(z);
   if (f_rounded - lower_bound > options.max_relative_gap * std::max(std::abs(f_rounded), resolution)) {
     // Rounding did not reach the bound (the relaxation may not be tight, or Y
     // is far from rank one): polish locally on (QP) itself, keep the better.
     TrustRegionOptions polish = so.trust_region;
     polish.grad_tol = 1e-9 * std::abs(st.relaxed_objective) / std::sqrt(static_cast<double>(n));
     const TrustRegionResult local = minimize_trust_region(m, *precon, z, polish);
-    if (local.f < f_rounded) z = round_solution(local.y);
-  }
-  const Eigen::VectorXcd beta = m.recover_beta(z);
-  sol.pose_ids = graph.pose_ids();
-  sol.landmark_ids = graph.landmark_ids();
-  sol.poses.resize(graph.num_poses());
-  sol.landmarks.resize(graph.num_landmarks());
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const Complex c = k == 0 ? Complex(0) : beta(static_cast<Eigen::Index>(problem.pose_row(k)));
-    sol.poses[k] = Pose2::from_complex(c, z(k));
-  }
-  for (std::size_t l = 0; l < graph.num_landmarks(); ++l) {
-    const Complex s = beta(static_cast<Eigen::Index>(problem.landmark_row(l)));
-    sol.landmarks[l] = {s.real(), s.imag()};
+    if (local.f < f_rounded) {
+      const Eigen::VectorXcd polished = round_solution(local.y);
+      const std::vector<Pose2> poses = sol.poses;
+      const std::vector<Point2> landmarks = sol.landmarks;
+      const double f_polished = recover(polished);
+      if (f_polished < f_rounded) {
+        f_rounded = f_polished;
+      } else {  // rounding the polished iterate lost what polishing gained
+        sol.poses = poses;
+        sol.landmarks = landmarks;
+      }
+    }
   }
   Certificate& cert = sol.certificate;
-  cert.objective = evaluate_objective(graph, sol.poses, sol.landmarks);
+  cert.objective = f_rounded;
   cert.relaxed_objective = st.relaxed_objective;
   cert.eta = st.eta;
   cert.lambda_min = st.lambda_min;
