@@ -22,6 +22,7 @@
 
 #include "daemon/daemon.h"
 #include "test_graph.h"
+#include "message_log.h"
 #include "test_messages.h"
 
 namespace cplslam::daemon {
@@ -32,47 +33,10 @@ using testing::circle_stream;
 using testing::landmark_msg;
 using testing::pose_msg;
 
-// Collects maps and status messages; callbacks run on the daemon's receive thread.
-class Listener {
- public:
-  void on_map(const lcm::ReceiveBuffer*, const std::string&, const certified_map_t* m) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    maps_.push_back(*m);
-    changed_.notify_all();
-  }
-  void on_status(const lcm::ReceiveBuffer*, const std::string&, const status_t* s) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    statuses_.push_back(*s);
-    changed_.notify_all();
-  }
-  bool wait_map(const std::function<bool(const certified_map_t&)>& pred,
-                std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    return changed_.wait_for(lock, timeout, [&] {
-      return !maps_.empty() && pred(maps_.back());
-    });
-  }
-  bool wait_status(const std::function<bool(const status_t&)>& pred,
-                   std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    return changed_.wait_for(lock, timeout, [&] {
-      return !statuses_.empty() && pred(statuses_.back());
-    });
-  }
-  std::vector<certified_map_t> maps() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return maps_;
-  }
-  std::vector<status_t> statuses() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return statuses_;
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::vector<certified_map_t> maps_;
-  std::vector<status_t> statuses_;
+// Maps and status messages; callbacks run on the daemon's receive thread.
+struct Listener {
+  testing::MessageLog<certified_map_t> maps;
+  testing::MessageLog<status_t> statuses;
 };
 
 std::vector<std::string> read_lines(const std::string& path) {
@@ -91,8 +55,8 @@ class DaemonInProcess : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_TRUE(lcm_.good());
-    lcm_.subscribe("CPLSLAM_MAP", &Listener::on_map, &listener_);
-    lcm_.subscribe("CPLSLAM_STATUS", &Listener::on_status, &listener_);
+    lcm_.subscribe("CPLSLAM_MAP", &testing::MessageLog<certified_map_t>::on_message, &listener_.maps);
+    lcm_.subscribe("CPLSLAM_STATUS", &testing::MessageLog<status_t>::on_message, &listener_.statuses);
     log_path_ = ::testing::TempDir() + "cplslamd_inprocess_" +
                 ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".jsonl";
     std::remove(log_path_.c_str());
@@ -147,7 +111,7 @@ TEST_F(DaemonInProcess, EveryMeasurementAppearsAndBadMessagesAreCountedNotFatal)
 
   const std::size_t n_poses = stream.pose_ids.size();
   const std::size_t n_landmarks = stream.landmark_ids.size();
-  ASSERT_TRUE(listener_.wait_map(
+  ASSERT_TRUE(listener_.maps.wait(
       [&](const certified_map_t& m) {
         return static_cast<std::size_t>(m.num_poses) == n_poses &&
                static_cast<std::size_t>(m.num_landmarks) == n_landmarks &&
@@ -155,12 +119,12 @@ TEST_F(DaemonInProcess, EveryMeasurementAppearsAndBadMessagesAreCountedNotFatal)
       },
       60s))
       << "no map with every measurement";
-  ASSERT_TRUE(listener_.wait_status(
+  ASSERT_TRUE(listener_.statuses.wait(
       [&](const status_t& s) { return s.accepted == sent && s.rejected == 5; }, 10s));
   daemon.stop();
   drain_after_stop();
 
-  const auto maps = listener_.maps();
+  const auto maps = listener_.maps.all();
   ASSERT_FALSE(maps.empty());
   const certified_map_t& last = maps.back();
   EXPECT_EQ(std::set<std::int64_t>(last.pose_ids.begin(), last.pose_ids.end()),
@@ -191,7 +155,7 @@ TEST_F(DaemonInProcess, EveryMeasurementAppearsAndBadMessagesAreCountedNotFatal)
   EXPECT_NE(s.last_rejection.find("positive definite"), std::string::npos) << s.last_rejection;
   EXPECT_EQ(s.pending, 0);
 
-  const auto statuses = listener_.statuses();
+  const auto statuses = listener_.statuses.all();
   ASSERT_FALSE(statuses.empty());
   const status_t& st = statuses.back();  // the final heartbeat after stop
   EXPECT_EQ(st.accepted, sent);
@@ -224,25 +188,25 @@ TEST_F(DaemonInProcess, PendingMeasurementsAppearOnceConnected) {
   // 0-1-2 known; 5-6 and a sighting from 4 wait until 2-3-4-5 arrives.
   const std::vector<pose_measurement_t> first = {pose_msg(1, 0, 0, 1), pose_msg(1, 1, 1, 2)};
   for (const auto& m : first) lcm_.publish("CPLSLAM_POSE", &m);
-  ASSERT_TRUE(listener_.wait_map([](const certified_map_t& m) { return m.num_poses == 3; }, 30s));
+  ASSERT_TRUE(listener_.maps.wait([](const certified_map_t& m) { return m.num_poses == 3; }, 30s));
 
   const auto floating = pose_msg(1, 2, 5, 6, 1.0, 0.1, 0.05);
   lcm_.publish("CPLSLAM_POSE", &floating);
   const auto sighting = landmark_msg(1, 3, 4, 77, 0.5, 2.0);
   lcm_.publish("CPLSLAM_LANDMARK", &sighting);
-  ASSERT_TRUE(listener_.wait_status([](const status_t& s) { return s.pending == 2; }, 10s));
-  EXPECT_EQ(listener_.maps().back().num_poses, 3);
+  ASSERT_TRUE(listener_.statuses.wait([](const status_t& s) { return s.pending == 2; }, 10s));
+  EXPECT_EQ(listener_.maps.all().back().num_poses, 3);
 
   const std::vector<pose_measurement_t> bridge = {pose_msg(1, 4, 2, 3, 1.0, 0.0, 0.1),
                                                   pose_msg(1, 5, 3, 4, 1.0, 0.0, 0.1),
                                                   pose_msg(1, 6, 4, 5, 1.0, 0.0, 0.1),
                                                   pose_msg(1, 7, 6, 0, -5.0, 0.5, -0.2)};
   for (const auto& m : bridge) lcm_.publish("CPLSLAM_POSE", &m);
-  ASSERT_TRUE(listener_.wait_map(
+  ASSERT_TRUE(listener_.maps.wait(
       [](const certified_map_t& m) { return m.num_poses == 7 && m.num_landmarks == 1; }, 30s));
-  ASSERT_TRUE(listener_.wait_status([](const status_t& s) { return s.pending == 0; }, 10s));
+  ASSERT_TRUE(listener_.statuses.wait([](const status_t& s) { return s.pending == 0; }, 10s));
   daemon.stop();
-  const auto last = listener_.maps().back();
+  const auto last = listener_.maps.all().back();
   EXPECT_EQ(std::set<std::int64_t>(last.pose_ids.begin(), last.pose_ids.end()),
             (std::set<std::int64_t>{0, 1, 2, 3, 4, 5, 6}));
   EXPECT_EQ(last.landmark_ids, std::vector<std::int64_t>{77});
@@ -253,11 +217,11 @@ TEST_F(DaemonInProcess, PendingMeasurementsAppearOnceConnected) {
 TEST_F(DaemonInProcess, StopWithoutInputExitsCleanlyAndPublishesStatus) {
   Daemon daemon(options_, &lcm_);
   daemon.start();
-  ASSERT_TRUE(listener_.wait_status([](const status_t& s) { return s.last_map_sequence == -1; }, 10s));
+  ASSERT_TRUE(listener_.statuses.wait([](const status_t& s) { return s.last_map_sequence == -1; }, 10s));
   daemon.stop();
   daemon.stop();  // idempotent
   drain_after_stop();
-  EXPECT_TRUE(listener_.maps().empty());
+  EXPECT_TRUE(listener_.maps.all().empty());
   const auto lines = read_lines(log_path_);
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_NE(lines.back().find("\"event\":\"stop\""), std::string::npos);
@@ -277,11 +241,11 @@ TEST_F(DaemonInProcess, StopAppliesWhatIsQueuedAndPublishesTheLastMap) {
   ASSERT_EQ(daemon.stats().accepted, static_cast<std::int64_t>(stream.poses.size()));
   daemon.stop();
   drain_after_stop();
-  const auto maps = listener_.maps();
+  const auto maps = listener_.maps.all();
   ASSERT_FALSE(maps.empty());
   EXPECT_EQ(maps.back().num_poses, 30);
   EXPECT_EQ(maps.back().num_measurements, static_cast<std::int32_t>(stream.poses.size()));
-  EXPECT_TRUE(listener_.statuses().size() == 1u);  // only the final one
+  EXPECT_TRUE(listener_.statuses.all().size() == 1u);  // only the final one
 }
 
 TEST_F(DaemonInProcess, ReceivingGoesOnDuringASolveAndItsArrivalsCoalesce) {
@@ -306,13 +270,13 @@ TEST_F(DaemonInProcess, ReceivingGoesOnDuringASolveAndItsArrivalsCoalesce) {
   }
   const StatsSnapshot during = daemon.stats();
   EXPECT_EQ(during.accepted, n_big + 20);
-  ASSERT_TRUE(listener_.wait_map([](const certified_map_t& m) { return m.num_poses == 3020; }, 120s));
+  ASSERT_TRUE(listener_.maps.wait([](const certified_map_t& m) { return m.num_poses == 3020; }, 120s));
   daemon.stop();
   if (during.maps_certified + during.maps_uncertified > 0) {
     GTEST_SKIP() << "the first solve ended before the 20 arrivals were accepted: inconclusive";
   }
   // They were accepted while the solver was busy, and all went into the next update.
-  const auto maps = listener_.maps();
+  const auto maps = listener_.maps.all();
   ASSERT_GE(maps.size(), 2u);
   EXPECT_EQ(maps[0].num_poses, 3000);
   EXPECT_EQ(maps[1].num_poses, 3020);

@@ -22,6 +22,7 @@
 #include "daemon/daemon.h"
 #include "daemon/journal.h"
 #include "test_graph.h"
+#include "message_log.h"
 #include "test_messages.h"
 
 namespace cplslam::daemon {
@@ -29,32 +30,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-class MapListener {
- public:
-  void on_map(const lcm::ReceiveBuffer*, const std::string&, const certified_map_t* m) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    maps_.push_back(*m);
-    changed_.notify_all();
-  }
-  bool wait(const std::function<bool(const certified_map_t&)>& pred,
-            std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    return changed_.wait_for(lock, timeout, [&] { return !maps_.empty() && pred(maps_.back()); });
-  }
-  certified_map_t last() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return maps_.back();
-  }
-  void clear() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    maps_.clear();
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::vector<certified_map_t> maps_;
-};
+using MapListener = testing::MessageLog<certified_map_t>;
 
 // memq:// keeps what a stopped daemon published last (its final map) until
 // someone calls handle(): deliver it now, so that the next daemon's receive
@@ -70,7 +46,7 @@ TEST(JournalRestart, RebuildsTheSameMapAndKeepsDuplicatesOut) {
   lcm::LCM lcm("memq://");
   ASSERT_TRUE(lcm.good());
   MapListener listener;
-  lcm.subscribe("CPLSLAM_MAP", &MapListener::on_map, &listener);
+  lcm.subscribe("CPLSLAM_MAP", &MapListener::on_message, &listener);
   DaemonOptions options;
   options.status_period = 0;
   options.journal_dir = dir;
@@ -170,7 +146,7 @@ TEST(JournalRestart, CompactsToTheKeptSetAndRestartsIdentically) {
   lcm::LCM lcm("memq://");
   ASSERT_TRUE(lcm.good());
   MapListener listener;
-  lcm.subscribe("CPLSLAM_MAP", &MapListener::on_map, &listener);
+  lcm.subscribe("CPLSLAM_MAP", &MapListener::on_message, &listener);
   DaemonOptions options;
   options.status_period = 0;
   options.journal_dir = dir;
