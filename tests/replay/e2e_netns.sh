@@ -18,6 +18,13 @@ if [ $# -lt 4 ]; then
 fi
 REPLAY=$1 DAEMON=$2 SOLVE=$3
 shift 3
+# The shared benchmarks live outside the project: without their folder, skip.
+for DATASET in "$@"; do
+  if [ ! -d "$(dirname "$DATASET")" ]; then
+    echo "skipped: dataset folder $(dirname "$DATASET") not found"
+    exit 77
+  fi
+done
 # shellcheck source=../../scripts/netns.sh
 . "$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/scripts/netns.sh"
 if ! netns_available || ! command -v python3 >/dev/null; then

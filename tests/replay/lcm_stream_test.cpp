@@ -2,6 +2,7 @@
 // carries exactly the online order's measurements with source and consecutive
 // sequence numbers; the log reads back as the same stream; lock-step waits for
 // maps and reports timeouts without failing. No network is used.
+#include <filesystem>
 #include <gtest/gtest.h>
 
 #ifdef CPLSLAM_REPLAY_HAVE_LCM
@@ -148,6 +149,9 @@ void check_stream(const Sink& sink, const std::vector<Step>& steps, std::int64_t
   for (std::int64_t s : sink.sources) ASSERT_EQ(s, source);
 }
 
+// The shared benchmarks live outside the project (../shared/datasets/2D).
+bool have_shared_datasets() { return std::filesystem::is_directory(CPLSLAM_DATASET_DIR); }
+
 std::vector<Step> dataset_steps(const std::string& name) {
   return online_order(read_graph_file(std::string(CPLSLAM_DATASET_DIR) + "/" + name + ".g2o"));
 }
@@ -155,6 +159,7 @@ std::vector<Step> dataset_steps(const std::string& name) {
 // All 20 shared datasets through memq://: the sink decodes exactly the online
 // order's measurements (values, order, source, consecutive sequence numbers).
 TEST(LcmStream, InProcessSinkGetsExactlyTheDatasetsMeasurements) {
+  if (!have_shared_datasets()) GTEST_SKIP() << "dataset folder " << CPLSLAM_DATASET_DIR << " not found";
   for (const std::string name :
        {"CSAIL", "FR079", "M3500", "M3500a", "M3500b", "M3500c", "MITb", "ais2klinik", "city10000",
         "cityTrees10000", "intel", "kitti_00", "kitti_02", "kitti_05", "kitti_06", "kitti_07",
@@ -179,6 +184,7 @@ TEST(LcmStream, InProcessSinkGetsExactlyTheDatasetsMeasurements) {
 }
 
 TEST(LcmStream, BatchesCarryKStepsEach) {
+  if (!have_shared_datasets()) GTEST_SKIP() << "dataset folder " << CPLSLAM_DATASET_DIR << " not found";
   const auto steps = dataset_steps("victoriaPark");
   lcm::LCM lcm("memq://");
   StreamOptions o = quiet_options();

@@ -58,7 +58,15 @@ bool same(const LandmarkMeasurement& a, const LandmarkMeasurement& b) {
   return a.pose == b.pose && a.landmark == b.landmark && a.dx == b.dx && a.dy == b.dy && a.nu == b.nu;
 }
 
-class DatasetTest : public ::testing::TestWithParam<std::string> {};
+// The shared benchmarks live outside the project (../shared/datasets/2D): a
+// checkout without them skips these tests; a missing file in the folder fails.
+class DatasetTest : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    if (!std::filesystem::is_directory(CPLSLAM_DATASET_DIR))
+      GTEST_SKIP() << "dataset folder " << CPLSLAM_DATASET_DIR << " not found";
+  }
+};
 
 TEST_P(DatasetTest, OnlineOrderYieldsExactlyTheFilesMeasurements) {
   const std::string path = dataset_path(GetParam());
