@@ -32,6 +32,7 @@ Daemon::Daemon(DaemonOptions options, lcm::LCM* shared)
   worker_ = std::make_unique<SolverWorker>(
       options_.solver, queue_, stats_, log_,
       [transport](const certified_map_t& map) { transport->publish(map); });
+  worker_->set_refine_idle(options_.refine_idle_s);
   if (journal_) {
     worker_->set_journal(journal_.get());
     worker_->set_fatal_handler([](const std::string& what) {

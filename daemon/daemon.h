@@ -34,6 +34,10 @@ struct DaemonOptions {
   std::string log_path;       // "" = no log, "-" = standard output
   std::string journal_dir;    // "" = no journal (see daemon/journal.h)
   double status_period = 1.0;  // seconds between status_t heartbeats; <= 0 disables them
+  // With nothing queued for this long after a map that is not refined, the
+  // solver refines it and publishes the result (certified_map_t.refined);
+  // < 0 never (the map published at shutdown is refined all the same).
+  double refine_idle_s = 0.2;
   SolverOptions solver;
 };
 

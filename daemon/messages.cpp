@@ -41,6 +41,7 @@ certified_map_t to_certified_map(const Solution& solution, const MapInfo& info) 
   map.eta = c.eta;
   map.lambda_min = c.lambda_min;
   map.rank = c.rank;
+  map.refined = info.refined;
 
   const SolveStatistics& s = solution.stats;
   map.iterations = s.rtr_iterations;

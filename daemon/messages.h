@@ -25,6 +25,7 @@ struct MapInfo {
   std::int64_t map_sequence = 0;
   std::int32_t num_measurements = 0;
   std::int64_t solve_us = 0;      // wall time of the solve [us]
+  bool refined = false;           // IncrementalSolver::is_refined()
   NewestIncluded newest;
 };
 

@@ -63,13 +63,17 @@ std::string usage() {
          "                           rebuild the graph from it and publish that map first;\n"
          "                           records it skips are compacted away (atomic rewrite)\n"
          "  --status-period SECONDS  heartbeat period; 0 disables it (default 1)\n"
+         "  --refine-idle-ms MS      when nothing arrives for MS ms after a map, refine it to\n"
+         "                           the batch solver's tolerance and publish it again with\n"
+         "                           refined=true; -1 never (the last map is refined at\n"
+         "                           shutdown all the same) (default 200)\n"
          "  --r0 R                   initial staircase rank (default 2)\n"
          "  --max-rank R             give up (uncertified) above this rank (default 10)\n"
          "  -h, --help               show this help\n"
          "\n"
          "SIGINT/SIGTERM: stop receiving, finish the current solve, apply what is queued,\n"
-         "publish the last map, flush the log and exit 0. A second signal skips applying\n"
-         "what is queued (the solve in progress still completes).\n"
+         "refine the last map, publish it, flush the log and exit 0. A second signal skips\n"
+         "applying what is queued and the refinement (the solve in progress still completes).\n"
          "Exit status: 0 after a signal, 1 on a start-up error (LCM, log, a corrupt or locked\n"
          "journal), 2 on a bad command line, 3 if the journal could not be written.\n";
 }
@@ -126,6 +130,10 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     } else if (flag == "--status-period") {
       o.status_period = parse_double(flag, next());
       if (o.status_period < 0) throw std::invalid_argument("--status-period: must be >= 0");
+    } else if (flag == "--refine-idle-ms") {
+      const double ms = parse_double(flag, next());
+      if (ms < 0 && ms != -1) throw std::invalid_argument("--refine-idle-ms: must be >= 0, or -1 for never");
+      o.refine_idle_s = ms < 0 ? -1 : ms / 1e3;
     } else if (flag == "--r0") {
       o.solver.r0 = parse_int(flag, next());
       if (o.solver.r0 < 1) throw std::invalid_argument("--r0: must be >= 1");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <exception>
 #include <string>
 #include <utility>
@@ -118,25 +119,8 @@ bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journa
   }
   const auto t1 = Clock::now();
 
-  MapInfo info;
-  info.map_sequence = next_map_sequence_++;
-  info.num_measurements = static_cast<std::int32_t>(m);
-  info.solve_us = std::chrono::duration_cast<std::chrono::microseconds>(t1 - t0).count();
-  if (!unpublished_.empty()) {
-    const MeasurementRecord& newest = unpublished_.back();
-    info.newest = {newest.source, newest.sequence, newest.utime};
-  } else if (last_map_) {
-    info.newest = {last_map_->newest_source, last_map_->newest_sequence, last_map_->newest_utime};
-  }
-  info.utime = now_utime();
-  certified_map_t map = to_certified_map(*solution, info);
-  publish(map);
-  const auto published = Clock::now();
-
-  stats_.set_graph(map.num_poses, map.num_landmarks, m, pending);
-  u.map_sequence = map.map_sequence;
-  u.n_poses = map.num_poses;
-  u.n_landmarks = map.num_landmarks;
+  const auto published = publish_solution(*solution, m, t0, t1, u);
+  stats_.set_graph(u.n_poses, u.n_landmarks, m, pending);
   u.included = static_cast<std::int64_t>(unpublished_.size());
   if (!unpublished_.empty()) {
     u.latency_newest_ms = ms_between(unpublished_.back().received, published);
@@ -145,30 +129,85 @@ bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journa
     u.wait_ms = std::max(0.0, ms_between(unpublished_.back().received, taken));
   }
   u.apply_ms = ms_between(taken, t0);
-  u.solve_ms = ms_between(t0, t1);
-  u.publish_ms = ms_between(t1, published);
-  u.certify_ms = solution->stats.time_certify * 1e3;
-  u.rank = solution->certificate.rank;
-  u.escalations = solution->stats.rank_escalations;
-  u.iterations = solution->stats.rtr_iterations;
-  u.certified = solution->certificate.certified;
-  u.trivial = solution->stats.trivial_extension;
-  u.objective = solution->certificate.objective;
-  u.relative_gap = solution->certificate.relative_gap;
   u.queue_depth = static_cast<std::int64_t>(queue_.size());
   log_.log_update(u);
-
   unpublished_.clear();
+  return true;
+}
+
+Clock::time_point SolverWorker::publish_solution(const Solution& solution, std::int64_t num_measurements,
+                                                 Clock::time_point t0, Clock::time_point t1, UpdateRecord& u) {
+  MapInfo info;
+  info.map_sequence = next_map_sequence_++;
+  info.num_measurements = static_cast<std::int32_t>(num_measurements);
+  info.solve_us = std::chrono::duration_cast<std::chrono::microseconds>(t1 - t0).count();
+  info.refined = solver_.is_refined();
+  if (!unpublished_.empty()) {
+    const MeasurementRecord& newest = unpublished_.back();
+    info.newest = {newest.source, newest.sequence, newest.utime};
+  } else if (last_map_) {
+    info.newest = {last_map_->newest_source, last_map_->newest_sequence, last_map_->newest_utime};
+  }
+  info.utime = now_utime();
+  certified_map_t map = to_certified_map(solution, info);
+  publish(map);
+  const auto published = Clock::now();
+
+  u.map_sequence = map.map_sequence;
+  u.n_poses = map.num_poses;
+  u.n_landmarks = map.num_landmarks;
+  u.solve_ms = ms_between(t0, t1);
+  u.publish_ms = ms_between(t1, published);
+  u.certify_ms = solution.stats.time_certify * 1e3;
+  u.rank = solution.certificate.rank;
+  u.escalations = solution.stats.rank_escalations;
+  u.iterations = solution.stats.rtr_iterations;
+  u.certified = solution.certificate.certified;
+  u.trivial = solution.stats.trivial_extension;
+  u.refined = info.refined;
+  u.objective = solution.certificate.objective;
+  u.relative_gap = solution.certificate.relative_gap;
   last_map_ = std::move(map);
+  return published;
+}
+
+bool SolverWorker::refine() {
+  if (!last_map_ || !solver_.has_solution() || solver_.is_refined() || solver_.num_unsolved() > 0) return false;
+  UpdateRecord u;
+  const MeasurementGraph& g = solver_.graph();
+  const auto m = static_cast<std::int64_t>(g.pose_measurements().size() + g.landmark_measurements().size());
+  u.m = m;
+  u.pending = static_cast<std::int64_t>(solver_.num_pending());
+  const auto t0 = Clock::now();
+  const Solution* solution = nullptr;
+  try {
+    solution = &solver_.refine();
+  } catch (const std::exception& e) {
+    stats_.count_solve_failure();
+    u.error = std::string("refine: ") + e.what();
+    u.solve_ms = ms_between(t0, Clock::now());
+    log_.log_update(u);
+    return false;
+  }
+  const auto t1 = Clock::now();
+  publish_solution(*solution, m, t0, t1, u);
+  stats_.set_graph(u.n_poses, u.n_landmarks, m, u.pending);
+  u.apply_ms = 0;
+  u.queue_depth = static_cast<std::int64_t>(queue_.size());
+  log_.log_update(u);
   return true;
 }
 
 void SolverWorker::run() {
   bool published_after_close = false;
+  const auto idle = std::chrono::milliseconds(
+      refine_idle_s_ >= 0 ? static_cast<std::int64_t>(std::ceil(refine_idle_s_ * 1e3)) : 100);
   for (;;) {
     if (abandon_) break;
     const bool closed = queue_.closed();
-    std::vector<MeasurementRecord> records = queue_.take_all(std::chrono::milliseconds(100));
+    const bool refine_due = refine_idle_s_ >= 0 && last_map_ && !solver_.is_refined();
+    std::vector<MeasurementRecord> records =
+        queue_.take_all(refine_due ? idle : std::chrono::milliseconds(100));
     if (!records.empty()) {
       if (abandon_) break;
       bool published = false;
@@ -185,7 +224,10 @@ void SolverWorker::run() {
       continue;
     }
     if (closed) break;
+    // Nothing arrived for the idle period: refine the last map.
+    if (refine_due && !abandon_) refine();
   }
+  if (!abandon_ && refine()) published_after_close = true;
   if (!published_after_close && last_map_) {
     last_map_->utime = now_utime();
     publish(*last_map_);

@@ -26,10 +26,20 @@ class SolverWorker {
   SolverWorker(const SolverOptions& options, MeasurementQueue& queue, DaemonStats& stats,
                UpdateLog& log, MapSink publish);
 
-  // Loops until the queue is closed and empty, then makes sure the last map
-  // was published after the close (publishing it once more if the final drain
-  // brought nothing new). With abandon() the final drain is skipped.
+  // Loops until the queue is closed and empty, then refines the last map
+  // (unless abandoned) and makes sure the last map was published after the
+  // close (publishing it once more if the final drain brought nothing new).
+  // While running, a map that is not refined is refined and published again
+  // once nothing has arrived for the refine-idle period. With abandon() the
+  // final drain and refinement are skipped.
   void run();
+  // Seconds without a new measurement before run() refines the last map
+  // (IncrementalSolver::refine); < 0: only at shutdown. Set before run().
+  void set_refine_idle(double seconds) { refine_idle_s_ = seconds; }
+  // Refines the solution and publishes it (certified_map_t.refined), if it
+  // is not refined yet and the graph has nothing unsolved. Returns true if a
+  // map was published. Exposed for tests; run() calls it.
+  bool refine();
   // Requests the loop to stop after the current solve (which always runs to
   // its end: a half-finished solve is never published), skipping what is
   // still queued. Thread-safe.
@@ -63,6 +73,11 @@ class SolverWorker {
              std::vector<std::string>* kept);
   bool connected(const MeasurementRecord& r) const;
   void publish(const certified_map_t& map);
+  // Publishes `solution` as the next map (newest included: the last of
+  // unpublished_, else the last map's), fills u's map and solution fields and
+  // returns when it was published.
+  Clock::time_point publish_solution(const Solution& solution, std::int64_t num_measurements, Clock::time_point t0,
+                        Clock::time_point t1, UpdateRecord& u);
 
   IncrementalSolver solver_;
   MeasurementQueue& queue_;
@@ -72,6 +87,7 @@ class SolverWorker {
   std::atomic<bool> abandon_{false};
   std::atomic<bool> failed_{false};
   Journal* journal_ = nullptr;
+  double refine_idle_s_ = -1;
   std::function<void(const std::string&)> on_fatal_;
 
   // Added to the solver but not yet connected to the graph, in arrival order

@@ -114,6 +114,7 @@ void UpdateLog::log_update(const UpdateRecord& u) {
       .integer("iterations", u.iterations)
       .boolean("certified", u.certified)
       .boolean("trivial", u.trivial)
+      .boolean("refined", u.refined)
       .num("objective", u.objective)
       .num("relative_gap", u.relative_gap);
   if (!u.error.empty()) o.str("error", u.error);

@@ -38,6 +38,7 @@ struct UpdateRecord {
   int iterations = 0;
   bool certified = false;
   bool trivial = false;            // certificate extended without a solve (leaf poses / first sightings)
+  bool refined = false;            // solved to the batch tolerance (certified_map_t.refined)
   double objective = 0;
   double relative_gap = 0;
   std::string error;               // non-empty if the solve failed

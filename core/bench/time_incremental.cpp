@@ -3,7 +3,8 @@
 // of trivial extensions, certification rate and the final F against batch.
 // Usage: time_incremental FILE [FILE...]   (CPLSLAM_DUMP=FILE for per-solve lines,
 //        CPLSLAM_R0=r for the staircase's starting rank, CPLSLAM_ROTATION_BLOCK=1
-//        for the rotation-block preconditioner, CPLSLAM_GRAD_TOL=x for grad_tol_rel)
+//        for the rotation-block preconditioner, CPLSLAM_GRAD_TOL=x for grad_tol_rel,
+//        CPLSLAM_STREAM_TOL=x for streaming_grad_tol_rel; final F is after refine())
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -48,6 +49,7 @@ int main(int argc, char** argv) {
     if (const char* r0 = std::getenv("CPLSLAM_R0")) options.r0 = std::atoi(r0);
     if (std::getenv("CPLSLAM_ROTATION_BLOCK") != nullptr) options.rotation_block_preconditioner = true;
     if (const char* g = std::getenv("CPLSLAM_GRAD_TOL")) options.grad_tol_rel = std::atof(g);
+    if (const char* g = std::getenv("CPLSLAM_STREAM_TOL")) options.streaming_grad_tol_rel = std::atof(g);
     cplslam::IncrementalSolver inc(options);
     std::vector<double> ms;
     int trivial = 0, certified = 0;
@@ -77,7 +79,13 @@ int main(int argc, char** argv) {
     const double batch = cplslam::solve(g).certificate.objective;
     std::string name = argv[a];
     name = name.substr(name.find_last_of('/') + 1);
-    const double final_f = inc.solution().certificate.objective;
+    const double streamed_f = inc.solution().certificate.objective;
+    // What the daemon does once the stream pauses: one refinement at the batch
+    // tolerance (timed apart from the stream).
+    const auto t_refine = std::chrono::steady_clock::now();
+    const double final_f = inc.refine().certificate.objective;
+    const double refine_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_refine).count();
     std::printf("%-16s %6zu %6zu %9.2f %8.3f %8.3f %8.2f %8.1f %6.1f%% %5.1f%% %14.8g %14.8g %8.1e\n",
                 name.c_str(), g.num_poses(), g.num_landmarks(), total, percentile(ms, 0.5),
                 percentile(ms, 0.9), percentile(ms, 0.99), percentile(ms, 1.0),
@@ -86,9 +94,9 @@ int main(int argc, char** argv) {
                 std::abs(final_f - batch) / std::abs(batch));
     const double solves = static_cast<double>(ms.size() - static_cast<std::size_t>(trivial));
     std::printf("    per non-trivial solve: build %.2f ms, optimize %.2f ms (%.1f RTR it), certify %.2f ms, "
-                "recover %.2f ms\n",
+                "recover %.2f ms; last streamed F rel %.1e from batch, refine() %.1f ms\n",
                 1e3 * t_build / solves, 1e3 * t_opt / solves, rtr / solves, 1e3 * t_cert / solves,
-                1e3 * t_rec / solves);
+                1e3 * t_rec / solves, std::abs(streamed_f - batch) / std::abs(batch), refine_ms);
     std::fflush(stdout);
   }
   return 0;

@@ -141,6 +141,28 @@ const Solution& IncrementalSolver::solve() {
     record_solved_sizes();
     if (solution_->certificate.certified) return *solution_;
   }
+  // The looser tolerance only after a certified solution: a warm start near
+  // a proved optimum is where the certificate passes at once. After an
+  // uncertified one (a relaxation that is not tight, a saddle) the staircase
+  // needs accurate multipliers anyway (measured on M3500c's non-tight first
+  // half: 9 rank escalations and 1.8x the certification time otherwise).
+  SolverOptions streaming = options_;
+  if (solution_ && solution_->certificate.certified)
+    streaming.grad_tol_rel = std::max(options_.grad_tol_rel, options_.streaming_grad_tol_rel);
+  const Solution& sol = solve_warm(streaming);
+  refined_ = streaming.grad_tol_rel <= options_.grad_tol_rel;
+  return sol;
+}
+
+const Solution& IncrementalSolver::refine() {
+  if (!solution_) throw EmptyGraphError("refine() before any solve()");
+  if (refined_ || unsolved_ > 0) return *solution_;
+  const Solution& sol = solve_warm(options_);
+  refined_ = true;
+  return sol;
+}
+
+const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   const Eigen::Index n = static_cast<Eigen::Index>(graph_.num_poses());
   SolveInternals internals;
   Solution sol;
@@ -151,15 +173,15 @@ const Solution& IncrementalSolver::solve() {
     y.topRows(warm_->y.rows()) = warm_->y;
     for (Eigen::Index k = warm_->y.rows(); k < n; ++k)
       y.row(k) = y.row(static_cast<Eigen::Index>(warm_->parent[k])) * warm_->rel[k];
-    sol = solve_from(graph_, options_, &y, &internals);
+    sol = solve_from(graph_, options, &y, &internals);
   } else {
-    sol = solve_from(graph_, options_, nullptr, &internals);
+    sol = solve_from(graph_, options, nullptr, &internals);
   }
   // Return to the lowest rank for the next warm start: keep the leading r0
   // right-singular directions of Y (exact when the relaxation is tight).
   warm_->gap_resolution = internals.gap_resolution;
   Eigen::MatrixXcd& final_y = internals.y;
-  const Eigen::Index r0 = std::max(1, options_.r0);
+  const Eigen::Index r0 = std::max(1, options.r0);
   if (final_y.cols() > r0) {
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> eig(final_y.adjoint() * final_y);
     const Eigen::MatrixXcd v = eig.eigenvectors().rightCols(r0).rowwise().reverse();

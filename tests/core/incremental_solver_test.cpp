@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -52,10 +53,19 @@ void stream_and_check(const MeasurementGraph& g, const std::string& name) {
   EXPECT_EQ(uncertified, 0) << name << ": " << uncertified << " of " << solves << " solves uncertified; first: " << first_failure;
   const Solution batch = solve(g);
   ASSERT_TRUE(batch.certificate.certified);
-  EXPECT_NEAR(inc.solution().certificate.objective, batch.certificate.objective,
-              1e-8 * batch.certificate.objective)
+  // Streamed solves stop the trust region early: the last one is within its
+  // certified gap of the batch optimum ...
+  const double streamed = inc.solution().certificate.objective;
+  EXPECT_LE(std::abs(streamed - batch.certificate.objective),
+            inc.solution().certificate.relative_gap * streamed + 1e-12)
       << name;
-  EXPECT_EQ(inc.solution().pose_ids, batch.pose_ids);
+  // ... and refine() brings it to the batch solver's accuracy.
+  const Solution& refined = inc.refine();
+  EXPECT_TRUE(inc.is_refined());
+  EXPECT_TRUE(refined.certificate.certified) << name;
+  EXPECT_NEAR(refined.certificate.objective, batch.certificate.objective, 1e-8 * batch.certificate.objective)
+      << name;
+  EXPECT_EQ(refined.pose_ids, batch.pose_ids);
 }
 
 TEST(IncrementalSolver, StreamedSyntheticGraphWithLandmarksEndsAtBatchOptimum) {
@@ -73,8 +83,12 @@ TEST(IncrementalSolver, LeafPosesAndFirstSightingsExtendTheCertifiedOptimumWitho
     if (inc.num_unsolved() == 0) continue;
     const Solution& sol = inc.solve();
     ASSERT_TRUE(sol.certificate.certified);
-    if (!sol.stats.trivial_extension) continue;
+    if (!sol.stats.trivial_extension) {
+      inc.refine();  // so that the extensions start from the batch accuracy
+      continue;
+    }
     ++trivial;
+    EXPECT_TRUE(inc.is_refined());  // composition keeps the accuracy
     // The extension is exactly what a batch solve of the same graph finds.
     const Solution batch = solve(inc.graph());
     ASSERT_EQ(sol.poses.size(), batch.poses.size());
@@ -118,6 +132,32 @@ TEST(IncrementalSolver, MeasurementsWaitForTheirPoseInArrivalOrder) {
   EXPECT_TRUE(s.certificate.certified);
   EXPECT_NEAR(s.certificate.objective, 0, 1e-9);  // a tree: every residual vanishes
   EXPECT_EQ(s.landmark_ids, (std::vector<LandmarkId>{42}));
+}
+
+TEST(IncrementalSolver, RefineNeedsASolveAndSkipsUnsolvedMeasurements) {
+  IncrementalSolver inc;
+  EXPECT_THROW(inc.refine(), EmptyGraphError);
+  const auto s = testing::square_loops(6, 2, 0.05, 0.02, false);
+  const auto& all = s.graph.pose_measurements();
+  for (std::size_t e = 0; e + 1 < all.size(); ++e) inc.add(all[e]);
+  inc.solve();
+  EXPECT_TRUE(inc.is_refined());  // nothing certified before: the batch tolerance
+  inc.add(all.back());            // closes the last loop
+  const Solution& streamed = inc.solve();
+  ASSERT_FALSE(streamed.stats.trivial_extension);
+  ASSERT_TRUE(streamed.certificate.certified);
+  EXPECT_FALSE(inc.is_refined());  // warm from a certified map: the streaming tolerance
+  const double f = inc.refine().certificate.objective;
+  EXPECT_TRUE(inc.is_refined());
+  const Solution* refined = &inc.solution();
+  EXPECT_EQ(&inc.refine(), refined);  // refined already: no new solve
+  EXPECT_NEAR(f, solve(inc.graph()).certificate.objective, 1e-8 * f);
+  // A measurement solve() has not seen: refine() leaves the solution alone.
+  const PoseMeasurement& first = s.graph.pose_measurements().front();
+  inc.add(make_pose_measurement(first.to, 1000, 1, 0, 0, {1, 0, 0, 1, 0, 1}));
+  EXPECT_EQ(inc.num_unsolved(), 1u);
+  EXPECT_EQ(&inc.refine(), refined);
+  EXPECT_EQ(inc.solution().poses.size(), s.graph.num_poses());
 }
 
 TEST(IncrementalSolver, InvalidMeasurementIsRejectedAndChangesNothing) {

@@ -27,6 +27,7 @@ TEST(Messages, CertifiedMapCarriesSolutionCertificateAndNewest) {
   info.num_measurements = 3;
   info.solve_us = 9000;
   info.newest = {2, 77, 555};
+  info.refined = true;
 
   const certified_map_t m = to_certified_map(s, info);
   EXPECT_EQ(m.utime, 123);
@@ -48,6 +49,7 @@ TEST(Messages, CertifiedMapCarriesSolutionCertificateAndNewest) {
   EXPECT_EQ(m.eta, 1e-6);
   EXPECT_EQ(m.lambda_min, -1e-9);
   EXPECT_EQ(m.rank, 3);
+  EXPECT_TRUE(m.refined);
   EXPECT_EQ(m.iterations, 17);
   EXPECT_EQ(m.rank_escalations, 1);
   EXPECT_EQ(m.solve_us, 9000);

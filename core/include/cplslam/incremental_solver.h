@@ -42,6 +42,17 @@ class IncrementalSolver {
   // PSD. Then no solve is run (stats.trivial_extension).
   // Throws EmptyGraphError when nothing has been applied yet.
   const Solution& solve();
+  // solve() stops the trust region at SolverOptions::streaming_grad_tol_rel;
+  // every solution is still certified or says it is not, but F may sit above
+  // the batch solver's by up to the certified gap (measured: <= 1.1e-8
+  // relative). refine() re-solves the same graph at grad_tol_rel, warm-started
+  // (about one solve's cost), so that F equals the batch solver's: call it
+  // when no measurement is waiting. A no-op (returning the current solution)
+  // if the graph has measurements solve() has not seen yet, or the solution is
+  // refined already (trivial extensions keep it refined). Throws
+  // EmptyGraphError before the first solve().
+  const Solution& refine();
+  bool is_refined() const { return refined_; }
   const Solution& solution() const { return *solution_; }
   const MeasurementGraph& graph() const { return graph_; }
 
@@ -52,12 +63,16 @@ class IncrementalSolver {
   bool update_is_trivial() const;
   void extend_trivially();
   void record_solved_sizes();
+  // Runs the staircase on the whole graph from the previous Y (extended to new
+  // poses) with `options`, and keeps its solution and final Y.
+  const Solution& solve_warm(const SolverOptions& options);
 
   SolverOptions options_;
   MeasurementGraph graph_;
   std::deque<Pending> pending_;
   std::size_t unsolved_ = 0;
   std::unique_ptr<Solution> solution_;
+  bool refined_ = false;  // the solution was solved at grad_tol_rel
   struct WarmStart;
   std::unique_ptr<WarmStart> warm_;
 };

@@ -34,6 +34,13 @@ struct SolverOptions {
   // O(||grad||^2), so 1e-4 still gives F to ~1e-8 (measured: every benchmark at
   // the reference optimum to 1e-6, streams equal to batch to 1e-8).
   double grad_tol_rel = 1e-4;
+  // IncrementalSolver::solve() stops the trust region at this looser
+  // tolerance when the previous solution was certified (a warm start near a
+  // proved optimum): the certificate alone decides whether a map is proved optimal
+  // (relative gap <= max_relative_gap), and it still passes at 1e-2 on every
+  // benchmark stream while the trust region needs a third fewer iterations.
+  // IncrementalSolver::refine() re-solves at grad_tol_rel (call it when idle).
+  double streaming_grad_tol_rel = 1e-2;
   int max_rtr_iterations = 500;
   int max_tcg_iterations = 1000;
   // tCG preconditioner: false uses the exact M^-1 through the sparse

@@ -2,8 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <variant>
 #include <vector>
 
@@ -91,8 +97,31 @@ TEST_F(SolverWorkerTest, RunDrainsTheQueueAndRepublishesTheLastMapOnClose) {
   queue_.push(record(pose_msg(1, 1, 1, 2)));
   queue_.close();
   worker_.run();
-  ASSERT_EQ(maps_.size(), 1u);  // the final drain published it: no duplicate
+  // The final drain published it (the first solve is at the batch tolerance:
+  // refined already): no duplicate.
+  ASSERT_EQ(maps_.size(), 1u);
   EXPECT_EQ(maps_[0].num_poses, 3);
+  EXPECT_TRUE(maps_[0].refined);
+
+  // A streamed (not refined) last map is refined at shutdown: published once
+  // more, next sequence, same measurements.
+  const auto stream = testing::circle_stream(3, 16, 0);
+  MeasurementQueue queue;
+  std::vector<certified_map_t> maps;
+  SolverWorker streamed(SolverOptions{}, queue, stats_, log_, [&](const certified_map_t& m) { maps.push_back(m); });
+  std::vector<MeasurementRecord> first, rest;
+  for (std::size_t k = 0; k < stream.poses.size(); ++k) (k < 6 ? first : rest).push_back(record(stream.poses[k]));
+  ASSERT_TRUE(streamed.update(first));
+  for (auto& r : rest) queue.push(std::move(r));
+  queue.close();
+  streamed.run();
+  ASSERT_EQ(maps.size(), 3u);
+  EXPECT_FALSE(maps[1].refined);  // warm from a certified map: the streaming tolerance
+  EXPECT_TRUE(maps[2].refined);
+  EXPECT_EQ(maps[2].map_sequence, 2);
+  EXPECT_EQ(maps[2].num_measurements, maps[1].num_measurements);
+  EXPECT_EQ(maps[2].newest_sequence, maps[1].newest_sequence);
+  EXPECT_NE(log_text_.str().find("\"refined\":true"), std::string::npos);
 
   MeasurementQueue idle;
   idle.close();
@@ -100,6 +129,76 @@ TEST_F(SolverWorkerTest, RunDrainsTheQueueAndRepublishesTheLastMapOnClose) {
   SolverWorker w(SolverOptions{}, idle, stats_, log_, [&](const certified_map_t& m) { out.push_back(m); });
   w.run();
   EXPECT_TRUE(out.empty());  // no map ever: nothing to republish
+}
+
+TEST_F(SolverWorkerTest, RefinePublishesTheBatchAccurateMapOnceAndOnlyWhenSolved) {
+  EXPECT_FALSE(worker_.refine());  // nothing solved yet
+  const auto stream = testing::circle_stream(3, 16, 2);  // loop closures: real solves
+  std::vector<MeasurementRecord> all;
+  for (const auto& p : stream.poses) all.push_back(record(p));
+  for (const auto& l : stream.landmarks) all.push_back(record(l));
+  const std::vector<MeasurementRecord> first(all.begin(), all.begin() + 6);
+  const std::vector<MeasurementRecord> rest(all.begin() + 6, all.end());
+  ASSERT_TRUE(worker_.update(first));
+  EXPECT_TRUE(maps_[0].refined);   // the first solve: batch tolerance
+  EXPECT_FALSE(worker_.refine());  // nothing to do
+  ASSERT_TRUE(worker_.update(rest));
+  ASSERT_EQ(maps_.size(), 2u);
+  EXPECT_FALSE(maps_[1].refined);  // streamed
+  ASSERT_TRUE(worker_.refine());
+  ASSERT_EQ(maps_.size(), 3u);
+  const certified_map_t& r = maps_[2];
+  EXPECT_TRUE(r.refined);
+  EXPECT_TRUE(r.certified);
+  EXPECT_EQ(r.map_sequence, 2);
+  EXPECT_EQ(r.num_measurements, maps_[1].num_measurements);
+  EXPECT_EQ(r.newest_sequence, maps_[1].newest_sequence);
+  EXPECT_EQ(r.newest_utime, maps_[1].newest_utime);
+  const Solution batch = solve(worker_.solver().graph());
+  EXPECT_NEAR(r.objective, batch.certificate.objective, 1e-8 * batch.certificate.objective);
+  EXPECT_LE(std::abs(maps_[1].objective - batch.certificate.objective),
+            maps_[1].relative_gap * maps_[1].objective + 1e-12);
+  EXPECT_FALSE(worker_.refine());  // refined already
+  EXPECT_EQ(maps_.size(), 3u);
+  EXPECT_EQ(stats_.snapshot().last_map_sequence, 2);
+}
+
+TEST_F(SolverWorkerTest, RunRefinesWhenTheStreamPauses) {
+  MeasurementQueue queue;
+  std::mutex mutex;
+  std::vector<certified_map_t> out;
+  SolverWorker w(SolverOptions{}, queue, stats_, log_, [&](const certified_map_t& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    out.push_back(m);
+  });
+  w.set_refine_idle(0.02);
+  const auto stream = testing::circle_stream(3, 16, 2);
+  std::vector<MeasurementRecord> first;
+  for (std::size_t k = 0; k < 6; ++k) first.push_back(record(stream.poses[k]));
+  ASSERT_TRUE(w.update(first));  // the first solve (refined: batch tolerance)
+  for (std::size_t k = 6; k < stream.poses.size(); ++k) queue.push(record(stream.poses[k]));
+  std::thread t([&] { w.run(); });
+  auto refined_count = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return std::count_if(out.begin(), out.end(), [](const certified_map_t& m) { return m.refined; });
+  };
+  const auto deadline = Clock::now() + std::chrono::seconds(20);
+  while (refined_count() < 2 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  queue.close();
+  t.join();
+  // Map 0 (first solve), map 1 (the rest, streamed), map 2 (its refinement
+  // during the pause); the shutdown had nothing left to refine and
+  // republished map 2.
+  ASSERT_GE(out.size(), 3u);
+  EXPECT_FALSE(out[1].refined);
+  EXPECT_TRUE(out[2].refined);
+  EXPECT_EQ(out[2].map_sequence, 2);
+  std::set<std::int64_t> refined_maps;
+  for (const auto& m : out)
+    if (m.refined) refined_maps.insert(m.map_sequence);
+  EXPECT_EQ(refined_maps, (std::set<std::int64_t>{0, 2}));
+  EXPECT_EQ(out.back().map_sequence, 2);
+  EXPECT_EQ(out.back().num_poses, 16);
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // Stream publisher for the journal crash test: waits for cplslamd's
 // heartbeat, sends the whole synthetic stream (one message per measurement,
 // from the first; the daemon ignores what it already has as duplicates),
-// and with --wait-final waits for the map that holds every measurement and
+// and with --wait-final waits for the refined map that holds every measurement and
 // prints one line:
 //   FINAL <num_measurements> <num_poses> <num_landmarks> <certified 0|1> <objective %.17g>
 // With --drop P, each measurement's first transmission is skipped with
@@ -136,7 +136,9 @@ int main(int argc, char** argv) {
               << " rounds from gap reports\n";
   }
 
-  const bool done = session.pump_until(complete);
+  // The map to compare is the refined one (F at the batch tolerance), which
+  // the daemon publishes once the stream pauses.
+  const bool done = session.pump_until([&](const Received& r) { return complete(r) && r.map.refined; });
   const Received rx = session.received();
   if (!done) {
     std::cerr << "stream_publisher: timed out; last map has " << rx.map.num_measurements
