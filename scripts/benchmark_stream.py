@@ -3,13 +3,16 @@
 LCM (cplslam-replay sends step k as one measurement_batch_t and waits for the map
 that includes it), inside a private network namespace (needs root).
 
-Prints per dataset: end-to-end latency p50/p90/p99/max per step, the share of
-maps certified, the final F against the batch optimum (cplslam-solve), next to
-the iSAM2 anchor measured on this machine (GTSAM 4.3, lock-step, from issue 3).
+Prints per dataset: end-to-end latency p50/p90/p99/max per step (each the median
+over --runs runs), the share of maps certified (the lowest of the runs), the final F
+(the last map: refined at shutdown) against the batch optimum (cplslam-solve), next
+to the iSAM2 anchor measured on this machine (GTSAM 4.3, lock-step, from issue 3)
+and, with --isam2, iSAM2 measured again in this run, interleaved with ours (the
+machine's speed drifts by tens of percent between runs: compare within one run).
 
 Usage (with the venv's Python, for the lcm module):
   build/venv/bin/python scripts/benchmark_stream.py [--build-dir build]
-      [--datasets ../shared/datasets/2D] [NAME ...]
+      [--datasets ../shared/datasets/2D] [--runs 3] [--isam2] [NAME ...]
 """
 import argparse
 import json
@@ -37,30 +40,72 @@ def batch_objective(build_dir, path):
     return json.loads(out.stdout)["objective"]
 
 
+def run_ours(build_dir, path):
+    """One lock-step run: (per-step latencies ms, daemon update lines)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            paths = lcm_netns.run_lockstep(build_dir, path, tmp, timeout_s=60)
+        except lcm_netns.NetnsUnavailable as e:
+            sys.exit(f"benchmark_stream: {e}")
+        return [v for _, v in logs.step_latencies_ms(paths["latency"])], logs.daemon_updates(paths["log"])
+
+
+def run_isam2(path):
+    """iSAM2 lock-step in process, as the anchor was measured (its F values match the paper's
+    weights diag(tau, tau, kappa); with the files' full information iSAM2 stops with an
+    indeterminate system on MITb and CSAIL): (per-step ms, final F)."""
+    import g2o_graph  # noqa: E402  (needs gtsam: only with --isam2)
+    import isam2_online  # noqa: E402
+    graph = g2o_graph.read_graph(path)
+    times, poses, landmarks = isam2_online.run(g2o_graph.online_order(graph), "paper")
+    return [1e3 * t for t in times], g2o_graph.objective(graph, poses, landmarks)
+
+
+def median(values):
+    v = sorted(values)
+    return v[len(v) // 2] if len(v) % 2 else 0.5 * (v[len(v) // 2 - 1] + v[len(v) // 2])
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build-dir", default=os.path.join(ROOT, "build"))
     ap.add_argument("--datasets", default=os.path.join(os.path.dirname(ROOT), "shared", "datasets", "2D"))
+    ap.add_argument("--runs", type=int, default=3,
+                    help="runs per dataset; each percentile is the median over the runs (default 3)")
+    ap.add_argument("--isam2", action="store_true",
+                    help="also run iSAM2 (GTSAM, in process, as the anchor was measured) interleaved "
+                         "with ours, so both see the same machine state; needs gtsam")
     ap.add_argument("names", nargs="*", default=DEFAULT)
     args = ap.parse_args()
-    cols = ["dataset", "n", "steps", "p50 ms", "p90 ms", "p99 ms", "max ms", "certified", "final F", "batch F",
-            "iSAM2 p50", "iSAM2 p99", "iSAM2 F"]
+    if args.runs < 1:
+        sys.exit("benchmark_stream: --runs must be >= 1")
+    cols = ["dataset", "n", "steps", "p50 ms", "p90 ms", "p99 ms", "max ms", "certified", "final F", "batch F"]
+    if args.isam2:
+        cols += ["live iSAM2 p50", "live iSAM2 p99", "live iSAM2 F"]
+    cols += ["iSAM2 p50", "iSAM2 p99", "iSAM2 F"]
     print(" | ".join(cols))
     for name in args.names:
         path = os.path.join(args.datasets, name + ".g2o")
-        with tempfile.TemporaryDirectory() as tmp:
-            try:
-                paths = lcm_netns.run_lockstep(args.build_dir, path, tmp, timeout_s=60)
-            except lcm_netns.NetnsUnavailable as e:
-                sys.exit(f"benchmark_stream: {e}")
-            ms = [v for _, v in logs.step_latencies_ms(paths["latency"])]
-            updates = logs.daemon_updates(paths["log"])
+        ours, theirs = [], []
+        for _ in range(args.runs):
+            ms, updates = run_ours(args.build_dir, path)
+            ours.append((ms, updates))
+            if args.isam2:
+                theirs.append(run_isam2(path))
+
+        def stat(runs, p):
+            return median([logs.percentile(ms, p) if p < 1 else max(ms) for ms, _ in runs])
+
+        updates = ours[-1][1]
         last = updates[-1]
-        cert = sum(1 for u in updates if u["certified"]) / len(updates)
+        cert = min(sum(1 for u in ups if u["certified"]) / len(ups) for _, ups in ours)
         ref = ISAM2.get(name, ("", "", ""))
-        row = [name, last["n_poses"], len(ms), f"{logs.percentile(ms, 0.5):.3f}", f"{logs.percentile(ms, 0.9):.3f}",
-               f"{logs.percentile(ms, 0.99):.2f}", f"{max(ms):.1f}", f"{100 * cert:.1f}%",
-               f"{last['objective']:.10g}", f"{batch_objective(args.build_dir, path):.10g}", *ref]
+        row = [name, last["n_poses"], len(ours[-1][0]), f"{stat(ours, 0.5):.3f}", f"{stat(ours, 0.9):.3f}",
+               f"{stat(ours, 0.99):.2f}", f"{stat(ours, 1.0):.1f}", f"{100 * cert:.1f}%",
+               f"{last['objective']:.10g}", f"{batch_objective(args.build_dir, path):.10g}"]
+        if args.isam2:
+            row += [f"{stat(theirs, 0.5):.3f}", f"{stat(theirs, 0.99):.2f}", f"{theirs[-1][1]:.6g}"]
+        row += list(ref)
         print(" | ".join(str(x) for x in row), flush=True)
 
 
