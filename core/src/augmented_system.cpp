@@ -4,22 +4,27 @@ namespace cplslam {
 
 AugmentedSystem::AugmentedSystem(const ProblemMatrices& problem)
     : num_beta_(problem.num_beta), num_poses_(problem.num_poses), matrix_(problem) {
-  factor_.analyze(matrix_.lower(), problem.orderings.augmented);
+  factor_.analyze_prepermuted(matrix_.permuted_upper());
 }
 
 bool AugmentedSystem::factorize(const Eigen::VectorXd& d, const void* owner) {
   matrix_.set_shift(d);
   ++factorizations_;
   owner_ = owner;
-  ok_ = factor_.factorize(matrix_.lower());
+  ok_ = factor_.factorize(matrix_.permuted_upper());
   return ok_;
 }
 
 Eigen::MatrixXcd AugmentedSystem::solve_rotation_block(const Eigen::MatrixXcd& b) const {
-  const Eigen::Index nb = static_cast<Eigen::Index>(num_beta_);
-  if (rhs_.rows() != nb + b.rows() || rhs_.cols() != b.cols()) rhs_ = Eigen::MatrixXcd::Zero(nb + b.rows(), b.cols());
-  rhs_.bottomRows(b.rows()) = b;  // the top block stays zero
-  return factor_.solve(rhs_).bottomRows(b.rows());
+  // [0; b] in the permuted order: only the rotation rows are ever written, so
+  // the others stay zero across calls.
+  const Eigen::Index size = static_cast<Eigen::Index>(num_beta_ + num_poses_);
+  if (rhs_.rows() != size || rhs_.cols() != b.cols()) rhs_ = Eigen::MatrixXcd::Zero(size, b.cols());
+  for (Eigen::Index k = 0; k < b.rows(); ++k) rhs_.row(matrix_.rotation_row(static_cast<std::size_t>(k))) = b.row(k);
+  const Eigen::MatrixXcd x = factor_.solve(rhs_);
+  Eigen::MatrixXcd out(b.rows(), b.cols());
+  for (Eigen::Index k = 0; k < b.rows(); ++k) out.row(k) = x.row(matrix_.rotation_row(static_cast<std::size_t>(k)));
+  return out;
 }
 
 }  // namespace cplslam

@@ -1,5 +1,6 @@
 #include "data_matrix.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace cplslam {
@@ -41,8 +42,19 @@ void subtract_adjoint_product(const ComplexSparse& a, const Eigen::MatrixXcd& x,
 }  // namespace
 
 DataMatrix::DataMatrix(const ProblemMatrices& problem) : problem_(problem) {
-  if (problem.num_beta > 0) lambda_factor_.analyze(problem.lambda_lower, problem.orderings.beta);
-  if (problem.num_beta > 0 && !lambda_factor_.factorize(problem.lambda_lower))
+  if (problem.num_beta == 0) return;
+  beta_pinv_ = inverse_permutation(problem.orderings.beta);
+  const RealSparse lambda = permuted_upper(problem.lambda_lower, problem.orderings.beta);
+  // Rows of Theta moved as Lambda's: row i goes to beta_pinv_[i].
+  theta_.resize(problem.theta.rows(), problem.theta.cols());
+  theta_.resizeNonZeros(problem.theta.nonZeros());
+  std::copy(problem.theta.outerIndexPtr(), problem.theta.outerIndexPtr() + problem.theta.outerSize() + 1,
+            theta_.outerIndexPtr());
+  std::copy(problem.theta.valuePtr(), problem.theta.valuePtr() + problem.theta.nonZeros(), theta_.valuePtr());
+  for (SpIndex k = 0; k < problem.theta.nonZeros(); ++k)
+    theta_.innerIndexPtr()[k] = beta_pinv_[static_cast<std::size_t>(problem.theta.innerIndexPtr()[k])];
+  lambda_factor_.analyze_prepermuted(lambda);
+  if (!lambda_factor_.factorize(lambda))
     throw std::runtime_error("translation block Lambda is not positive definite (graph not connected?)");
 }
 
@@ -52,16 +64,19 @@ Eigen::MatrixXcd DataMatrix::apply(const Eigen::MatrixXcd& y) const {
   add_product(problem_.q, y, out);
   if (problem_.num_beta == 0) return out;
   Eigen::MatrixXcd ty = Eigen::MatrixXcd::Zero(static_cast<Eigen::Index>(problem_.num_beta), y.cols());
-  add_product(problem_.theta, y, ty);
-  subtract_adjoint_product(problem_.theta, lambda_factor_.solve_complex(ty), out);
+  add_product(theta_, y, ty);
+  subtract_adjoint_product(theta_, lambda_factor_.solve_complex(ty), out);
   return out;
 }
 
 Eigen::VectorXcd DataMatrix::recover_beta(const Eigen::VectorXcd& z) const {
   if (problem_.num_beta == 0) return Eigen::VectorXcd();
   Eigen::MatrixXcd tz = Eigen::MatrixXcd::Zero(static_cast<Eigen::Index>(problem_.num_beta), 1);
-  add_product(problem_.theta, z, tz);
-  return -lambda_factor_.solve_complex(tz).col(0);
+  add_product(theta_, z, tz);
+  const Eigen::MatrixXcd x = lambda_factor_.solve_complex(tz);
+  Eigen::VectorXcd beta(x.rows());
+  for (Eigen::Index i = 0; i < beta.size(); ++i) beta(i) = -x(static_cast<Eigen::Index>(beta_pinv_[static_cast<std::size_t>(i)]), 0);
+  return beta;
 }
 
 }  // namespace cplslam

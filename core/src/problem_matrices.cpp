@@ -1,5 +1,7 @@
 #include "problem_matrices.h"
 
+#include "sparse_cholesky.h"
+
 #include <algorithm>
 #include <vector>
 
@@ -86,39 +88,51 @@ ProblemMatrices build_problem_matrices(const MeasurementGraph& graph) {
   return p;
 }
 
-AugmentedMatrix::AugmentedMatrix(const ProblemMatrices& p) : num_beta_(p.num_beta) {
+AugmentedMatrix::AugmentedMatrix(const ProblemMatrices& p)
+    : pinv_(inverse_permutation(p.orderings.augmented)), num_beta_(p.num_beta) {
   const SpIndex nb = static_cast<SpIndex>(p.num_beta);
   const SpIndex n = static_cast<SpIndex>(p.num_poses);
-  Triplets<Complex> t;
+  // Entry (r, c) of K's lower triangle goes to (pinv r, pinv c) of P K P^T,
+  // stored in the upper triangle (conjugated when it crosses the diagonal).
+  struct PermutedTriplets : Triplets<Complex> {
+    const std::vector<SpIndex>& pinv;
+    explicit PermutedTriplets(const std::vector<SpIndex>& q) : pinv(q) {}
+    void add(SpIndex r, SpIndex c, Complex v) {
+      const SpIndex pr = pinv[static_cast<std::size_t>(r)], pc = pinv[static_cast<std::size_t>(c)];
+      if (pr <= pc) {
+        emplace_back(pr, pc, v);
+      } else {
+        emplace_back(pc, pr, std::conj(v));
+      }
+    }
+  } t(pinv_);
   t.reserve(p.lambda_lower.nonZeros() + p.theta.nonZeros() + p.q.nonZeros() / 2 + n);
   for (SpIndex c = 0; c < p.lambda_lower.outerSize(); ++c)
-    for (RealSparse::InnerIterator it(p.lambda_lower, c); it; ++it)
-      t.emplace_back(it.row(), it.col(), it.value());
+    for (RealSparse::InnerIterator it(p.lambda_lower, c); it; ++it) t.add(it.row(), it.col(), it.value());
   // Theta^H sits below the diagonal: row nb + z-index, column beta-index.
   for (SpIndex c = 0; c < p.theta.outerSize(); ++c)
     for (ComplexSparse::InnerIterator it(p.theta, c); it; ++it)
-      t.emplace_back(nb + it.col(), it.row(), std::conj(it.value()));
+      t.add(nb + it.col(), it.row(), std::conj(it.value()));
   q_diagonal_.setZero(n);
   for (SpIndex c = 0; c < p.q.outerSize(); ++c)
     for (ComplexSparse::InnerIterator it(p.q, c); it; ++it) {
-      if (it.row() > it.col()) t.emplace_back(nb + it.row(), nb + it.col(), it.value());
+      if (it.row() > it.col()) t.add(nb + it.row(), nb + it.col(), it.value());
       if (it.row() == it.col()) q_diagonal_(c) += it.value().real();
     }
-  for (SpIndex k = 0; k < n; ++k) t.emplace_back(nb + k, nb + k, q_diagonal_(k));
-  lower_.resize(nb + n, nb + n);
-  lower_.setFromTriplets(t.begin(), t.end());
-  lower_.makeCompressed();
+  for (SpIndex k = 0; k < n; ++k) t.add(nb + k, nb + k, q_diagonal_(k));
+  upper_.resize(nb + n, nb + n);
+  upper_.setFromTriplets(t.begin(), t.end());
+  upper_.makeCompressed();
   z_diagonal_positions_.resize(static_cast<std::size_t>(n));
   for (SpIndex k = 0; k < n; ++k) {
-    const SpIndex col = nb + k;
-    // Lower triangle, sorted: the diagonal is the first entry of its column.
-    const SpIndex pos = lower_.outerIndexPtr()[col];
-    z_diagonal_positions_[static_cast<std::size_t>(k)] = pos;
+    // Upper triangle, sorted: the diagonal is the last entry of its column.
+    const SpIndex col = rotation_row(static_cast<std::size_t>(k));
+    z_diagonal_positions_[static_cast<std::size_t>(k)] = upper_.outerIndexPtr()[col + 1] - 1;
   }
 }
 
 void AugmentedMatrix::set_shift(const Eigen::VectorXd& d) {
-  Complex* values = lower_.valuePtr();
+  Complex* values = upper_.valuePtr();
   for (std::size_t k = 0; k < z_diagonal_positions_.size(); ++k)
     values[z_diagonal_positions_[k]] = q_diagonal_(static_cast<Eigen::Index>(k)) + d(static_cast<Eigen::Index>(k));
 }

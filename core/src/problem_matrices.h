@@ -11,6 +11,7 @@
 #include <Eigen/SparseCore>
 #include <complex>
 #include <cstddef>
+#include <vector>
 
 #include "cplslam/measurement_graph.h"
 #include "fill_ordering.h"
@@ -40,20 +41,25 @@ struct ProblemMatrices {
 // Assembles the blocks from the graph (compact indices). Pose 0 is the anchor.
 ProblemMatrices build_problem_matrices(const MeasurementGraph& graph);
 
-// Lower triangle of the augmented Hermitian matrix
-//   [[Lambda, Theta], [Theta^H, Q + diag(d)]]     (size N + n)
+// The augmented Hermitian matrix
+//   K = [[Lambda, Theta], [Theta^H, Q + diag(d)]]     (size N + n)
 // whose Schur complement onto z is M + diag(d) (Eq. 14 with a shifted
 // rotation block). Used by the Appendix C preconditioner (d = delta) and by the
-// certificate (d = eta - lambda). set_shift() rewrites only the diagonal.
+// certificate (d = eta - lambda). Stored as the upper triangle of P K P^T, P
+// the augmented fill-reducing order (orderings.augmented), ready for
+// SparseCholesky::analyze_prepermuted. set_shift() rewrites only the diagonal.
 class AugmentedMatrix {
  public:
   explicit AugmentedMatrix(const ProblemMatrices& p);
   void set_shift(const Eigen::VectorXd& d);
-  const ComplexSparse& lower() const { return lower_; }
+  const ComplexSparse& permuted_upper() const { return upper_; }
+  // Row of P K P^T holding z_k.
+  SpIndex rotation_row(std::size_t k) const { return pinv_[num_beta_ + k]; }
   std::size_t num_beta() const { return num_beta_; }
 
  private:
-  ComplexSparse lower_;
+  ComplexSparse upper_;
+  std::vector<SpIndex> pinv_;  // row of variable i of K in P K P^T
   std::size_t num_beta_;
   Eigen::VectorXd q_diagonal_;                 // diag(Q)
   std::vector<SpIndex> z_diagonal_positions_;  // value index of each z diagonal

@@ -1,5 +1,6 @@
 #include "sparse_cholesky.h"
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -14,7 +15,7 @@ constexpr int cholmod_xtype() {
 
 // A non-owning cholmod_sparse view of a compressed Eigen lower triangle.
 template <typename Scalar>
-cholmod_sparse view_of(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long>& m) {
+cholmod_sparse view_of(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long>& m, int stype = -1) {
   if (!m.isCompressed()) throw std::logic_error("SparseCholesky: matrix must be compressed");
   cholmod_sparse a;
   std::memset(&a, 0, sizeof(a));
@@ -24,7 +25,7 @@ cholmod_sparse view_of(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteS
   a.p = const_cast<SuiteSparse_long*>(m.outerIndexPtr());
   a.i = const_cast<SuiteSparse_long*>(m.innerIndexPtr());
   a.x = const_cast<Scalar*>(m.valuePtr());
-  a.stype = -1;  // lower triangle holds the matrix
+  a.stype = stype;  // -1: the lower triangle holds the matrix, +1: the upper
   a.itype = CHOLMOD_LONG;
   a.xtype = cholmod_xtype<Scalar>();
   a.dtype = CHOLMOD_DOUBLE;
@@ -78,6 +79,7 @@ template <typename Scalar>
 void SparseCholesky<Scalar>::analyze(const SparseMatrix& lower) {
   if (factor_ != nullptr) cholmod_l_free_factor(&factor_, &common_);
   factorized_ = false;
+  stype_ = -1;
   cholmod_sparse a = view_of(lower);
   factor_ = cholmod_l_analyze(&a, &common_);
   if (factor_ == nullptr)
@@ -90,6 +92,7 @@ void SparseCholesky<Scalar>::analyze(const SparseMatrix& lower, const std::vecto
     throw std::logic_error("SparseCholesky: permutation size does not match the matrix");
   if (factor_ != nullptr) cholmod_l_free_factor(&factor_, &common_);
   factorized_ = false;
+  stype_ = -1;
   cholmod_sparse a = view_of(lower);
   common_.method[0].ordering = CHOLMOD_GIVEN;
   factor_ = cholmod_l_analyze_p(&a, const_cast<Index*>(perm.data()), nullptr, 0, &common_);
@@ -100,9 +103,28 @@ void SparseCholesky<Scalar>::analyze(const SparseMatrix& lower, const std::vecto
 }
 
 template <typename Scalar>
+void SparseCholesky<Scalar>::analyze_prepermuted(const SparseMatrix& upper) {
+  if (factor_ != nullptr) cholmod_l_free_factor(&factor_, &common_);
+  factorized_ = false;
+  stype_ = 1;
+  cholmod_sparse a = view_of(upper, stype_);
+  common_.method[0].ordering = CHOLMOD_NATURAL;
+  common_.postorder = 0;
+  factor_ = cholmod_l_analyze(&a, &common_);
+  common_.method[0].ordering = CHOLMOD_AMD;
+  common_.postorder = 1;
+  if (factor_ == nullptr)
+    throw std::runtime_error("CHOLMOD analyze (natural ordering) failed (status " + std::to_string(common_.status) +
+                             ")");
+}
+
+template <typename Scalar>
 bool SparseCholesky<Scalar>::factorize(const SparseMatrix& lower) {
-  if (factor_ == nullptr || factor_->n != static_cast<size_t>(lower.rows())) analyze(lower);
-  cholmod_sparse a = view_of(lower);
+  if (factor_ == nullptr || factor_->n != static_cast<size_t>(lower.rows())) {
+    if (stype_ > 0) throw std::logic_error("SparseCholesky: analyze_prepermuted() the new pattern first");
+    analyze(lower);
+  }
+  cholmod_sparse a = view_of(lower, stype_);
   cholmod_l_factorize(&a, factor_, &common_);
   if (common_.status < CHOLMOD_OK)
     throw std::runtime_error("CHOLMOD factorize failed (status " + std::to_string(common_.status) + ")");
@@ -142,6 +164,66 @@ double SparseCholesky<Scalar>::factor_nonzeros() const {
   return common_.lnz;
 }
 
+template <typename Scalar>
+Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
+    const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long>& lower,
+    const std::vector<SuiteSparse_long>& perm) {
+  using Index = SuiteSparse_long;
+  const Index n = lower.cols();
+  if (!lower.isCompressed()) throw std::logic_error("permuted_upper: matrix must be compressed");
+  if (static_cast<Index>(perm.size()) != n) throw std::logic_error("permuted_upper: permutation size mismatch");
+  const std::vector<Index> pinv = inverse_permutation(perm);
+  const Index* outer = lower.outerIndexPtr();
+  const Index* inner = lower.innerIndexPtr();
+  const Scalar* value = lower.valuePtr();
+  Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index> out(n, n);
+  out.resizeNonZeros(lower.nonZeros());
+  Index* out_outer = out.outerIndexPtr();
+  std::fill(out_outer, out_outer + n + 1, Index{0});
+  for (Index c = 0; c < n; ++c)
+    for (Index p = outer[c]; p < outer[c + 1]; ++p) ++out_outer[std::max(pinv[inner[p]], pinv[c]) + 1];
+  for (Index c = 0; c < n; ++c) out_outer[c + 1] += out_outer[c];
+  std::vector<Index> next(out_outer, out_outer + n);
+  Index* out_inner = out.innerIndexPtr();
+  Scalar* out_value = out.valuePtr();
+  for (Index c = 0; c < n; ++c) {
+    const Index pc = pinv[c];
+    for (Index p = outer[c]; p < outer[c + 1]; ++p) {
+      const Index pr = pinv[inner[p]];
+      // (P A P^T)(pr, pc) = A(r, c); stored at (min, max), conjugated if swapped.
+      const Index col = std::max(pr, pc);
+      const Index k = next[static_cast<std::size_t>(col)]++;
+      out_inner[k] = std::min(pr, pc);
+      if constexpr (std::is_same_v<Scalar, double>) {
+        out_value[k] = value[p];
+      } else {
+        out_value[k] = pr > pc ? std::conj(value[p]) : value[p];
+      }
+    }
+  }
+  // Columns hold a handful of entries: insertion sort by row.
+  for (Index c = 0; c < n; ++c) {
+    for (Index a = out_outer[c] + 1; a < out_outer[c + 1]; ++a) {
+      const Index row = out_inner[a];
+      const Scalar v = out_value[a];
+      Index b = a;
+      for (; b > out_outer[c] && out_inner[b - 1] > row; --b) {
+        out_inner[b] = out_inner[b - 1];
+        out_value[b] = out_value[b - 1];
+      }
+      out_inner[b] = row;
+      out_value[b] = v;
+    }
+  }
+  return out;
+}
+
+std::vector<SuiteSparse_long> inverse_permutation(const std::vector<SuiteSparse_long>& perm) {
+  std::vector<SuiteSparse_long> pinv(perm.size());
+  for (std::size_t k = 0; k < perm.size(); ++k) pinv[static_cast<std::size_t>(perm[k])] = static_cast<SuiteSparse_long>(k);
+  return pinv;
+}
+
 std::vector<SuiteSparse_long> amd_ordering(
     const Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>& lower) {
   std::vector<SuiteSparse_long> perm(static_cast<std::size_t>(lower.rows()));
@@ -158,5 +240,10 @@ std::vector<SuiteSparse_long> amd_ordering(
 
 template class SparseCholesky<double>;
 template class SparseCholesky<std::complex<double>>;
+template Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
+    const Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>&, const std::vector<SuiteSparse_long>&);
+template Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
+    const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, SuiteSparse_long>&,
+    const std::vector<SuiteSparse_long>&);
 
 }  // namespace cplslam

@@ -34,6 +34,13 @@ class SparseCholesky {
   // Symbolic factorization with a given fill-reducing permutation (perm[k] =
   // the variable eliminated k-th), skipping CHOLMOD's own ordering.
   void analyze(const SparseMatrix& lower, const std::vector<Index>& perm);
+  // Symbolic factorization of a matrix that is already permuted by its
+  // fill-reducing ordering and given by its UPPER triangle (compressed, rows
+  // sorted; see permuted_upper). CHOLMOD then takes it as is (natural
+  // ordering, no postorder): neither this analysis nor any factorize() or
+  // solve() permutes or transposes it (CHOLMOD's ptranspose was 6% of a
+  // streamed solve's instructions). factorize() then expects such a matrix.
+  void analyze_prepermuted(const SparseMatrix& upper);
   // Numeric factorization of `lower` (same pattern as analyzed). Returns true
   // iff the matrix is numerically positive definite (CHOLMOD reached the last
   // column). Analyzes first if needed.
@@ -52,12 +59,24 @@ class SparseCholesky {
  private:
   mutable cholmod_common common_;
   cholmod_factor* factor_ = nullptr;
+  int stype_ = -1;  // CHOLMOD's stype of the matrices analyzed: -1 lower, +1 upper (prepermuted)
   bool factorized_ = false;
   // cholmod_l_solve2 workspaces, reused across solves (no allocation per solve).
   mutable cholmod_dense* x_ = nullptr;
   mutable cholmod_dense* y_work_ = nullptr;
   mutable cholmod_dense* e_work_ = nullptr;
 };
+
+// The upper triangle of P A P^T, where row k of P A P^T is row perm[k] of A and
+// A (real symmetric or complex Hermitian) is given by its lower triangle: an
+// entry that crosses the diagonal is conjugated. Rows sorted in each column.
+template <typename Scalar>
+Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
+    const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long>& lower,
+    const std::vector<SuiteSparse_long>& perm);
+
+// pinv[perm[k]] = k.
+std::vector<SuiteSparse_long> inverse_permutation(const std::vector<SuiteSparse_long>& perm);
 
 // AMD ordering of the symmetric pattern whose lower triangle is `lower`
 // (values ignored): perm[k] = the variable to eliminate k-th.
