@@ -1,10 +1,13 @@
 // What the two test publishers (test_publisher.cpp, stream_publisher.cpp)
 // share: one LCM instance subscribed to cplslamd's map, status and gap
-// channels, one deadline, waiting for the heartbeat, and the paced send.
+// channels, one deadline, waiting for the heartbeat, the paced send, and
+// the command-line flags they both take.
 #pragma once
 
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
+#include <functional>
 #include <iostream>
 #include <mutex>
 #include <string>
@@ -119,5 +122,46 @@ class PublisherSession {
   std::mutex mutex_;
   Received rx_;
 };
+
+// --lcm-url URL, --poses N (at least 6), --landmarks K, --timeout SECONDS;
+// `extra(flag, value)` takes the publisher's own flags (value() reads the
+// next argument) and returns false for an unknown one. On a bad command line
+// prints `usage` and exits with status 2.
+struct PublisherArgs {
+  std::string url;
+  int poses;
+  int landmarks;
+  double timeout_s = 60;
+};
+using ExtraFlag = std::function<bool(const std::string& flag, const std::function<std::string()>& value)>;
+
+inline PublisherArgs parse_publisher_args(int argc, char** argv, PublisherArgs defaults, const ExtraFlag& extra,
+                                          const std::string& usage) {
+  PublisherArgs out = std::move(defaults);
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const std::function<std::string()> value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::cerr << a << ": missing value\n";
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--lcm-url") {
+      out.url = value();
+    } else if (a == "--poses") {
+      out.poses = std::atoi(value().c_str());
+    } else if (a == "--landmarks") {
+      out.landmarks = std::atoi(value().c_str());
+    } else if (a == "--timeout") {
+      out.timeout_s = std::atof(value().c_str());
+    } else if (!extra || !extra(a, value)) {
+      std::cerr << "usage: " << usage << "\n";
+      std::exit(2);
+    }
+  }
+  if (out.poses < 6) out.poses = 6;
+  return out;
+}
 
 }  // namespace cplslam::daemon::testing

@@ -23,46 +23,32 @@
 #include "test_graph.h"
 
 int main(int argc, char** argv) {
-  std::string url;
-  int n = 200;
-  int num_landmarks = 6;
-  double timeout_s = 60;
   long pace_us = 1000;
   bool wait_final = false;
   double drop = 0;
   bool resend = true;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::cerr << a << ": missing value\n";
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--lcm-url") {
-      url = value();
-    } else if (a == "--poses") {
-      n = std::atoi(value().c_str());
-    } else if (a == "--landmarks") {
-      num_landmarks = std::atoi(value().c_str());
-    } else if (a == "--timeout") {
-      timeout_s = std::atof(value().c_str());
-    } else if (a == "--pace-us") {
-      pace_us = std::atol(value().c_str());
-    } else if (a == "--drop") {
-      drop = std::atof(value().c_str());
-    } else if (a == "--wait-final") {
-      wait_final = true;
-    } else if (a == "--no-resend") {
-      resend = false;
-    } else {
-      std::cerr << "usage: cplslam_stream_publisher [--lcm-url URL] [--poses N] [--landmarks K]"
-                   " [--pace-us US] [--timeout SECONDS] [--wait-final] [--no-resend] [--drop P]\n";
-      return 2;
-    }
-  }
-  if (n < 6) n = 6;
+  const auto args = cplslam::daemon::testing::parse_publisher_args(
+      argc, argv, {"", 200, 6, 60},
+      [&](const std::string& a, const std::function<std::string()>& value) {
+        if (a == "--pace-us") {
+          pace_us = std::atol(value().c_str());
+        } else if (a == "--drop") {
+          drop = std::atof(value().c_str());
+        } else if (a == "--wait-final") {
+          wait_final = true;
+        } else if (a == "--no-resend") {
+          resend = false;
+        } else {
+          return false;
+        }
+        return true;
+      },
+      "cplslam_stream_publisher [--lcm-url URL] [--poses N] [--landmarks K] [--pace-us US] "
+      "[--timeout SECONDS] [--wait-final] [--no-resend] [--drop P]");
+  const std::string& url = args.url;
+  const int n = args.poses;
+  const int num_landmarks = args.landmarks;
+  const double timeout_s = args.timeout_s;
 
   cplslam::daemon::testing::PublisherSession session(url, timeout_s, "stream_publisher");
   if (!session.good() || !session.wait_for_heartbeat()) return 1;

@@ -22,34 +22,13 @@ constexpr long kPaceUs = 500;
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string url;
-  int n = 60;
-  int num_landmarks = 4;
-  double timeout_s = 60;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::cerr << a << ": missing value\n";
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--lcm-url") {
-      url = value();
-    } else if (a == "--poses") {
-      n = std::atoi(value().c_str());
-    } else if (a == "--landmarks") {
-      num_landmarks = std::atoi(value().c_str());
-    } else if (a == "--timeout") {
-      timeout_s = std::atof(value().c_str());
-    } else {
-      std::cerr << "usage: cplslam_test_publisher [--lcm-url URL] [--poses N] [--landmarks K]"
-                   " [--timeout SECONDS]\n";
-      return 2;
-    }
-  }
-  if (n < 6) n = 6;
+  const auto args = daemon::testing::parse_publisher_args(
+      argc, argv, {"", 60, 4, 60}, nullptr,
+      "cplslam_test_publisher [--lcm-url URL] [--poses N] [--landmarks K] [--timeout SECONDS]");
+  const std::string& url = args.url;
+  const int n = args.poses;
+  const int num_landmarks = args.landmarks;
+  const double timeout_s = args.timeout_s;
 
   daemon::testing::PublisherSession session(url, timeout_s, "test_publisher");
   if (!session.good() || !session.wait_for_heartbeat()) return 1;
