@@ -1,3 +1,5 @@
+#include "objective.h"
+
 #include <stdexcept>
 
 #include "cplslam/solver.h"
@@ -5,25 +7,35 @@
 namespace cplslam {
 
 // F of (MLE): sum kappa |z_j - z_i z~_ij|^2 + tau |c_j - c_i - z_i c~_ij|^2
-//           + sum nu |s_l - c_i - z_i s~_il|^2, summed directly.
+//           + sum nu |s_l - c_i - z_i s~_il|^2, summed directly (Eq. 9).
+double evaluate_objective(const MeasurementGraph& graph, const std::vector<Complex>& c, const std::vector<Complex>& z,
+                          const std::vector<Complex>& s) {
+  if (c.size() != graph.num_poses() || z.size() != graph.num_poses() || s.size() != graph.num_landmarks())
+    throw std::invalid_argument("evaluate_objective: solution size does not match the graph");
+  double f = 0;
+  for (const PoseMeasurement& m : graph.pose_measurements()) {
+    const std::size_t i = *graph.pose_index(m.from), j = *graph.pose_index(m.to);
+    f += m.kappa * std::norm(z[j] - z[i] * std::polar(1.0, m.dtheta));
+    f += m.tau * std::norm(c[j] - c[i] - z[i] * Complex(m.dx, m.dy));
+  }
+  for (const LandmarkMeasurement& m : graph.landmark_measurements()) {
+    const std::size_t i = *graph.pose_index(m.pose);
+    f += m.nu * std::norm(s[*graph.landmark_index(m.landmark)] - c[i] - z[i] * Complex(m.dx, m.dy));
+  }
+  return f;
+}
+
 double evaluate_objective(const MeasurementGraph& graph, const std::vector<Pose2>& poses,
                           const std::vector<Point2>& landmarks) {
   if (poses.size() != graph.num_poses() || landmarks.size() != graph.num_landmarks())
     throw std::invalid_argument("evaluate_objective: solution size does not match the graph");
-  double f = 0;
-  for (const PoseMeasurement& m : graph.pose_measurements()) {
-    const Pose2& pi = poses[*graph.pose_index(m.from)];
-    const Pose2& pj = poses[*graph.pose_index(m.to)];
-    const Complex zi = pi.z(), zj = pj.z();
-    f += m.kappa * std::norm(zj - zi * std::polar(1.0, m.dtheta));
-    f += m.tau * std::norm(pj.c() - pi.c() - zi * Complex(m.dx, m.dy));
+  std::vector<Complex> c(poses.size()), z(poses.size()), s(landmarks.size());
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    c[k] = poses[k].c();
+    z[k] = poses[k].z();
   }
-  for (const LandmarkMeasurement& m : graph.landmark_measurements()) {
-    const Pose2& pi = poses[*graph.pose_index(m.pose)];
-    const Point2& s = landmarks[*graph.landmark_index(m.landmark)];
-    f += m.nu * std::norm(Complex(s.x, s.y) - pi.c() - pi.z() * Complex(m.dx, m.dy));
-  }
-  return f;
+  for (std::size_t l = 0; l < landmarks.size(); ++l) s[l] = {landmarks[l].x, landmarks[l].y};
+  return evaluate_objective(graph, c, z, s);
 }
 
 }  // namespace cplslam

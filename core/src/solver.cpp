@@ -10,6 +10,7 @@
 #include "certificate.h"
 #include "data_matrix.h"
 #include "initialization.h"
+#include "objective.h"
 #include "oblique_manifold.h"
 #include "preconditioner.h"
 #include "problem_matrices.h"
@@ -98,17 +99,19 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   sol.landmark_ids = graph.landmark_ids();
   auto recover = [&](const Eigen::VectorXcd& rotations) {
     const Eigen::VectorXcd beta = m.recover_beta(rotations);
+    std::vector<Complex> c(graph.num_poses()), z(graph.num_poses()), s(graph.num_landmarks());
     sol.poses.resize(graph.num_poses());
     sol.landmarks.resize(graph.num_landmarks());
     for (Eigen::Index k = 0; k < n; ++k) {
-      const Complex c = k == 0 ? Complex(0) : beta(static_cast<Eigen::Index>(problem.pose_row(k)));
-      sol.poses[k] = Pose2::from_complex(c, rotations(k));
+      c[k] = k == 0 ? Complex(0) : beta(static_cast<Eigen::Index>(problem.pose_row(k)));
+      z[k] = rotations(k);
+      sol.poses[k] = Pose2::from_complex(c[k], z[k]);
     }
     for (std::size_t l = 0; l < graph.num_landmarks(); ++l) {
-      const Complex s = beta(static_cast<Eigen::Index>(problem.landmark_row(l)));
-      sol.landmarks[l] = {s.real(), s.imag()};
+      s[l] = beta(static_cast<Eigen::Index>(problem.landmark_row(l)));
+      sol.landmarks[l] = {s[l].real(), s[l].imag()};
     }
-    return evaluate_objective(graph, sol.poses, sol.landmarks);
+    return evaluate_objective(graph, c, z, s);  // from (c, z) directly: no trigonometry
   };
   double f_rounded = recover(z);
   if (f_rounded - lower_bound > options.max_relative_gap * std::max(std::abs(f_rounded), resolution)) {
