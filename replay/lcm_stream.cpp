@@ -68,9 +68,9 @@ void write_map_g2o(std::ostream& out, const certified_map_t& map) {
   char buf[256];
   std::snprintf(buf, sizeof buf,
                 "# certified_map_t map_sequence=%lld certified=%d objective=%.17g lower_bound=%.17g "
-                "relative_gap=%.17g\n# newest_source=%lld newest_sequence=%lld num_measurements=%d\n",
+                "relative_gap=%.17g refined=%d\n# newest_source=%lld newest_sequence=%lld num_measurements=%d\n",
                 static_cast<long long>(map.map_sequence), map.certified ? 1 : 0, map.objective,
-                map.lower_bound, map.relative_gap, static_cast<long long>(map.newest_source),
+                map.lower_bound, map.relative_gap, map.refined ? 1 : 0, static_cast<long long>(map.newest_source),
                 static_cast<long long>(map.newest_sequence), map.num_measurements);
   out << buf;
   for (std::size_t i = 0; i < map.pose_ids.size(); ++i) {
@@ -333,7 +333,10 @@ StreamSummary Streamer::run(const std::vector<Step>& steps) {
   // Drain: wait for the maps of the last steps.
   if (live_ && opt_.drain_s > 0) {
     const double until = clock_s() + opt_.drain_s;
-    while (first_unresolved_ < records_.size() && clock_s() < until) {
+    const auto waiting = [&] {
+      return first_unresolved_ < records_.size() || (opt_.wait_refined && !(have_map_ && last_map_.refined));
+    };
+    while (waiting() && clock_s() < until) {
       if (live_->handleTimeout(50) < 0) throw std::runtime_error("LCM handle failed");
       progress(false);
       // Trailing steps without measurements need no map.

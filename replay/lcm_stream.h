@@ -59,6 +59,9 @@ struct StreamOptions {
   double lockstep_timeout_s = 10.0; // per send; a timeout is reported, not fatal
   std::size_t batch = 0;            // > 0: K steps per measurement_batch_t
   double drain_s = 5.0;             // after the last send, wait up to this for maps
+  // Drain also until a map with certified_map_t.refined arrives (cplslamd
+  // refines when the stream pauses), so that the last map is batch-accurate.
+  bool wait_refined = false;
   // Resend what gap_report_t says the daemon is missing (and what it has not
   // seen after resend_after_s), as single pose/landmark messages.
   bool resend = true;

@@ -76,6 +76,9 @@ Stream:
   --first-sequence N       sequence number of the first measurement (0)
   --order id|file          pose order: ascending id (default) or first appearance
   --drain S                after the last step, wait up to S s for maps (5)
+  --wait-refined           drain also until a refined map arrives (cplslamd refines
+                           --refine-idle-ms after the stream pauses): --final-map is
+                           then at the batch solver's accuracy
   --write-log FILE         also write the stream as an LCM log (file:// provider)
   --latency FILE           per-step JSON Lines of end-to-end latency
   --final-map FILE         write the last map received (VERTEX_SE2 / VERTEX_XY lines,
@@ -111,7 +114,8 @@ struct Args {
   std::exit(2);
 }
 
-const std::vector<std::string> kBoolFlags = {"--lockstep", "--stream", "--quiet", "--dry-run", "--no-resend", "--help", "-h"};
+const std::vector<std::string> kBoolFlags = {"--lockstep", "--stream", "--quiet", "--dry-run", "--no-resend",
+                                             "--wait-refined", "--help", "-h"};
 const std::vector<std::string> kValueFlags = {
     "--input", "--rawlog", "--simulate", "--n", "--landmarks", "--p-loop", "--p-landmark", "--sigma-t",
     "--sigma-r", "--sigma-l", "--tau", "--kappa", "--nu", "--seed", "--grid", "--cell",
@@ -313,6 +317,7 @@ int run(int argc, char** argv) {
   if (auto v = a.get("--source")) so.source = to_int("--source", *v);
   if (auto v = a.get("--first-sequence")) so.first_sequence = to_int("--first-sequence", *v);
   if (auto v = a.get("--drain")) so.drain_s = to_double("--drain", *v);
+  so.wait_refined = a.has("--wait-refined");
   if (auto v = a.get("--channel-pose")) so.channels.pose = *v;
   if (auto v = a.get("--channel-landmark")) so.channels.landmark = *v;
   if (auto v = a.get("--channel-batch")) so.channels.batch = *v;

@@ -3,7 +3,9 @@
 # inside a private network namespace made here (DEVELOPERS.md), lock-step on each
 # dataset; the final map must be certified, every step must have been answered by
 # a map (no lock-step timeout), and the map must equal the batch optimum of
-# cplslam-solve (same objective, same poses after a rigid alignment).
+# cplslam-solve (same objective, same poses after a rigid alignment). The
+# replayer waits for the refined map (--wait-refined: cplslamd refines once the
+# stream pauses), so the objective must match to 1e-8 relative.
 #
 # usage: e2e_netns.sh REPLAY DAEMON SOLVE DATASET...
 # Environment: REPLAY_ARGS / DAEMON_ARGS, extra arguments (word-split), e.g. a
@@ -59,7 +61,7 @@ for DATASET in "$@"; do
   set +e
   # shellcheck disable=SC2086
   ip netns exec "$NS" "$REPLAY" "$DATASET" --lcm-url "$URL" --lockstep --timeout 60 --quiet \
-    --final-map "$TMP/map.g2o" --latency "$TMP/latency.jsonl" ${REPLAY_ARGS:-} 2>"$TMP/replay.err"
+    --wait-refined --final-map "$TMP/map.g2o" --latency "$TMP/latency.jsonl" ${REPLAY_ARGS:-} 2>"$TMP/replay.err"
   rc=$?
   set -e
   kill -INT "$DPID"
@@ -131,7 +133,9 @@ if missing or timeouts:
     fail('%d steps without a map, %d lock-step timeouts' % (len(missing), len(timeouts)))
 f_map, f_batch = float(meta['objective']), float(batch['objective'])
 rel = abs(f_map - f_batch) / max(abs(f_batch), 1e-300)
-if rel > 1e-5:
+if meta.get('refined') != '1':
+    fail('final map not refined (--wait-refined)')
+if rel > 1e-8:
     fail('objective %.12g vs batch %.12g (rel %.2e)' % (f_map, f_batch, rel))
 # Rigid alignment (2-D Procrustes) of the map's positions onto the batch's.
 ids = sorted(set(mp) & set(bp))

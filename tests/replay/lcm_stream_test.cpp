@@ -34,7 +34,8 @@ struct RawMessage {
 // sequence received.
 class Sink {
  public:
-  Sink(lcm::LCM& lcm, const Channels& ch, bool answer) : lcm_(lcm), ch_(ch), answer_(answer) {
+  Sink(lcm::LCM& lcm, const Channels& ch, bool answer, std::int64_t refine_after = -1)
+      : lcm_(lcm), ch_(ch), answer_(answer), refine_after_(refine_after) {
     lcm.subscribe(ch.pose, &Sink::on_raw, this);
     lcm.subscribe(ch.landmark, &Sink::on_raw, this);
     lcm.subscribe(ch.batch, &Sink::on_raw, this);
@@ -51,7 +52,13 @@ class Sink {
       map.certified = true;
       map.newest_source = last_source;
       map.newest_sequence = last_sequence;
+      map.refined = false;
       lcm_.publish(ch_.map, &map);
+      if (last_sequence == refine_after_) {  // then, like cplslamd after a pause, the refined map
+        map.map_sequence = maps_sent++;
+        map.refined = true;
+        lcm_.publish(ch_.map, &map);
+      }
     }
   }
   void decode(const std::string& channel, const void* data, unsigned size) {
@@ -99,6 +106,7 @@ class Sink {
   lcm::LCM& lcm_;
   Channels ch_;
   bool answer_;
+  std::int64_t refine_after_;
 };
 
 StreamOptions quiet_options() {
@@ -281,6 +289,29 @@ TEST(LcmStream, LockstepWaitsForTheMapIncludingEachStep) {
   EXPECT_EQ(n, steps.size());
   EXPECT_EQ(with_latency, s.steps_sent);
   check_stream(daemon, steps, 1);
+}
+
+TEST(LcmStream, WaitRefinedDrainsUntilTheRefinedMap) {
+  SimulatorConfig c = SimulatorConfig::defaults(World::City);
+  c.num_poses = 20;
+  const auto steps = online_order(to_graph(simulate(c)));
+  std::int64_t last_sequence = -1;
+  for (const auto& s : steps) last_sequence += static_cast<std::int64_t>(s.num_measurements());
+  for (const bool wait : {false, true}) {
+    lcm::LCM lcm("memq://");
+    StreamOptions o = quiet_options();
+    o.lockstep = true;
+    o.drain_s = 2.0;
+    o.batch = 1;  // one message, hence one answer, per step
+    o.wait_refined = wait;
+    Sink daemon(lcm, o.channels, true, last_sequence);
+    Streamer streamer(&lcm, nullptr, o);
+    const StreamSummary s = streamer.run(steps);
+    EXPECT_EQ(s.steps_with_map, s.steps_sent);
+    ASSERT_EQ(daemon.maps_sent, static_cast<std::int64_t>(s.steps_sent) + 1);
+    // The refined map is the last one sent; only --wait-refined waits for it.
+    EXPECT_EQ(s.last_map_sequence, wait ? daemon.maps_sent - 1 : daemon.maps_sent - 2) << wait;
+  }
 }
 
 TEST(LcmStream, LockstepTimeoutIsReportedNotFatal) {
