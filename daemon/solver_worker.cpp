@@ -32,6 +32,11 @@ bool SolverWorker::connected(const MeasurementRecord& r) const {
   return g.pose_index(std::get<LandmarkMeasurement>(r.measurement).pose).has_value();
 }
 
+std::int64_t SolverWorker::num_measurements() const {
+  const MeasurementGraph& g = solver_.graph();
+  return static_cast<std::int64_t>(g.pose_measurements().size() + g.landmark_measurements().size());
+}
+
 void SolverWorker::publish(const certified_map_t& map) {
   if (publish_) publish_(map);
   stats_.count_map(map.certified, map.map_sequence);
@@ -87,8 +92,7 @@ bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journa
   waiting_ = std::move(still_waiting);
 
   const MeasurementGraph& g = solver_.graph();
-  const auto m = static_cast<std::int64_t>(g.pose_measurements().size() +
-                                           g.landmark_measurements().size());
+  const std::int64_t m = num_measurements();
   const auto pending = static_cast<std::int64_t>(solver_.num_pending());
   stats_.count_update();
   u.pending = pending;
@@ -174,8 +178,7 @@ Clock::time_point SolverWorker::publish_solution(const Solution& solution, std::
 bool SolverWorker::refine() {
   if (!last_map_ || !solver_.has_solution() || solver_.is_refined() || solver_.num_unsolved() > 0) return false;
   UpdateRecord u;
-  const MeasurementGraph& g = solver_.graph();
-  const auto m = static_cast<std::int64_t>(g.pose_measurements().size() + g.landmark_measurements().size());
+  const std::int64_t m = num_measurements();
   u.m = m;
   u.pending = static_cast<std::int64_t>(solver_.num_pending());
   const auto t0 = Clock::now();

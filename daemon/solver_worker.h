@@ -72,6 +72,7 @@ class SolverWorker {
   bool apply(std::vector<MeasurementRecord> records, Journal* journal,
              std::vector<std::string>* kept);
   bool connected(const MeasurementRecord& r) const;
+  std::int64_t num_measurements() const;  // pose + landmark measurements in the graph
   void publish(const certified_map_t& map);
   // Publishes `solution` as the next map (newest included: the last of
   // unpublished_, else the last map's), fills u's map and solution fields and

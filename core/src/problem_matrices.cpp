@@ -92,21 +92,9 @@ AugmentedMatrix::AugmentedMatrix(const ProblemMatrices& p)
     : pinv_(inverse_permutation(p.orderings.augmented)), num_beta_(p.num_beta) {
   const SpIndex nb = static_cast<SpIndex>(p.num_beta);
   const SpIndex n = static_cast<SpIndex>(p.num_poses);
-  // Entry (r, c) of K's lower triangle goes to (pinv r, pinv c) of P K P^T,
-  // stored in the upper triangle (conjugated when it crosses the diagonal).
-  struct PermutedTriplets : Triplets<Complex> {
-    const std::vector<SpIndex>& pinv;
-    explicit PermutedTriplets(const std::vector<SpIndex>& q) : pinv(q) {}
-    void add(SpIndex r, SpIndex c, Complex v) {
-      const SpIndex pr = pinv[static_cast<std::size_t>(r)], pc = pinv[static_cast<std::size_t>(c)];
-      if (pr <= pc) {
-        emplace_back(pr, pc, v);
-      } else {
-        emplace_back(pc, pr, std::conj(v));
-      }
-    }
-  } t(pinv_);
-  t.reserve(p.lambda_lower.nonZeros() + p.theta.nonZeros() + p.q.nonZeros() / 2 + n);
+  // K's lower triangle, entry by entry, into the upper triangle of P K P^T.
+  PermutedUpperTriplets<Complex> t(pinv_, static_cast<std::size_t>(p.lambda_lower.nonZeros() + p.theta.nonZeros() +
+                                                                    p.q.nonZeros() / 2 + n));
   for (SpIndex c = 0; c < p.lambda_lower.outerSize(); ++c)
     for (RealSparse::InnerIterator it(p.lambda_lower, c); it; ++it) t.add(it.row(), it.col(), it.value());
   // Theta^H sits below the diagonal: row nb + z-index, column beta-index.
@@ -120,9 +108,7 @@ AugmentedMatrix::AugmentedMatrix(const ProblemMatrices& p)
       if (it.row() == it.col()) q_diagonal_(c) += it.value().real();
     }
   for (SpIndex k = 0; k < n; ++k) t.add(nb + k, nb + k, q_diagonal_(k));
-  upper_.resize(nb + n, nb + n);
-  upper_.setFromTriplets(t.begin(), t.end());
-  upper_.makeCompressed();
+  t.build(&upper_);
   z_diagonal_positions_.resize(static_cast<std::size_t>(n));
   for (SpIndex k = 0; k < n; ++k) {
     // Upper triangle, sorted: the diagonal is the last entry of its column.

@@ -87,22 +87,6 @@ void SparseCholesky<Scalar>::analyze(const SparseMatrix& lower) {
 }
 
 template <typename Scalar>
-void SparseCholesky<Scalar>::analyze(const SparseMatrix& lower, const std::vector<Index>& perm) {
-  if (perm.size() != static_cast<std::size_t>(lower.rows()))
-    throw std::logic_error("SparseCholesky: permutation size does not match the matrix");
-  if (factor_ != nullptr) cholmod_l_free_factor(&factor_, &common_);
-  factorized_ = false;
-  stype_ = -1;
-  cholmod_sparse a = view_of(lower);
-  common_.method[0].ordering = CHOLMOD_GIVEN;
-  factor_ = cholmod_l_analyze_p(&a, const_cast<Index*>(perm.data()), nullptr, 0, &common_);
-  common_.method[0].ordering = CHOLMOD_AMD;
-  if (factor_ == nullptr)
-    throw std::runtime_error("CHOLMOD analyze (given ordering) failed (status " +
-                             std::to_string(common_.status) + ")");
-}
-
-template <typename Scalar>
 void SparseCholesky<Scalar>::analyze_prepermuted(const SparseMatrix& upper) {
   if (factor_ != nullptr) cholmod_l_free_factor(&factor_, &common_);
   factorized_ = false;
@@ -189,16 +173,10 @@ Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
   for (Index c = 0; c < n; ++c) {
     const Index pc = pinv[c];
     for (Index p = outer[c]; p < outer[c + 1]; ++p) {
-      const Index pr = pinv[inner[p]];
-      // (P A P^T)(pr, pc) = A(r, c); stored at (min, max), conjugated if swapped.
-      const Index col = std::max(pr, pc);
-      const Index k = next[static_cast<std::size_t>(col)]++;
-      out_inner[k] = std::min(pr, pc);
-      if constexpr (std::is_same_v<Scalar, double>) {
-        out_value[k] = value[p];
-      } else {
-        out_value[k] = pr > pc ? std::conj(value[p]) : value[p];
-      }
+      const UpperEntry e = upper_entry(pinv[inner[p]], pc);
+      const Index k = next[static_cast<std::size_t>(e.col)]++;
+      out_inner[k] = e.row;
+      out_value[k] = e.conjugate ? conjugate(value[p]) : value[p];
     }
   }
   // Columns hold a handful of entries: insertion sort by row.

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <complex>
+#include <type_traits>
 #include <vector>
 
 namespace cplslam {
@@ -31,9 +32,6 @@ class SparseCholesky {
   // Fill-reducing ordering and symbolic factorization of the pattern of
   // `lower` (compressed, lower triangle only). Needed once per pattern.
   void analyze(const SparseMatrix& lower);
-  // Symbolic factorization with a given fill-reducing permutation (perm[k] =
-  // the variable eliminated k-th), skipping CHOLMOD's own ordering.
-  void analyze(const SparseMatrix& lower, const std::vector<Index>& perm);
   // Symbolic factorization of a matrix that is already permuted by its
   // fill-reducing ordering and given by its UPPER triangle (compressed, rows
   // sorted; see permuted_upper). CHOLMOD then takes it as is (natural
@@ -65,6 +63,46 @@ class SparseCholesky {
   mutable cholmod_dense* x_ = nullptr;
   mutable cholmod_dense* y_work_ = nullptr;
   mutable cholmod_dense* e_work_ = nullptr;
+};
+
+// Where entry (pr, pc) of a symmetric / Hermitian matrix is stored in its
+// upper triangle: at (min, max), conjugated if that swaps it across the diagonal.
+struct UpperEntry {
+  SuiteSparse_long row, col;
+  bool conjugate;
+};
+inline UpperEntry upper_entry(SuiteSparse_long pr, SuiteSparse_long pc) {
+  return pr <= pc ? UpperEntry{pr, pc, false} : UpperEntry{pc, pr, true};
+}
+inline double conjugate(double v) { return v; }
+inline std::complex<double> conjugate(std::complex<double> v) { return std::conj(v); }
+
+// Collects the upper triangle of P A P^T from entries (r, c) of A's lower
+// triangle (A real symmetric or complex Hermitian; pinv[i] = the row of P A P^T
+// holding variable i): each lands at upper_entry(pinv r, pinv c). build() sums
+// duplicates and sorts (for assembly from many terms; permuted_upper() below
+// permutes an assembled matrix without triplets, 2.6% fewer instructions
+// streaming CSAIL).
+template <typename Scalar>
+class PermutedUpperTriplets {
+ public:
+  using Index = SuiteSparse_long;
+  PermutedUpperTriplets(const std::vector<Index>& pinv, std::size_t reserve) : pinv_(pinv) { t_.reserve(reserve); }
+  void add(Index r, Index c, Scalar v) {
+    const UpperEntry e = upper_entry(pinv_[static_cast<std::size_t>(r)], pinv_[static_cast<std::size_t>(c)]);
+    t_.emplace_back(e.row, e.col, e.conjugate ? conjugate(v) : v);
+  }
+  // Into *out (Eigen 3.4's SparseMatrix has no move assignment: no temporary).
+  void build(Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>* out) const {
+    const Index n = static_cast<Index>(pinv_.size());
+    out->resize(n, n);
+    out->setFromTriplets(t_.begin(), t_.end());
+    out->makeCompressed();
+  }
+
+ private:
+  const std::vector<Index>& pinv_;
+  std::vector<Eigen::Triplet<Scalar, Index>> t_;
 };
 
 // The upper triangle of P A P^T, where row k of P A P^T is row perm[k] of A and

@@ -57,7 +57,9 @@ TEST(SparseCholesky, PermutedUpperIsTheUpperTriangleOfPAPt) {
   for (SuiteSparse_long c = 0; c < n; ++c)
     for (SuiteSparse_long p = up.outerIndexPtr()[c]; p < up.outerIndexPtr()[c + 1]; ++p) {
       EXPECT_LE(up.innerIndexPtr()[p], c);
-      if (p > up.outerIndexPtr()[c]) EXPECT_LT(up.innerIndexPtr()[p - 1], up.innerIndexPtr()[p]);
+      if (p > up.outerIndexPtr()[c]) {
+        EXPECT_LT(up.innerIndexPtr()[p - 1], up.innerIndexPtr()[p]);
+      }
     }
 }
 
