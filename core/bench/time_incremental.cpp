@@ -4,7 +4,8 @@
 // Usage: time_incremental FILE [FILE...]   (CPLSLAM_DUMP=FILE for per-solve lines,
 //        CPLSLAM_R0=r for the staircase's starting rank, CPLSLAM_ROTATION_BLOCK=1
 //        for the rotation-block preconditioner, CPLSLAM_GRAD_TOL=x for grad_tol_rel,
-//        CPLSLAM_STREAM_TOL=x for streaming_grad_tol_rel, CPLSLAM_SLEEP_US=us idle
+//        CPLSLAM_STREAM_TOL=x for streaming_grad_tol_rel,
+//        CPLSLAM_REORDER=x for reorder_fill_growth, CPLSLAM_SHIFTED_PRECON=0|1, CPLSLAM_SLEEP_US=us idle
 //        before each step, as between lock-step updates; final F is after refine())
 #include <algorithm>
 #include <chrono>
@@ -52,9 +53,11 @@ int main(int argc, char** argv) {
     if (std::getenv("CPLSLAM_ROTATION_BLOCK") != nullptr) options.rotation_block_preconditioner = true;
     if (const char* g = std::getenv("CPLSLAM_GRAD_TOL")) options.grad_tol_rel = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_STREAM_TOL")) options.streaming_grad_tol_rel = std::atof(g);
+    if (const char* g = std::getenv("CPLSLAM_REORDER")) options.reorder_fill_growth = std::atof(g);
+    if (const char* g = std::getenv("CPLSLAM_SHIFTED_PRECON")) options.shifted_preconditioner = std::atoi(g) != 0;
     cplslam::IncrementalSolver inc(options);
     std::vector<double> ms;
-    int trivial = 0, certified = 0;
+    int trivial = 0, certified = 0, shifted = 0, reordered = 0;
     double t_build = 0, t_opt = 0, t_cert = 0, t_rec = 0, rtr = 0;
     const auto t_start = std::chrono::steady_clock::now();
     const int sleep_us = std::getenv("CPLSLAM_SLEEP_US") != nullptr ? std::atoi(std::getenv("CPLSLAM_SLEEP_US")) : 0;
@@ -77,6 +80,8 @@ int main(int argc, char** argv) {
       t_cert += s.stats.time_certify;
       t_rec += s.stats.time_recover;
       rtr += s.stats.rtr_iterations;
+      shifted += s.stats.shifted_preconditioner ? 1 : 0;
+      reordered += s.stats.reordered ? 1 : 0;
       certified += s.certificate.certified ? 1 : 0;
     }
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -98,9 +103,11 @@ int main(int argc, char** argv) {
                 std::abs(final_f - batch) / std::abs(batch));
     const double solves = static_cast<double>(ms.size() - static_cast<std::size_t>(trivial));
     std::printf("    per non-trivial solve: build %.2f ms, optimize %.2f ms (%.1f RTR it), certify %.2f ms, "
-                "recover %.2f ms; last streamed F rel %.1e from batch, refine() %.1f ms\n",
+                "recover %.2f ms; AMD %.0f%%, shifted preconditioner %.0f%%; last streamed F rel %.1e from "
+                "batch, refine() %.1f ms\n",
                 1e3 * t_build / solves, 1e3 * t_opt / solves, rtr / solves, 1e3 * t_cert / solves,
-                1e3 * t_rec / solves, std::abs(streamed_f - batch) / std::abs(batch), refine_ms);
+                1e3 * t_rec / solves, 100.0 * reordered / solves, 100.0 * shifted / solves, std::abs(streamed_f - batch) / std::abs(batch),
+                refine_ms);
     std::fflush(stdout);
   }
   return 0;

@@ -28,6 +28,7 @@ class AugmentedSystem {
 
   std::size_t num_poses() const { return num_poses_; }
   int num_factorizations() const { return factorizations_; }
+  double factor_flops() const { return factor_.factor_flops(); }
 
  private:
   std::size_t num_beta_, num_poses_;

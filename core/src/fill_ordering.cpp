@@ -2,15 +2,16 @@
 
 #include <Eigen/SparseCore>
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 #include "sparse_cholesky.h"
 
 namespace cplslam {
 
-FillOrderings compute_fill_orderings(const MeasurementGraph& graph) {
+NodeOrder amd_node_order(const MeasurementGraph& graph) {
   const long n = static_cast<long>(graph.num_poses());
   const long nl = static_cast<long>(graph.num_landmarks());
-  const long nb = nl + n - 1;
   // Node graph: pose k is node k, landmark l is node n + l.
   std::vector<Eigen::Triplet<double, long>> t;
   t.reserve(graph.pose_measurements().size() + graph.landmark_measurements().size() +
@@ -27,17 +28,34 @@ FillOrderings compute_fill_orderings(const MeasurementGraph& graph) {
   Eigen::SparseMatrix<double, Eigen::ColMajor, long> pattern(n + nl, n + nl);
   pattern.setFromTriplets(t.begin(), t.end());
   pattern.makeCompressed();
-  const std::vector<long> order = amd_ordering(pattern);
+  NodeOrder order = amd_ordering(pattern);
+  for (long& node : order)
+    if (node >= n) node = landmark_node(static_cast<std::size_t>(node - n));
+  return order;
+}
 
+FillOrderings fill_orderings(const MeasurementGraph& graph, const NodeOrder& order) {
+  const long n = static_cast<long>(graph.num_poses());
+  const long nl = static_cast<long>(graph.num_landmarks());
+  const long nb = nl + n - 1;
+  if (static_cast<long>(order.size()) != n + nl)
+    throw std::invalid_argument("fill_orderings: the node order has " + std::to_string(order.size()) +
+                                " entries for " + std::to_string(n + nl) + " nodes");
+  std::vector<char> seen(order.size(), 0);
   // Rows as in ProblemMatrices: landmark l -> l, pose k >= 1 -> nl + k - 1,
   // z_k -> nb + k.
   FillOrderings out;
   out.beta.reserve(static_cast<std::size_t>(nb));
   out.augmented.reserve(static_cast<std::size_t>(nb + n));
   for (const long node : order) {
-    if (node >= n) {
-      out.beta.push_back(node - n);
-      out.augmented.push_back(node - n);
+    const long slot = node >= 0 ? node : n - 1 - node;
+    if (node >= n || slot >= n + nl || seen[static_cast<std::size_t>(slot)] != 0)
+      throw std::invalid_argument("fill_orderings: the node order is not a permutation (node " +
+                                  std::to_string(node) + ")");
+    seen[static_cast<std::size_t>(slot)] = 1;
+    if (node < 0) {
+      out.beta.push_back(-1 - node);
+      out.augmented.push_back(-1 - node);
       continue;
     }
     if (node > 0) {

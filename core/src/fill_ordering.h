@@ -23,8 +23,18 @@ struct FillOrderings {
   std::vector<long> augmented;  // permutation of the augmented matrix's N + n rows
 };
 
+// An elimination order of the graph's nodes: pose k is the entry k >= 0,
+// landmark l the entry -1 - l (so that the encoding does not change when the
+// graph grows). Every pose and landmark appears once.
+using NodeOrder = std::vector<long>;
+inline long landmark_node(std::size_t l) { return -1 - static_cast<long>(l); }
+
+// AMD on the node graph.
+NodeOrder amd_node_order(const MeasurementGraph& graph);
+
 // Beta rows are [landmarks, poses 1..n-1] as in ProblemMatrices (N = n' + n - 1),
-// the augmented rows [beta, z_0..z_{n-1}].
-FillOrderings compute_fill_orderings(const MeasurementGraph& graph);
+// the augmented rows [beta, z_0..z_{n-1}]. Throws std::invalid_argument if
+// `order` is not a permutation of the graph's nodes.
+FillOrderings fill_orderings(const MeasurementGraph& graph, const NodeOrder& order);
 
 }  // namespace cplslam

@@ -26,6 +26,13 @@ struct IncrementalSolver::WarmStart {
   std::size_t solved_poses = 0, solved_landmarks = 0;
   std::size_t solved_pose_meas = 0, solved_landmark_meas = 0;
   double gap_resolution = 0;
+  // Elimination order of the last solve: poses 0..order_poses-1 and
+  // landmarks 0..order_landmarks-1 (compact indices grow by appearance).
+  NodeOrder node_order;
+  std::size_t order_poses = 0, order_landmarks = 0;
+  double fill_at_amd = 0;  // factorization flops per graph entry right after AMD ordered
+  bool reorder = true;
+  Eigen::VectorXd certified_shift;  // eta - lambda of the last solve, if it proved S + eta I > 0
 };
 
 IncrementalSolver::IncrementalSolver(SolverOptions options)
@@ -166,17 +173,43 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   const Eigen::Index n = static_cast<Eigen::Index>(graph_.num_poses());
   SolveInternals internals;
   Solution sol;
+  // The previous elimination order with new landmarks, then new poses last:
+  // a new pose's row of the factor is the etree path of its neighbours, the
+  // old rows keep their pattern (no AMD, a fill that grows slowly).
+  SolveHints hints;
+  NodeOrder extended;
+  if (!warm_->reorder && options.reorder_fill_growth > 0) {
+    extended = warm_->node_order;
+    for (std::size_t l = warm_->order_landmarks; l < graph_.num_landmarks(); ++l) extended.push_back(landmark_node(l));
+    for (std::size_t k = warm_->order_poses; k < graph_.num_poses(); ++k) extended.push_back(static_cast<long>(k));
+    hints.node_order = &extended;
+  }
+  // Precondition with the last certified solve's S + eta I (plus what is new).
+  if (warm_->certified_shift.size() > 0 && options.shifted_preconditioner)
+    hints.preconditioner_shift = &warm_->certified_shift;
+  Eigen::MatrixXcd y;
   if (warm_->y.rows() > 0) {
     // Extend Y to the new poses (compact indices grow in order of appearance,
     // and a pose's parent always comes before it).
-    Eigen::MatrixXcd y(n, warm_->y.cols());
+    y.resize(n, warm_->y.cols());
     y.topRows(warm_->y.rows()) = warm_->y;
     for (Eigen::Index k = warm_->y.rows(); k < n; ++k)
       y.row(k) = y.row(static_cast<Eigen::Index>(warm_->parent[k])) * warm_->rel[k];
-    sol = solve_from(graph_, options, &y, &internals);
-  } else {
-    sol = solve_from(graph_, options, nullptr, &internals);
+    hints.warm_start = &y;
   }
+  sol = solve_from(graph_, options, hints, &internals);
+  sol.stats.shifted_preconditioner = hints.preconditioner_shift != nullptr;
+  warm_->certified_shift = std::move(internals.certified_shift);
+  // Factorization cost per graph entry: re-order with AMD once it has grown.
+  const double entries = static_cast<double>(graph_.num_poses() + graph_.num_landmarks() +
+                                             graph_.pose_measurements().size() +
+                                             graph_.landmark_measurements().size());
+  const double fill = internals.augmented_factor_flops / entries;
+  if (hints.node_order == nullptr) warm_->fill_at_amd = fill;
+  warm_->reorder = fill > (1 + options.reorder_fill_growth) * warm_->fill_at_amd;
+  warm_->node_order = std::move(internals.node_order);
+  warm_->order_poses = graph_.num_poses();
+  warm_->order_landmarks = graph_.num_landmarks();
   // Return to the lowest rank for the next warm start: keep the leading r0
   // right-singular directions of Y (exact when the relaxation is tight).
   warm_->gap_resolution = internals.gap_resolution;

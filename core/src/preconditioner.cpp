@@ -18,6 +18,8 @@ ComplexSparse lower_triangle(const ComplexSparse& full) {
 
 }  // namespace
 
+double preconditioner_regularization(const ProblemMatrices& problem) { return kRegularization * problem.scale; }
+
 RotationBlockPreconditioner::RotationBlockPreconditioner(const ProblemMatrices& problem) {
   ComplexSparse q = problem.q;
   for (SpIndex k = 0; k < q.outerSize(); ++k) q.coeffRef(k, k) += kRegularization * problem.scale;
@@ -29,10 +31,19 @@ Eigen::MatrixXcd RotationBlockPreconditioner::apply(const Eigen::MatrixXcd& g) c
   return factor_.solve(g);
 }
 
-AugmentedPreconditioner::AugmentedPreconditioner(const ProblemMatrices& problem, AugmentedSystem& system)
+AugmentedPreconditioner::AugmentedPreconditioner(const ProblemMatrices& problem, AugmentedSystem& system,
+                                                 const Eigen::VectorXd* leading_shift)
     : system_(system),
       shift_(Eigen::VectorXd::Constant(static_cast<Eigen::Index>(problem.num_poses),
-                                       kRegularization * problem.scale)) {
+                                       preconditioner_regularization(problem))) {
+  if (leading_shift != nullptr && leading_shift->size() <= shift_.size()) {
+    Eigen::VectorXd shifted = shift_;
+    shifted.head(leading_shift->size()) = *leading_shift;
+    if (system_.factorize(shifted, this)) {
+      shift_ = std::move(shifted);
+      return;
+    }
+  }
   refactor();
 }
 
@@ -48,13 +59,14 @@ Eigen::MatrixXcd AugmentedPreconditioner::apply(const Eigen::MatrixXcd& g) const
 
 std::unique_ptr<Preconditioner> make_preconditioner(const ProblemMatrices& problem,
                                                     PreconditionerKind kind,
-                                                    AugmentedSystem* system) {
+                                                    AugmentedSystem* system,
+                                                    const Eigen::VectorXd* leading_shift) {
   if (kind == PreconditionerKind::kAuto)
     kind = problem.num_landmarks > 0 ? PreconditionerKind::kAugmented
                                      : PreconditionerKind::kRotationBlock;
   if (kind == PreconditionerKind::kAugmented) {
     if (system == nullptr) throw std::invalid_argument("augmented preconditioner needs an AugmentedSystem");
-    return std::make_unique<AugmentedPreconditioner>(problem, *system);
+    return std::make_unique<AugmentedPreconditioner>(problem, *system, leading_shift);
   }
   return std::make_unique<RotationBlockPreconditioner>(problem);
 }

@@ -11,6 +11,10 @@
 
 namespace cplslam {
 
+// The definite shift delta of the rotation block: Q and Gamma~ are only
+// semidefinite for noiseless data.
+double preconditioner_regularization(const ProblemMatrices& problem);
+
 class Preconditioner {
  public:
   virtual ~Preconditioner() = default;
@@ -34,9 +38,19 @@ class RotationBlockPreconditioner : public Preconditioner {
 // matrix (a small delta on the rotation diagonal keeps it definite). The
 // factorization is shared with the certificate (AugmentedSystem) and redone
 // here when the certificate has used it in between.
+//
+// With `leading_shift` (eta - lambda of a certified solve of the graph's first
+// poses: incremental solving), those poses' rotation rows are shifted by it
+// instead of delta, so that the Schur complement is that solve's S + eta I
+// plus the measurements added since: a model of the trust region's Hessian
+// near the previous optimum (measured on M3500's stream: 2.2 instead of 2.4
+// trust-region iterations per update, -13% time). It is positive definite
+// (S + eta I > 0 was proved, the new terms are PSD); should round-off say
+// otherwise, delta is used.
 class AugmentedPreconditioner : public Preconditioner {
  public:
-  AugmentedPreconditioner(const ProblemMatrices& problem, AugmentedSystem& system);
+  AugmentedPreconditioner(const ProblemMatrices& problem, AugmentedSystem& system,
+                          const Eigen::VectorXd* leading_shift = nullptr);
   Eigen::MatrixXcd apply(const Eigen::MatrixXcd& g) const override;
 
  private:
@@ -46,9 +60,11 @@ class AugmentedPreconditioner : public Preconditioner {
 };
 
 enum class PreconditionerKind { kAuto, kRotationBlock, kAugmented };
-// `system` is needed for the augmented kind (kAuto picks it with landmarks).
+// `system` is needed for the augmented kind (kAuto picks it with landmarks),
+// which alone uses `leading_shift`.
 std::unique_ptr<Preconditioner> make_preconditioner(const ProblemMatrices& problem,
                                                     PreconditionerKind kind,
-                                                    AugmentedSystem* system);
+                                                    AugmentedSystem* system,
+                                                    const Eigen::VectorXd* leading_shift = nullptr);
 
 }  // namespace cplslam

@@ -14,7 +14,7 @@ using Triplets = std::vector<Eigen::Triplet<T, SpIndex>>;
 
 }  // namespace
 
-ProblemMatrices build_problem_matrices(const MeasurementGraph& graph) {
+ProblemMatrices build_problem_matrices(const MeasurementGraph& graph, const NodeOrder* node_order) {
   ProblemMatrices p;
   const std::size_t n = graph.num_poses();
   const std::size_t nl = graph.num_landmarks();
@@ -78,7 +78,8 @@ ProblemMatrices build_problem_matrices(const MeasurementGraph& graph) {
   p.theta.makeCompressed();
   p.q.makeCompressed();
 
-  p.orderings = compute_fill_orderings(graph);
+  p.node_order = node_order != nullptr ? *node_order : amd_node_order(graph);
+  p.orderings = fill_orderings(graph, p.node_order);
 
   double scale = 0;
   for (SpIndex k = 0; k < p.lambda_lower.outerSize(); ++k)

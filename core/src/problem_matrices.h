@@ -30,7 +30,8 @@ struct ProblemMatrices {
   RealSparse lambda_lower;  // N x N, lower triangle of Lambda (reduced)
   ComplexSparse theta;      // N x n
   ComplexSparse q;          // n x n, full Hermitian Q = L(G~z) + Sigma~z
-  FillOrderings orderings;  // for Lambda's and the augmented factorization
+  NodeOrder node_order;     // elimination order of the graph's nodes
+  FillOrderings orderings;  // for Lambda's and the augmented factorization, from node_order
   double scale = 1;         // largest diagonal entry of Gamma~, for tolerances
 
   // Row of beta holding landmark l / pose k's translation (k >= 1).
@@ -39,7 +40,9 @@ struct ProblemMatrices {
 };
 
 // Assembles the blocks from the graph (compact indices). Pose 0 is the anchor.
-ProblemMatrices build_problem_matrices(const MeasurementGraph& graph);
+// The factorizations eliminate nodes in `node_order` if given (the
+// incremental solver's previous order, new nodes last), else in AMD order.
+ProblemMatrices build_problem_matrices(const MeasurementGraph& graph, const NodeOrder* node_order = nullptr);
 
 // The augmented Hermitian matrix
 //   K = [[Lambda, Theta], [Theta^H, Q + diag(d)]]     (size N + n)

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "cplslam/solver.h"
+#include "fill_ordering.h"
 
 namespace cplslam {
 
@@ -13,6 +14,19 @@ namespace cplslam {
 struct SolveInternals {
   Eigen::MatrixXcd y;       // the staircase's final Y (n x rank)
   double gap_resolution = 0;  // floor of the relative gap's denominator
+  NodeOrder node_order;     // the elimination order used
+  double augmented_factor_flops = 0;  // of the augmented matrix's factorization
+  // eta - lambda when S + eta I was proved positive definite, else empty.
+  Eigen::VectorXd certified_shift;
+};
+
+// What a solve may start from instead of computing it (each optional).
+struct SolveHints {
+  const Eigen::MatrixXcd* warm_start = nullptr;  // Y, n x r, rows on the unit sphere
+  const NodeOrder* node_order = nullptr;         // instead of AMD's
+  // eta - lambda of a certified solve of a prefix of the graph (its first
+  // poses, in order): the preconditioner's rotation shift for those poses.
+  const Eigen::VectorXd* preconditioner_shift = nullptr;
 };
 
 // Relative gap as reported everywhere: (F - bound) / max(F, resolution).
@@ -20,9 +34,9 @@ inline double relative_gap(double objective, double lower_bound, double resoluti
   return (objective - lower_bound) / std::max(std::abs(objective), resolution);
 }
 
-// solve(), optionally warm-started from Y (n x r, rows on the unit sphere,
-// indexed like the graph's poses) instead of the chosen initialization.
-Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
-                    const Eigen::MatrixXcd* warm_start, SolveInternals* internals);
+// solve(), starting from what `hints` gives (rows of Y indexed like the
+// graph's poses); reports what an incremental solver keeps in `internals`.
+Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options, const SolveHints& hints,
+                    SolveInternals* internals);
 
 }  // namespace cplslam

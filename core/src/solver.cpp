@@ -29,29 +29,30 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 Solution solve(const MeasurementGraph& graph, const SolverOptions& options) {
-  return solve_from(graph, options, nullptr, nullptr);
+  return solve_from(graph, options, SolveHints{}, nullptr);
 }
 
-Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
-                    const Eigen::MatrixXcd* warm_start, SolveInternals* internals) {
+Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options, const SolveHints& hints,
+                    SolveInternals* internals) {
   graph.check_solvable();
   Solution sol;
   auto t0 = std::chrono::steady_clock::now();
-  const ProblemMatrices problem = build_problem_matrices(graph);
+  ProblemMatrices problem = build_problem_matrices(graph, hints.node_order);
   const DataMatrix m(problem);
   AugmentedSystem augmented(problem);
   const auto precon = make_preconditioner(problem, options.rotation_block_preconditioner
                                                         ? PreconditionerKind::kRotationBlock
                                                         : PreconditionerKind::kAugmented,
-                                          &augmented);
+                                          &augmented, hints.preconditioner_shift);
   CertificateChecker checker(problem, augmented);
   sol.stats.time_build = seconds_since(t0);
+  sol.stats.reordered = hints.node_order == nullptr;
 
   t0 = std::chrono::steady_clock::now();
   const Eigen::Index n = static_cast<Eigen::Index>(graph.num_poses());
   Eigen::MatrixXcd y0;
-  if (warm_start != nullptr && warm_start->rows() == n && warm_start->cols() >= 1) {
-    y0 = *warm_start;
+  if (hints.warm_start != nullptr && hints.warm_start->rows() == n && hints.warm_start->cols() >= 1) {
+    y0 = *hints.warm_start;
     if (y0.cols() < options.r0) y0.conservativeResizeLike(Eigen::MatrixXcd::Zero(n, options.r0));
   } else {
     const Eigen::VectorXcd z0 = options.init == Initialization::kChordal
@@ -147,6 +148,10 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   if (internals != nullptr) {
     internals->y = st.y;
     internals->gap_resolution = resolution;
+    internals->node_order = std::move(problem.node_order);
+    internals->augmented_factor_flops = augmented.factor_flops();
+    internals->certified_shift.resize(0);
+    if (st.certified) internals->certified_shift = st.eta - st.lambda.array();
   }
   return sol;
 }

@@ -149,6 +149,11 @@ double SparseCholesky<Scalar>::factor_nonzeros() const {
 }
 
 template <typename Scalar>
+double SparseCholesky<Scalar>::factor_flops() const {
+  return common_.fl;
+}
+
+template <typename Scalar>
 Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
     const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long>& lower,
     const std::vector<SuiteSparse_long>& perm) {

@@ -53,6 +53,7 @@ class SparseCholesky {
 
   // Non-zeros of the factor (for statistics and memory estimates).
   double factor_nonzeros() const;
+  double factor_flops() const;  // of the numeric factorization, from the analysis
 
  private:
   mutable cholmod_common common_;

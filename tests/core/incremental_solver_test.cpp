@@ -103,6 +103,59 @@ TEST(IncrementalSolver, LeafPosesAndFirstSightingsExtendTheCertifiedOptimumWitho
   EXPECT_GT(trivial, 5);  // odometry-only steps between the loop closures
 }
 
+// Non-trivial solves of a pose-by-pose stream, and how they were set up.
+struct StreamCounts {
+  int solves = 0, reordered = 0, shifted = 0, certified = 0;
+  double refined_objective = 0;
+};
+StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& options) {
+  IncrementalSolver inc(options);
+  StreamCounts c;
+  for (const Step& step : online_steps(g)) {
+    for (const auto& m : step.poses) inc.add(m);
+    for (const auto& m : step.landmarks) inc.add(m);
+    if (inc.num_unsolved() == 0) continue;
+    const Solution& s = inc.solve();
+    if (s.stats.trivial_extension) continue;
+    ++c.solves;
+    c.reordered += s.stats.reordered ? 1 : 0;
+    c.shifted += s.stats.shifted_preconditioner ? 1 : 0;
+    c.certified += s.certificate.certified ? 1 : 0;
+  }
+  c.refined_objective = inc.refine().certificate.objective;
+  return c;
+}
+
+TEST(IncrementalSolver, ReusesTheEliminationOrderUntilItsFillGrows) {
+  const auto s = testing::square_loops(20, 4, 0.05, 0.02, true);
+  const double batch = solve(s.graph).certificate.objective;
+  const StreamCounts reuse = stream_counts(s.graph, SolverOptions{});
+  EXPECT_EQ(reuse.certified, reuse.solves);
+  EXPECT_GE(reuse.reordered, 1);  // the first solve
+  EXPECT_LT(reuse.reordered, reuse.solves) << "no solve reused the order";
+  EXPECT_NEAR(reuse.refined_objective, batch, 1e-8 * batch);
+  SolverOptions always;
+  always.reorder_fill_growth = 0;
+  const StreamCounts fresh = stream_counts(s.graph, always);
+  EXPECT_EQ(fresh.reordered, fresh.solves);
+  EXPECT_NEAR(fresh.refined_objective, batch, 1e-8 * batch);
+}
+
+TEST(IncrementalSolver, PreconditionsWithThePreviousCertifiedShiftAndEndsAtTheSameOptimum) {
+  const auto s = testing::square_loops(20, 4, 0.05, 0.02, true);
+  const double batch = solve(s.graph).certificate.objective;
+  const StreamCounts shifted = stream_counts(s.graph, SolverOptions{});
+  EXPECT_EQ(shifted.certified, shifted.solves);
+  EXPECT_EQ(shifted.shifted, shifted.solves - 1);  // all but the first: every solve before was certified
+  EXPECT_NEAR(shifted.refined_objective, batch, 1e-8 * batch);
+  SolverOptions plain;
+  plain.shifted_preconditioner = false;
+  const StreamCounts unshifted = stream_counts(s.graph, plain);
+  EXPECT_EQ(unshifted.shifted, 0);
+  EXPECT_EQ(unshifted.certified, unshifted.solves);
+  EXPECT_NEAR(unshifted.refined_objective, batch, 1e-8 * batch);
+}
+
 class SmallDatasetStream : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SmallDatasetStream, EveryUpdateCertifiedAndFinalEqualsBatch) {

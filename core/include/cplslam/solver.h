@@ -41,6 +41,18 @@ struct SolverOptions {
   // benchmark stream while the trust region needs a third fewer iterations.
   // IncrementalSolver::refine() re-solves at grad_tol_rel (call it when idle).
   double streaming_grad_tol_rel = 1e-2;
+  // IncrementalSolver: keep the previous solve's fill-reducing elimination
+  // order, with the nodes added since eliminated last (the old part of the
+  // factor keeps its pattern), until the factorization's flops per graph
+  // entry have grown by this fraction over those right after the last AMD
+  // ordering; then the next solve orders afresh. 0 orders every solve.
+  // (Measured: 0.1 saves 4% of intel's streamed instructions; 0.5 lets the
+  // certificate's factorization grow 2x on M3500.)
+  double reorder_fill_growth = 0.1;
+  // IncrementalSolver: after a certified solve, precondition the next with
+  // its S + eta I plus the new measurements (the previous multipliers shift
+  // the rotation block) rather than M + delta I; see preconditioner.h.
+  bool shifted_preconditioner = true;
   int max_rtr_iterations = 500;
   int max_tcg_iterations = 1000;
   // tCG preconditioner: false uses the exact M^-1 through the sparse
@@ -69,6 +81,11 @@ struct SolveStatistics {
   // sightings, so the previous certificate extends to the new graph without
   // a solve (see IncrementalSolver).
   bool trivial_extension = false;
+  // Incremental only: preconditioned with the previous certified solve's shift.
+  bool shifted_preconditioner = false;
+  // The factorizations used a fresh AMD order (always in batch; incrementally
+  // only when the reused order's fill grew, see reorder_fill_growth).
+  bool reordered = false;
   double time_build = 0, time_init = 0, time_optimize = 0, time_certify = 0,
          time_recover = 0;  // seconds
 };

@@ -1,0 +1,101 @@
+// Elimination orders: AMD's on the node graph, orders given by the caller
+// (the incremental solver's, new nodes last), and their rejection when they
+// are not a permutation of the graph's nodes.
+#include "fill_ordering.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+#include "solve_pipeline.h"
+#include "test_graphs.h"
+
+namespace cplslam {
+namespace {
+
+bool is_permutation_of_iota(std::vector<long> v, std::size_t n) {
+  if (v.size() != n) return false;
+  std::sort(v.begin(), v.end());
+  for (std::size_t i = 0; i < n; ++i)
+    if (v[i] != static_cast<long>(i)) return false;
+  return true;
+}
+
+TEST(FillOrdering, AmdNodeOrderListsEveryPoseAndLandmarkOnce) {
+  const auto s = testing::square_loops(12, 2, 0.05, 0.02, true);
+  const MeasurementGraph& g = s.graph;
+  ASSERT_GT(g.num_landmarks(), 0u);
+  const NodeOrder order = amd_node_order(g);
+  ASSERT_EQ(order.size(), g.num_poses() + g.num_landmarks());
+  std::vector<long> slots;
+  for (const long node : order)
+    slots.push_back(node >= 0 ? node : static_cast<long>(g.num_poses()) - 1 - node);
+  EXPECT_TRUE(is_permutation_of_iota(slots, order.size()));
+}
+
+TEST(FillOrdering, OrderingsFromANodeOrderPermuteBothMatricesAndKeepEachPoseTogether) {
+  const auto s = testing::square_loops(12, 2, 0.05, 0.02, true);
+  const MeasurementGraph& g = s.graph;
+  const std::size_t n = g.num_poses(), nl = g.num_landmarks(), nb = nl + n - 1;
+  // Poses in reverse, then landmarks: any permutation is valid.
+  NodeOrder order;
+  for (std::size_t k = n; k-- > 0;) order.push_back(static_cast<long>(k));
+  for (std::size_t l = 0; l < nl; ++l) order.push_back(landmark_node(l));
+  const FillOrderings o = fill_orderings(g, order);
+  EXPECT_TRUE(is_permutation_of_iota(o.beta, nb));
+  EXPECT_TRUE(is_permutation_of_iota(o.augmented, nb + n));
+  // Pose n-1 comes first: its translation, then its rotation.
+  EXPECT_EQ(o.augmented[0], static_cast<long>(nl + n - 2));
+  EXPECT_EQ(o.augmented[1], static_cast<long>(nb + n - 1));
+  EXPECT_EQ(o.beta[0], static_cast<long>(nl + n - 2));
+}
+
+TEST(FillOrdering, NodeOrderThatIsNotAPermutationIsRejectedWithTheReason) {
+  const auto s = testing::square_loops(12, 1, 0.05, 0.02, true);
+  const MeasurementGraph& g = s.graph;
+  NodeOrder order = amd_node_order(g);
+  NodeOrder short_order(order.begin(), order.end() - 1);
+  try {
+    fill_orderings(g, short_order);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("entries for"), std::string::npos) << e.what();
+  }
+  NodeOrder duplicate = order;
+  duplicate[1] = duplicate[0];
+  try {
+    fill_orderings(g, duplicate);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("not a permutation"), std::string::npos) << e.what();
+  }
+  NodeOrder out_of_range = order;
+  out_of_range[0] = static_cast<long>(g.num_poses());
+  EXPECT_THROW(fill_orderings(g, out_of_range), std::invalid_argument);
+}
+
+TEST(FillOrdering, SolveInAGivenOrderFindsTheSameCertifiedOptimum) {
+  const auto s = testing::square_loops(15, 3, 0.05, 0.02, true);
+  const MeasurementGraph& g = s.graph;
+  const Solution amd = solve(g);
+  ASSERT_TRUE(amd.certificate.certified);
+  EXPECT_TRUE(amd.stats.reordered);
+  // Natural order: landmarks first, then poses by index (more fill, same answer).
+  NodeOrder natural;
+  for (std::size_t l = 0; l < g.num_landmarks(); ++l) natural.push_back(landmark_node(l));
+  for (std::size_t k = 0; k < g.num_poses(); ++k) natural.push_back(static_cast<long>(k));
+  SolveHints hints;
+  hints.node_order = &natural;
+  SolveInternals internals;
+  const Solution given = solve_from(g, SolverOptions{}, hints, &internals);
+  EXPECT_TRUE(given.certificate.certified);
+  EXPECT_FALSE(given.stats.reordered);
+  EXPECT_EQ(internals.node_order, natural);
+  EXPECT_NEAR(given.certificate.objective, amd.certificate.objective, 1e-9 * amd.certificate.objective);
+}
+
+}  // namespace
+}  // namespace cplslam
