@@ -1,6 +1,7 @@
 #include "daemon/daemon.h"
 
 #include <chrono>
+#include <cmath>
 #include <iostream>
 #include <utility>
 
@@ -33,6 +34,8 @@ Daemon::Daemon(DaemonOptions options, lcm::LCM* shared)
       options_.solver, queue_, stats_, log_,
       [transport](const certified_map_t& map) { transport->publish(map); });
   worker_->set_refine_idle(options_.refine_idle_s);
+  worker_->set_spin_after_update(
+      std::chrono::microseconds(static_cast<std::int64_t>(std::llround(options_.spin_after_update_s * 1e6))));
   if (journal_) {
     worker_->set_journal(journal_.get());
     worker_->set_fatal_handler([](const std::string& what) {

@@ -38,6 +38,9 @@ struct DaemonOptions {
   // solver refines it and publishes the result (certified_map_t.refined);
   // < 0 never (the map published at shutdown is refined all the same).
   double refine_idle_s = 0.2;
+  // After each update the solver thread polls for the next measurement this
+  // long before it sleeps (a core that went idle runs the next solve slower).
+  double spin_after_update_s = 1e-3;
   SolverOptions solver;
 };
 

@@ -67,6 +67,9 @@ std::string usage() {
          "                           the batch solver's tolerance and publish it again with\n"
          "                           refined=true; -1 never (the last map is refined at\n"
          "                           shutdown all the same) (default 200)\n"
+         "  --spin-us US             after each map, poll for the next measurement for US\n"
+         "                           microseconds before sleeping: a solve right after the\n"
+         "                           core slept runs slower; 0 sleeps at once (default 1000)\n"
          "  --r0 R                   initial staircase rank (default 2)\n"
          "  --max-rank R             give up (uncertified) above this rank (default 10)\n"
          "  -h, --help               show this help\n"
@@ -134,6 +137,10 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       const double ms = parse_double(flag, next());
       if (ms < 0 && ms != -1) throw std::invalid_argument("--refine-idle-ms: must be >= 0, or -1 for never");
       o.refine_idle_s = ms < 0 ? -1 : ms / 1e3;
+    } else if (flag == "--spin-us") {
+      const double us = parse_double(flag, next());
+      if (!(us >= 0) || us > 1e6) throw std::invalid_argument("--spin-us: must be in [0, 1000000]");
+      o.spin_after_update_s = us / 1e6;
     } else if (flag == "--r0") {
       o.solver.r0 = parse_int(flag, next());
       if (o.solver.r0 < 1) throw std::invalid_argument("--r0: must be >= 1");

@@ -205,12 +205,15 @@ void SolverWorker::run() {
   bool published_after_close = false;
   const auto idle = std::chrono::milliseconds(
       refine_idle_s_ >= 0 ? static_cast<std::int64_t>(std::ceil(refine_idle_s_ * 1e3)) : 100);
+  bool just_updated = false;
   for (;;) {
     if (abandon_) break;
     const bool closed = queue_.closed();
     const bool refine_due = refine_idle_s_ >= 0 && last_map_ && !solver_.is_refined();
     std::vector<MeasurementRecord> records =
-        queue_.take_all(refine_due ? idle : std::chrono::milliseconds(100));
+        queue_.take_all(refine_due ? idle : std::chrono::milliseconds(100),
+                        just_updated ? spin_after_update_ : std::chrono::microseconds(0));
+    just_updated = !records.empty();
     if (!records.empty()) {
       if (abandon_) break;
       bool published = false;

@@ -3,6 +3,7 @@
 // not), log the update. Knows nothing about LCM: maps go to a callback.
 #pragma once
 
+#include <chrono>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -36,6 +37,9 @@ class SolverWorker {
   // Seconds without a new measurement before run() refines the last map
   // (IncrementalSolver::refine); < 0: only at shutdown. Set before run().
   void set_refine_idle(double seconds) { refine_idle_s_ = seconds; }
+  // After each update, poll the queue this long before sleeping on it (see
+  // MeasurementQueue::take_all); 0 sleeps at once. Set before run().
+  void set_spin_after_update(std::chrono::microseconds spin) { spin_after_update_ = spin; }
   // Refines the solution and publishes it (certified_map_t.refined), if it
   // is not refined yet and the graph has nothing unsolved. Returns true if a
   // map was published. Exposed for tests; run() calls it.
@@ -89,6 +93,7 @@ class SolverWorker {
   std::atomic<bool> failed_{false};
   Journal* journal_ = nullptr;
   double refine_idle_s_ = -1;
+  std::chrono::microseconds spin_after_update_{0};
   std::function<void(const std::string&)> on_fatal_;
 
   // Added to the solver but not yet connected to the graph, in arrival order

@@ -40,6 +40,25 @@ TEST(MeasurementQueue, TakeAllTimesOutWhenEmpty) {
   EXPECT_GE(std::chrono::steady_clock::now() - t0, 25ms);
 }
 
+TEST(MeasurementQueue, PollingWaiterTakesWhatArrivesDuringItsSpinAndStillTimesOut) {
+  MeasurementQueue q;
+  std::vector<MeasurementRecord> got;
+  std::thread consumer([&] { got = q.take_all(10s, 5s); });
+  std::this_thread::sleep_for(20ms);
+  q.push(record(4));
+  consumer.join();
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].sequence, 4);
+  // The spin never outlasts the timeout, and an empty take does not leave a stale hint.
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_TRUE(q.take_all(30ms, 10s).empty());
+  const auto waited = std::chrono::steady_clock::now() - t0;
+  EXPECT_GE(waited, 25ms);
+  EXPECT_LT(waited, 5s);
+  q.close();
+  EXPECT_TRUE(q.take_all(10s, 10s).empty());  // closed: returns at once
+}
+
 TEST(MeasurementQueue, WaiterWakesOnPushAndOnClose) {
   MeasurementQueue q;
   std::vector<MeasurementRecord> got;
