@@ -4,9 +4,10 @@
 // Usage: time_incremental FILE [FILE...]   (CPLSLAM_DUMP=FILE for per-solve lines,
 //        CPLSLAM_R0=r for the staircase's starting rank, CPLSLAM_ROTATION_BLOCK=1
 //        for the rotation-block preconditioner, CPLSLAM_GRAD_TOL=x for grad_tol_rel,
-//        CPLSLAM_STREAM_TOL=x for streaming_grad_tol_rel,
-//        CPLSLAM_REORDER=x for reorder_fill_growth, CPLSLAM_SHIFTED_PRECON=0|1, CPLSLAM_SLEEP_US=us idle
-//        before each step, as between lock-step updates; final F is after refine())
+//        CPLSLAM_STREAM_TOL=x for streaming_grad_tol_rel, CPLSLAM_REORDER=x for
+//        reorder_fill_growth, CPLSLAM_SHIFTED_PRECON=0|1, CPLSLAM_SLEEP_US=us idle
+//        before each step, as between lock-step updates, CPLSLAM_SPIN_US=us polling
+//        before each step, as cplslamd --spin-us; final F is after refine())
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -60,9 +61,14 @@ int main(int argc, char** argv) {
     int trivial = 0, certified = 0, shifted = 0, reordered = 0;
     double t_build = 0, t_opt = 0, t_cert = 0, t_rec = 0, rtr = 0;
     const auto t_start = std::chrono::steady_clock::now();
+    const int spin_us = std::getenv("CPLSLAM_SPIN_US") != nullptr ? std::atoi(std::getenv("CPLSLAM_SPIN_US")) : 0;
     const int sleep_us = std::getenv("CPLSLAM_SLEEP_US") != nullptr ? std::atoi(std::getenv("CPLSLAM_SLEEP_US")) : 0;
     for (std::size_t k = 0; k < g.num_poses(); ++k) {
       if (sleep_us > 0) std::this_thread::sleep_for(std::chrono::microseconds(sleep_us));
+      if (spin_us > 0) {  // as cplslamd --spin-us does between updates
+        const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(spin_us);
+        while (std::chrono::steady_clock::now() < until) {}
+      }
       const auto t0 = std::chrono::steady_clock::now();
       for (const auto* m : pose_steps[k]) inc.add(*m);
       for (const auto* m : lm_steps[k]) inc.add(*m);

@@ -15,6 +15,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "sparse_assembly.h"
+
 namespace cplslam {
 
 template <typename Scalar>
@@ -96,9 +98,7 @@ class PermutedUpperTriplets {
   // Into *out (Eigen 3.4's SparseMatrix has no move assignment: no temporary).
   void build(Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>* out) const {
     const Index n = static_cast<Index>(pinv_.size());
-    out->resize(n, n);
-    out->setFromTriplets(t_.begin(), t_.end());
-    out->makeCompressed();
+    assemble_columns(n, n, t_, out);
   }
 
  private:

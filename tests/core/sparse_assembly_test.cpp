@@ -1,0 +1,48 @@
+// assemble_columns() gives what Eigen's setFromTriplets gives: duplicates
+// summed, rows sorted in every column, empty columns kept.
+#include "sparse_assembly.h"
+
+#include <gtest/gtest.h>
+
+#include <complex>
+#include <random>
+#include <vector>
+
+namespace cplslam {
+namespace {
+
+template <typename Scalar>
+void expect_same_as_eigen(long rows, long cols, const std::vector<Eigen::Triplet<Scalar, long>>& t) {
+  Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long> ours, eigen(rows, cols);
+  assemble_columns(rows, cols, t, &ours);
+  eigen.setFromTriplets(t.begin(), t.end());
+  eigen.makeCompressed();
+  ASSERT_TRUE(ours.isCompressed());
+  ASSERT_EQ(ours.rows(), rows);
+  ASSERT_EQ(ours.cols(), cols);
+  ASSERT_EQ(ours.nonZeros(), eigen.nonZeros());
+  for (long c = 0; c <= cols; ++c) EXPECT_EQ(ours.outerIndexPtr()[c], eigen.outerIndexPtr()[c]) << c;
+  for (long k = 0; k < ours.nonZeros(); ++k) {
+    EXPECT_EQ(ours.innerIndexPtr()[k], eigen.innerIndexPtr()[k]) << k;
+    EXPECT_NEAR(std::abs(ours.valuePtr()[k] - eigen.valuePtr()[k]), 0.0, 1e-12) << k;
+  }
+}
+
+TEST(SparseAssembly, SumsDuplicatesAndSortsRowsAsEigenDoes) {
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<long> row(0, 39), col(0, 29);
+  std::uniform_real_distribution<double> v(-1, 1);
+  std::vector<Eigen::Triplet<std::complex<double>, long>> t;
+  for (int k = 0; k < 400; ++k) t.emplace_back(row(rng), col(rng), std::complex<double>(v(rng), v(rng)));
+  t.emplace_back(5, 5, 1.0);
+  t.emplace_back(5, 5, 2.0);  // an explicit duplicate
+  expect_same_as_eigen(40, 30, t);
+}
+
+TEST(SparseAssembly, EmptyColumnsAndNoTerms) {
+  expect_same_as_eigen<double>(4, 6, {{0, 5, 1.0}, {3, 0, 2.0}, {3, 0, -2.0}});
+  expect_same_as_eigen<double>(3, 3, {});
+}
+
+}  // namespace
+}  // namespace cplslam
