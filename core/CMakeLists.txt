@@ -9,6 +9,7 @@ add_library(cplslam_core
   src/data_matrix.cpp
   src/augmented_system.cpp
   src/preconditioner.cpp
+  src/updated_preconditioner.cpp
   src/trust_region.cpp
   src/certificate.cpp
   src/initialization.cpp

@@ -5,7 +5,7 @@
 //        CPLSLAM_R0=r for the staircase's starting rank, CPLSLAM_ROTATION_BLOCK=1
 //        for the rotation-block preconditioner, CPLSLAM_GRAD_TOL=x for grad_tol_rel,
 //        CPLSLAM_STREAM_TOL=x for streaming_grad_tol_rel, CPLSLAM_REORDER=x for
-//        reorder_fill_growth, CPLSLAM_SHIFTED_PRECON=0|1, CPLSLAM_SLEEP_US=us idle
+//        reorder_fill_growth, CPLSLAM_SHIFTED_PRECON=0|1, CPLSLAM_UPDATE_PRECON=0|1, CPLSLAM_SLEEP_US=us idle
 //        before each step, as between lock-step updates, CPLSLAM_SPIN_US=us polling
 //        before each step, as cplslamd --spin-us; final F is after refine())
 #include <algorithm>
@@ -56,9 +56,10 @@ int main(int argc, char** argv) {
     if (const char* g = std::getenv("CPLSLAM_STREAM_TOL")) options.streaming_grad_tol_rel = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_REORDER")) options.reorder_fill_growth = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_SHIFTED_PRECON")) options.shifted_preconditioner = std::atoi(g) != 0;
+    if (const char* g = std::getenv("CPLSLAM_UPDATE_PRECON")) options.update_preconditioner = std::atoi(g) != 0;
     cplslam::IncrementalSolver inc(options);
     std::vector<double> ms;
-    int trivial = 0, certified = 0, shifted = 0, reordered = 0;
+    int trivial = 0, certified = 0, shifted = 0, reordered = 0, updated = 0;
     double t_build = 0, t_opt = 0, t_cert = 0, t_rec = 0, rtr = 0;
     const auto t_start = std::chrono::steady_clock::now();
     const int spin_us = std::getenv("CPLSLAM_SPIN_US") != nullptr ? std::atoi(std::getenv("CPLSLAM_SPIN_US")) : 0;
@@ -88,6 +89,7 @@ int main(int argc, char** argv) {
       rtr += s.stats.rtr_iterations;
       shifted += s.stats.shifted_preconditioner ? 1 : 0;
       reordered += s.stats.reordered ? 1 : 0;
+      updated += s.stats.updated_preconditioner ? 1 : 0;
       certified += s.certificate.certified ? 1 : 0;
     }
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -109,10 +111,10 @@ int main(int argc, char** argv) {
                 std::abs(final_f - batch) / std::abs(batch));
     const double solves = static_cast<double>(ms.size() - static_cast<std::size_t>(trivial));
     std::printf("    per non-trivial solve: build %.2f ms, optimize %.2f ms (%.1f RTR it), certify %.2f ms, "
-                "recover %.2f ms; AMD %.0f%%, shifted preconditioner %.0f%%; last streamed F rel %.1e from "
+                "recover %.2f ms; AMD %.0f%%, shifted preconditioner %.0f%% (updated %.0f%%); last streamed F rel %.1e from "
                 "batch, refine() %.1f ms\n",
                 1e3 * t_build / solves, 1e3 * t_opt / solves, rtr / solves, 1e3 * t_cert / solves,
-                1e3 * t_rec / solves, 100.0 * reordered / solves, 100.0 * shifted / solves, std::abs(streamed_f - batch) / std::abs(batch),
+                1e3 * t_rec / solves, 100.0 * reordered / solves, 100.0 * shifted / solves, 100.0 * updated / solves, std::abs(streamed_f - batch) / std::abs(batch),
                 refine_ms);
     std::fflush(stdout);
   }

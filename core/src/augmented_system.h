@@ -7,6 +7,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <complex>
+#include <utility>
+#include <vector>
 
 #include "problem_matrices.h"
 #include "sparse_cholesky.h"
@@ -26,9 +29,22 @@ class AugmentedSystem {
   // Schur complement's inverse (M + diag(d))^-1 b.
   Eigen::MatrixXcd solve_rotation_block(const Eigen::MatrixXcd& b) const;
 
+  // The factor's own pieces, rows in P K P^T order (AugmentedMatrix::row):
+  // the full solve and its halves (K = L L^H), for UpdatedPreconditioner.
+  Eigen::MatrixXcd solve_permuted(const Eigen::MatrixXcd& b) const { return factor_.solve(b); }
+  void solve_lower_sparse(const std::vector<std::pair<SpIndex, std::complex<double>>>& b,
+                          std::complex<double>* x) const {
+    factor_.solve_lower_sparse(b, x);
+  }
+  Eigen::MatrixXcd solve_lower_adjoint(const Eigen::MatrixXcd& b) const { return factor_.solve_lower_adjoint(b); }
+  const AugmentedMatrix& matrix() const { return matrix_; }
+
   std::size_t num_poses() const { return num_poses_; }
+  std::size_t num_landmarks() const { return num_beta_ + 1 - num_poses_; }
+  std::size_t size() const { return num_beta_ + num_poses_; }
   int num_factorizations() const { return factorizations_; }
   double factor_flops() const { return factor_.factor_flops(); }
+  double factor_nonzeros() const { return factor_.factor_nonzeros(); }
 
  private:
   std::size_t num_beta_, num_poses_;

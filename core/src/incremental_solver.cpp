@@ -33,6 +33,7 @@ struct IncrementalSolver::WarmStart {
   double fill_at_amd = 0;  // factorization flops per graph entry right after AMD ordered
   bool reorder = true;
   Eigen::VectorXd certified_shift;  // eta - lambda of the last solve, if it proved S + eta I > 0
+  CertifiedFactor factor;           // and the factorization that proved it
 };
 
 IncrementalSolver::IncrementalSolver(SolverOptions options)
@@ -187,6 +188,8 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   // Precondition with the last certified solve's S + eta I (plus what is new).
   if (warm_->certified_shift.size() > 0 && options.shifted_preconditioner)
     hints.preconditioner_shift = &warm_->certified_shift;
+  if (warm_->factor.system != nullptr && options.shifted_preconditioner && options.update_preconditioner)
+    hints.certified_factor = &warm_->factor;
   Eigen::MatrixXcd y;
   if (warm_->y.rows() > 0) {
     // Extend Y to the new poses (compact indices grow in order of appearance,
@@ -199,7 +202,9 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   }
   sol = solve_from(graph_, options, hints, &internals);
   sol.stats.shifted_preconditioner = hints.preconditioner_shift != nullptr;
+  sol.stats.updated_preconditioner = internals.used_updated_preconditioner;
   warm_->certified_shift = std::move(internals.certified_shift);
+  warm_->factor = std::move(internals.certified_factor);
   // Factorization cost per graph entry: re-order with AMD once it has grown.
   const double entries = static_cast<double>(graph_.num_poses() + graph_.num_landmarks() +
                                              graph_.pose_measurements().size() +

@@ -56,7 +56,8 @@ class AugmentedMatrix {
   explicit AugmentedMatrix(const ProblemMatrices& p);
   void set_shift(const Eigen::VectorXd& d);
   const ComplexSparse& permuted_upper() const { return upper_; }
-  // Row of P K P^T holding z_k.
+  // Row of P K P^T holding variable i of K ([beta, z]) / z_k.
+  SpIndex row(std::size_t i) const { return pinv_[i]; }
   SpIndex rotation_row(std::size_t k) const { return pinv_[num_beta_ + k]; }
   std::size_t num_beta() const { return num_beta_; }
 

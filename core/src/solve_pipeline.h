@@ -7,6 +7,7 @@
 
 #include "cplslam/solver.h"
 #include "fill_ordering.h"
+#include "updated_preconditioner.h"
 
 namespace cplslam {
 
@@ -16,8 +17,11 @@ struct SolveInternals {
   double gap_resolution = 0;  // floor of the relative gap's denominator
   NodeOrder node_order;     // the elimination order used
   double augmented_factor_flops = 0;  // of the augmented matrix's factorization
-  // eta - lambda when S + eta I was proved positive definite, else empty.
+  // eta - lambda when S + eta I was proved positive definite, else empty,
+  // and the factorization of K(eta - lambda) that proved it (else null).
   Eigen::VectorXd certified_shift;
+  CertifiedFactor certified_factor;
+  bool used_updated_preconditioner = false;
 };
 
 // What a solve may start from instead of computing it (each optional).
@@ -27,6 +31,10 @@ struct SolveHints {
   // eta - lambda of a certified solve of a prefix of the graph (its first
   // poses, in order): the preconditioner's rotation shift for those poses.
   const Eigen::VectorXd* preconditioner_shift = nullptr;
+  // That solve's factorization of K(eta - lambda): if the update since is
+  // small, the preconditioner updates it (UpdatedPreconditioner, the same
+  // operator as with preconditioner_shift) instead of factoring anew.
+  const CertifiedFactor* certified_factor = nullptr;
 };
 
 // Relative gap as reported everywhere: (F - bound) / max(F, resolution).

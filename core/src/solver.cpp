@@ -18,6 +18,7 @@
 #include "solve_pipeline.h"
 #include "staircase.h"
 #include "trust_region.h"
+#include "updated_preconditioner.h"
 
 namespace cplslam {
 namespace {
@@ -39,12 +40,16 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   auto t0 = std::chrono::steady_clock::now();
   ProblemMatrices problem = build_problem_matrices(graph, hints.node_order);
   const DataMatrix m(problem);
-  AugmentedSystem augmented(problem);
-  const auto precon = make_preconditioner(problem, options.rotation_block_preconditioner
-                                                        ? PreconditionerKind::kRotationBlock
-                                                        : PreconditionerKind::kAugmented,
-                                          &augmented, hints.preconditioner_shift);
-  CertificateChecker checker(problem, augmented);
+  const auto augmented = std::make_shared<AugmentedSystem>(problem);
+  std::unique_ptr<Preconditioner> precon;
+  if (hints.certified_factor != nullptr && !options.rotation_block_preconditioner)
+    precon = UpdatedPreconditioner::create(*hints.certified_factor, graph, preconditioner_regularization(problem));
+  const bool updated = precon != nullptr;
+  if (!updated)
+    precon = make_preconditioner(problem, options.rotation_block_preconditioner ? PreconditionerKind::kRotationBlock
+                                                                                : PreconditionerKind::kAugmented,
+                                 augmented.get(), hints.preconditioner_shift);
+  CertificateChecker checker(problem, *augmented);
   sol.stats.time_build = seconds_since(t0);
   sol.stats.reordered = hints.node_order == nullptr;
 
@@ -149,9 +154,19 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
     internals->y = st.y;
     internals->gap_resolution = resolution;
     internals->node_order = std::move(problem.node_order);
-    internals->augmented_factor_flops = augmented.factor_flops();
+    internals->augmented_factor_flops = augmented->factor_flops();
+    internals->used_updated_preconditioner = updated;
     internals->certified_shift.resize(0);
-    if (st.certified) internals->certified_shift = st.eta - st.lambda.array();
+    internals->certified_factor = CertifiedFactor{};
+    if (st.certified) {
+      internals->certified_shift = st.eta - st.lambda.array();
+      // The staircase stops right after the factorization that proved
+      // S + eta I > 0; polishing may have re-factored for the preconditioner.
+      if (augmented->owned_by(&checker))
+        internals->certified_factor = CertifiedFactor{augmented, graph.num_poses(), graph.num_landmarks(),
+                                                      graph.pose_measurements().size(),
+                                                      graph.landmark_measurements().size()};
+    }
   }
   return sol;
 }

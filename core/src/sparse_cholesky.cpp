@@ -127,6 +127,44 @@ typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve(const
 }
 
 template <typename Scalar>
+void SparseCholesky<Scalar>::solve_lower_sparse(const std::vector<std::pair<Index, Scalar>>& b, Scalar* x) const {
+  if (!factorized_ || stype_ <= 0 || factor_->is_super || !factor_->is_ll)
+    throw std::logic_error("SparseCholesky::solve_lower_sparse needs a pre-permuted simplicial LL' factor");
+  const Index n = static_cast<Index>(factor_->n);
+  std::fill(x, x + n, Scalar(0));
+  Index first = n;
+  for (const auto& [row, value] : b) {
+    x[row] += value;
+    first = std::min(first, row);
+  }
+  const auto* p = static_cast<const Index*>(factor_->p);
+  const auto* nz = static_cast<const Index*>(factor_->nz);
+  const auto* i = static_cast<const Index*>(factor_->i);
+  const auto* l = static_cast<const Scalar*>(factor_->x);
+  // Column j's diagonal comes first (CHOLMOD's simplicial layout); x_j is
+  // final once the columns before it have been subtracted.
+  for (Index j = first; j < n; ++j) {
+    if (x[j] == Scalar(0)) continue;
+    x[j] /= l[p[j]];
+    const Scalar xj = x[j];
+    for (Index k = p[j] + 1; k < p[j] + nz[j]; ++k) x[i[k]] -= l[k] * xj;
+  }
+}
+
+template <typename Scalar>
+typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve_lower_adjoint(
+    const DenseMatrix& rhs) const {
+  if (!factorized_ || stype_ <= 0 || !factor_->is_ll)
+    throw std::logic_error("SparseCholesky::solve_lower_adjoint needs a pre-permuted LL' factor");
+  cholmod_dense bv = view_of(const_cast<DenseMatrix&>(rhs));
+  cholmod_dense* x = cholmod_l_solve(CHOLMOD_Lt, factor_, &bv, &common_);
+  if (x == nullptr) throw std::runtime_error("CHOLMOD solve (L^H) failed");
+  DenseMatrix out = Eigen::Map<DenseMatrix>(static_cast<Scalar*>(x->x), rhs.rows(), rhs.cols());
+  cholmod_l_free_dense(&x, &common_);
+  return out;
+}
+
+template <typename Scalar>
 Eigen::MatrixXcd SparseCholesky<Scalar>::solve_complex(const Eigen::MatrixXcd& rhs) const {
   if constexpr (std::is_same_v<Scalar, double>) {
     const Eigen::Index r = rhs.cols();

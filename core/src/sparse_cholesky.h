@@ -13,6 +13,7 @@
 #include <Eigen/SparseCore>
 #include <complex>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "sparse_assembly.h"
@@ -52,6 +53,14 @@ class SparseCholesky {
   DenseMatrix solve(const DenseMatrix& rhs) const;
   // X = A^-1 B for a complex right-hand side (real factors only split it).
   Eigen::MatrixXcd solve_complex(const Eigen::MatrixXcd& rhs) const;
+
+  // The two halves of solve() for a factor of a pre-permuted matrix
+  // (analyze_prepermuted: A = L L^H with no permutation). x = L^-1 b for a
+  // sparse b given as (row, value) pairs, into the dense x (size rows(),
+  // zeroed here): only columns on the elimination-tree paths from b's rows
+  // are visited. And X = L^-H B.
+  void solve_lower_sparse(const std::vector<std::pair<Index, Scalar>>& b, Scalar* x) const;
+  DenseMatrix solve_lower_adjoint(const DenseMatrix& rhs) const;
 
   // Non-zeros of the factor (for statistics and memory estimates).
   double factor_nonzeros() const;

@@ -32,9 +32,11 @@ std::vector<Step> online_steps(const MeasurementGraph& g) {
   return steps;
 }
 
-void stream_and_check(const MeasurementGraph& g, const std::string& name) {
+// expect_updated: some solve was preconditioned by updating the previous
+// certified factorization (UpdatedPreconditioner), as on the benchmarks.
+void stream_and_check(const MeasurementGraph& g, const std::string& name, bool expect_updated = false) {
   IncrementalSolver inc;
-  int solves = 0, uncertified = 0;
+  int solves = 0, uncertified = 0, updated = 0;
   std::string first_failure;
   for (const Step& step : online_steps(g)) {
     for (const auto& m : step.poses) inc.add(m);
@@ -42,6 +44,7 @@ void stream_and_check(const MeasurementGraph& g, const std::string& name) {
     if (inc.num_unsolved() == 0) continue;
     const Solution& s = inc.solve();
     ++solves;
+    updated += s.stats.updated_preconditioner ? 1 : 0;
     if (!s.certificate.certified && uncertified++ == 0)
       first_failure = "solve " + std::to_string(solves) + " (" + std::to_string(s.poses.size()) +
                       " poses): F " + ::testing::PrintToString(s.certificate.objective) + ", bound " +
@@ -50,6 +53,9 @@ void stream_and_check(const MeasurementGraph& g, const std::string& name) {
                       ::testing::PrintToString(s.certificate.lambda_min) + ", rank " + std::to_string(s.certificate.rank);
   }
   EXPECT_EQ(inc.num_pending(), 0u);
+  if (expect_updated) {
+    EXPECT_GT(updated, 0) << name;
+  }
   EXPECT_EQ(uncertified, 0) << name << ": " << uncertified << " of " << solves << " solves uncertified; first: " << first_failure;
   const Solution batch = solve(g);
   ASSERT_TRUE(batch.certificate.certified);
@@ -161,7 +167,7 @@ class SmallDatasetStream : public ::testing::TestWithParam<const char*> {};
 TEST_P(SmallDatasetStream, EveryUpdateCertifiedAndFinalEqualsBatch) {
   const std::string path = std::string(CPLSLAM_DATASET_DIR) + "/" + GetParam() + ".g2o";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not found";
-  stream_and_check(read_graph_file(path), GetParam());
+  stream_and_check(read_graph_file(path), GetParam(), /*expect_updated=*/true);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shared2D, SmallDatasetStream, ::testing::Values("MITb", "FR079", "CSAIL"));

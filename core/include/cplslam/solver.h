@@ -53,6 +53,10 @@ struct SolverOptions {
   // its S + eta I plus the new measurements (the previous multipliers shift
   // the rotation block) rather than M + delta I; see preconditioner.h.
   bool shifted_preconditioner = true;
+  // ... and, when few measurements were added since, apply that
+  // preconditioner by updating the certified solve's own factorization
+  // (Woodbury identity, see updated_preconditioner.h) instead of factoring.
+  bool update_preconditioner = true;
   int max_rtr_iterations = 500;
   int max_tcg_iterations = 1000;
   // tCG preconditioner: false uses the exact M^-1 through the sparse
@@ -83,6 +87,8 @@ struct SolveStatistics {
   bool trivial_extension = false;
   // Incremental only: preconditioned with the previous certified solve's shift.
   bool shifted_preconditioner = false;
+  // ... applied by updating that solve's factorization (no factorization of its own).
+  bool updated_preconditioner = false;
   // The factorizations used a fresh AMD order (always in batch; incrementally
   // only when the reused order's fill grew, see reorder_fill_growth).
   bool reordered = false;

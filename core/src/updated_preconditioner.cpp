@@ -1,0 +1,220 @@
+#include "updated_preconditioner.h"
+
+#include <cmath>
+
+namespace cplslam {
+namespace {
+
+using Complex = std::complex<double>;
+
+struct Residual {
+  double weight;
+  struct Coeff {
+    bool is_new;
+    SpIndex index;  // K0's variable index ([beta, z]) if old, else the new variable's
+    Complex value;
+  };
+  std::vector<Coeff> coeffs;
+  bool touches_old() const {
+    for (const Coeff& c : coeffs)
+      if (!c.is_new) return true;
+    return false;
+  }
+};
+
+// Variables of the grown graph in K0's layout (old) or numbered among the new
+// ones: c_k, z_k of new pose k at 2 (k - n0), 2 (k - n0) + 1, then new landmarks.
+class VariableMap {
+ public:
+  VariableMap(const CertifiedFactor& base, const MeasurementGraph& graph)
+      : n0_(base.num_poses),
+        nl0_(base.num_landmarks),
+        nb0_(base.num_poses + base.num_landmarks - 1),
+        new_poses_(graph.num_poses() - base.num_poses) {}
+  void add_translation(std::size_t k, Complex value, Residual* r) const {
+    if (k == 0) return;  // c_0 = 0: the gauge
+    if (k < n0_) r->coeffs.push_back({false, static_cast<SpIndex>(nl0_ + k - 1), value});
+    else r->coeffs.push_back({true, static_cast<SpIndex>(2 * (k - n0_)), value});
+  }
+  void add_rotation(std::size_t k, Complex value, Residual* r) const {
+    if (k < n0_) r->coeffs.push_back({false, static_cast<SpIndex>(nb0_ + k), value});
+    else r->coeffs.push_back({true, static_cast<SpIndex>(2 * (k - n0_) + 1), value});
+  }
+  void add_landmark(std::size_t l, Complex value, Residual* r) const {
+    if (l < nl0_) r->coeffs.push_back({false, static_cast<SpIndex>(l), value});
+    else r->coeffs.push_back({true, static_cast<SpIndex>(2 * new_poses_ + (l - nl0_)), value});
+  }
+
+ private:
+  std::size_t n0_, nl0_, nb0_, new_poses_;
+};
+
+// The residuals of the measurements added since `base` (v^H x = residual, so
+// the coefficients are conjugated: v = e_cj - e_ci - conj(t~) e_zi, ...).
+std::vector<Residual> new_residuals(const CertifiedFactor& base, const MeasurementGraph& graph) {
+  const VariableMap map(base, graph);
+  std::vector<Residual> out;
+  const auto& pm = graph.pose_measurements();
+  for (std::size_t e = base.num_pose_measurements; e < pm.size(); ++e) {
+    const std::size_t i = *graph.pose_index(pm[e].from);
+    const std::size_t j = *graph.pose_index(pm[e].to);
+    Residual t{pm[e].tau, {}};
+    map.add_translation(j, 1.0, &t);
+    map.add_translation(i, -1.0, &t);
+    map.add_rotation(i, -std::conj(Complex(pm[e].dx, pm[e].dy)), &t);
+    out.push_back(std::move(t));
+    Residual r{pm[e].kappa, {}};
+    map.add_rotation(j, 1.0, &r);
+    map.add_rotation(i, -std::conj(std::polar(1.0, pm[e].dtheta)), &r);
+    out.push_back(std::move(r));
+  }
+  const auto& lm = graph.landmark_measurements();
+  for (std::size_t e = base.num_landmark_measurements; e < lm.size(); ++e) {
+    const std::size_t i = *graph.pose_index(lm[e].pose);
+    Residual s{lm[e].nu, {}};
+    map.add_landmark(*graph.landmark_index(lm[e].landmark), 1.0, &s);
+    map.add_translation(i, -1.0, &s);
+    map.add_rotation(i, -std::conj(Complex(lm[e].dx, lm[e].dy)), &s);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+bool is_prefix(const CertifiedFactor& base, const MeasurementGraph& graph) {
+  return base.system != nullptr && base.num_poses >= 1 && base.num_poses <= graph.num_poses() &&
+         base.num_landmarks <= graph.num_landmarks() &&
+         base.num_pose_measurements <= graph.pose_measurements().size() &&
+         base.num_landmark_measurements <= graph.landmark_measurements().size() &&
+         base.system->num_poses() == base.num_poses && base.system->num_landmarks() == base.num_landmarks;
+}
+
+}  // namespace
+
+std::unique_ptr<UpdatedPreconditioner> UpdatedPreconditioner::create(const CertifiedFactor& base,
+                                                                     const MeasurementGraph& graph, double delta,
+                                                                     const UpdateLimits& limits) {
+  if (!is_prefix(base, graph)) return nullptr;
+  const std::size_t new_variables =
+      2 * (graph.num_poses() - base.num_poses) + (graph.num_landmarks() - base.num_landmarks);
+  if (new_variables > limits.max_new_variables) return nullptr;
+  // Residuals touching an old variable: each needs a column of K0^-1 U.
+  std::size_t touching = 0;
+  const auto& pm = graph.pose_measurements();
+  for (std::size_t e = base.num_pose_measurements; e < pm.size(); ++e)
+    if (*graph.pose_index(pm[e].from) < base.num_poses || *graph.pose_index(pm[e].to) < base.num_poses) touching += 2;
+  const auto& lm = graph.landmark_measurements();
+  for (std::size_t e = base.num_landmark_measurements; e < lm.size(); ++e)
+    if (*graph.pose_index(lm[e].pose) < base.num_poses || *graph.landmark_index(lm[e].landmark) < base.num_landmarks)
+      ++touching;
+  if (touching > limits.max_residuals) return nullptr;
+  if (static_cast<double>(touching) * base.system->factor_nonzeros() >
+      limits.max_residual_nonzeros_per_flop * base.system->factor_flops())
+    return nullptr;
+  std::unique_ptr<UpdatedPreconditioner> p(new UpdatedPreconditioner());
+  if (!p->setup(base, graph, delta)) return nullptr;
+  return p;
+}
+
+bool UpdatedPreconditioner::setup(const CertifiedFactor& base, const MeasurementGraph& graph, double delta) {
+  base_ = base.system;
+  old_poses_ = base.num_poses;
+  new_poses_ = graph.num_poses() - base.num_poses;
+  const Eigen::Index q =
+      static_cast<Eigen::Index>(2 * new_poses_ + (graph.num_landmarks() - base.num_landmarks));
+  const Eigen::Index size0 = static_cast<Eigen::Index>(base_->size());
+  const AugmentedMatrix& k0 = base_->matrix();
+
+  // Split the residuals: U (touching old variables) and those among new ones.
+  Eigen::MatrixXcd schur = Eigen::MatrixXcd::Zero(q, q);  // D + B2 W2 B2^H, then + B H^-1 B^H
+  for (Eigen::Index k = 0; k < static_cast<Eigen::Index>(new_poses_); ++k) schur(2 * k + 1, 2 * k + 1) = delta;
+  std::vector<Residual> residuals = new_residuals(base, graph);
+  std::vector<double> weights;
+  std::vector<std::vector<std::pair<SpIndex, Complex>>> new_terms;
+  for (const Residual& r : residuals) {
+    if (!(r.weight > 0) || !std::isfinite(r.weight)) return false;
+    if (!r.touches_old()) {
+      for (const auto& a : r.coeffs)
+        for (const auto& b : r.coeffs) schur(a.index, b.index) += r.weight * a.value * std::conj(b.value);
+      continue;
+    }
+    weights.push_back(r.weight);
+    old_terms_.emplace_back();
+    new_terms.emplace_back();
+    for (const auto& c : r.coeffs) {
+      if (c.is_new) new_terms.back().emplace_back(c.index, c.value);
+      else old_terms_.back().push_back({k0.row(static_cast<std::size_t>(c.index)), c.value});
+    }
+  }
+  const Eigen::Index p = static_cast<Eigen::Index>(weights.size());
+
+  // With K0 = L L^H: F = L^-1 U (sparse right-hand sides: only their
+  // elimination-tree paths), G = K0^-1 U = L^-H F, H = W^-1 + F^H F.
+  Eigen::MatrixXcd f(size0, p);
+  std::vector<std::pair<SpIndex, Complex>> column;
+  for (Eigen::Index a = 0; a < p; ++a) {
+    column.clear();
+    for (const Term& t : old_terms_[static_cast<std::size_t>(a)]) column.emplace_back(t.row, t.coeff);
+    base_->solve_lower_sparse(column, f.col(a).data());
+  }
+  const Eigen::MatrixXcd g = p > 0 ? base_->solve_lower_adjoint(f) : Eigen::MatrixXcd(size0, 0);
+  // H = W^-1 + U^H G from U's few rows (cheaper than F^H F).
+  Eigen::MatrixXcd h = Eigen::MatrixXcd::Zero(p, p);
+  for (Eigen::Index a = 0; a < p; ++a) {
+    h(a, a) += 1.0 / weights[static_cast<std::size_t>(a)];
+    for (const Term& t : old_terms_[static_cast<std::size_t>(a)]) h.row(a) += std::conj(t.coeff) * g.row(t.row);
+  }
+  h = 0.5 * (h + h.adjoint()).eval();  // Hermitian up to round-off
+  h_.compute(h);
+  if (h_.info() != Eigen::Success) return false;
+  gz_.resize(static_cast<Eigen::Index>(old_poses_), p);
+  for (std::size_t k = 0; k < old_poses_; ++k) gz_.row(static_cast<Eigen::Index>(k)) = g.row(k0.rotation_row(k));
+
+  // Schur complement onto the new variables: D + B2 W2 B2^H + B H^-1 B^H.
+  bn_ = Eigen::MatrixXcd::Zero(q, p);
+  for (Eigen::Index a = 0; a < p; ++a)
+    for (const auto& [index, value] : new_terms[static_cast<std::size_t>(a)]) bn_(index, a) += value;
+  if (q > 0) {
+    schur += bn_ * h_.solve(bn_.adjoint());
+    schur = 0.5 * (schur + schur.adjoint()).eval();
+    schur_.compute(schur);
+    if (schur_.info() != Eigen::Success) return false;
+  }
+  return true;
+}
+
+Eigen::MatrixXcd UpdatedPreconditioner::apply(const Eigen::MatrixXcd& g) const {
+  // K+ [x; x'] = [r; r'] with r, r' the old and new rotation rows of [0; g]:
+  //   t = K0^-1 r, u = U^H t, x' = Schur^-1 (r' - B H^-1 u),
+  //   x = t - K0^-1 U H^-1 (u + B^H x').
+  const Eigen::Index cols = g.cols();
+  const AugmentedMatrix& k0 = base_->matrix();
+  // Only the old rotation rows of the workspace are ever written: the others stay zero.
+  if (rhs_.rows() != static_cast<Eigen::Index>(base_->size()) || rhs_.cols() != cols)
+    rhs_ = Eigen::MatrixXcd::Zero(static_cast<Eigen::Index>(base_->size()), cols);
+  for (std::size_t k = 0; k < old_poses_; ++k) rhs_.row(k0.rotation_row(k)) = g.row(static_cast<Eigen::Index>(k));
+  const Eigen::MatrixXcd t = base_->solve_permuted(rhs_);
+  Eigen::MatrixXcd out(g.rows(), cols);
+  for (std::size_t k = 0; k < old_poses_; ++k) out.row(static_cast<Eigen::Index>(k)) = t.row(k0.rotation_row(k));
+  const Eigen::Index p = gz_.cols();
+  const Eigen::Index q = bn_.rows();
+  if (p == 0 && q == 0) return out;
+  Eigen::MatrixXcd u = Eigen::MatrixXcd::Zero(p, cols);
+  for (Eigen::Index a = 0; a < p; ++a)
+    for (const Term& term : old_terms_[static_cast<std::size_t>(a)]) u.row(a) += std::conj(term.coeff) * t.row(term.row);
+  Eigen::MatrixXcd x_new = Eigen::MatrixXcd::Zero(q, cols);
+  if (q > 0) {
+    for (std::size_t k = 0; k < new_poses_; ++k)
+      x_new.row(static_cast<Eigen::Index>(2 * k + 1)) = g.row(static_cast<Eigen::Index>(old_poses_ + k));
+    if (p > 0) x_new -= bn_ * h_.solve(u);
+    x_new = schur_.solve(x_new);
+    for (std::size_t k = 0; k < new_poses_; ++k)
+      out.row(static_cast<Eigen::Index>(old_poses_ + k)) = x_new.row(static_cast<Eigen::Index>(2 * k + 1));
+  }
+  if (p > 0) {
+    if (q > 0) u += bn_.adjoint() * x_new;
+    out.topRows(static_cast<Eigen::Index>(old_poses_)) -= gz_ * h_.solve(u);
+  }
+  return out;
+}
+
+}  // namespace cplslam

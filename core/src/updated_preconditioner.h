@@ -1,0 +1,85 @@
+// The preconditioner of a solve that follows a certified one (incremental
+// solving), without a factorization of its own.
+//
+// The previous solve proved S + eta I > 0 by factoring its augmented matrix
+// K0 = K(eta - lambda) (Lemma 3, certificate.h). Every measurement added since
+// adds w |v^H x|^2 to the quadratic form of Eq. (11), one term per residual
+// (translation: v^H x = c_j - c_i - z_i t~; rotation: z_j - z_i R~; landmark:
+// s_l - c_i - z_i s~), and new poses and landmarks add variables. With U the
+// residuals' coefficients on the old variables, B those on the new ones and
+// W their weights, the new augmented matrix is
+//
+//   K+ = [[K0 + U W U^H, U W B^H], [B W U^H, B W B^H + D]],   D = delta on new z,
+//
+// and K+ [x; x'] = [r; r'] is solved exactly with one solve by K0, the
+// Woodbury identity (H = W^-1 + U^H K0^-1 U, p x p) and the Schur complement
+// onto the new variables (D + residuals among new variables only +
+// B H^-1 B^H, q x q). Its rotation block inverts M+ + diag(d), d = eta - lambda
+// on the old poses: the previous optimum's S, a better model of the trust
+// region's Hessian than M + delta I (measured on M3500: 2.2 instead of 2.4
+// trust-region iterations per update), and positive definite because K0 is
+// and the new terms are PSD. Setting up costs one solve by K0 with p columns
+// (p = residuals touching an old variable) instead of a factorization.
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "augmented_system.h"
+#include "cplslam/measurement_graph.h"
+#include "preconditioner.h"
+
+namespace cplslam {
+
+// A positive definite factorization of K(eta - lambda) that a certified solve
+// left behind, and the prefix of the graph it was built for.
+struct CertifiedFactor {
+  std::shared_ptr<const AugmentedSystem> system;
+  std::size_t num_poses = 0, num_landmarks = 0;
+  std::size_t num_pose_measurements = 0, num_landmark_measurements = 0;
+};
+
+// When updating is cheaper than factoring. Each residual touching an old
+// variable costs about one backward solve by K0 (measured on intel: ~12
+// instructions per nonzero of L, against ~8.6 per flop of a factorization),
+// and the dense Schur complement grows as the new variables squared.
+struct UpdateLimits {
+  std::size_t max_residuals = 8;
+  std::size_t max_new_variables = 64;
+  // p nnz(L) must stay below this times the factorization's flops (intel's
+  // and M3500's updates pass, CSAIL's sparser factors mostly do not).
+  double max_residual_nonzeros_per_flop = 1 / 1.4;
+};
+
+class UpdatedPreconditioner : public Preconditioner {
+ public:
+  // nullptr when the update exceeds `limits` (a factorization is cheaper
+  // then) or `base` does not describe a prefix of `graph`. `delta`
+  // regularizes the new rotations.
+  static std::unique_ptr<UpdatedPreconditioner> create(const CertifiedFactor& base, const MeasurementGraph& graph,
+                                                       double delta, const UpdateLimits& limits = UpdateLimits{});
+  Eigen::MatrixXcd apply(const Eigen::MatrixXcd& g) const override;
+
+  std::size_t num_residuals() const { return static_cast<std::size_t>(gz_.cols()); }
+  std::size_t num_new_variables() const { return static_cast<std::size_t>(bn_.rows()); }
+
+ private:
+  struct Term {  // a residual's coefficient on a row of K0 (permuted order)
+    SpIndex row;
+    std::complex<double> coeff;
+  };
+  UpdatedPreconditioner() = default;
+  bool setup(const CertifiedFactor& base, const MeasurementGraph& graph, double delta);
+
+  std::shared_ptr<const AugmentedSystem> base_;
+  std::size_t old_poses_ = 0, new_poses_ = 0;
+  std::vector<std::vector<Term>> old_terms_;  // per residual of U: its terms on K0's rows
+  Eigen::MatrixXcd gz_;                       // rows of K0^-1 U at the old rotations (n0 x p)
+  Eigen::MatrixXcd bn_;                       // B (q x p)
+  Eigen::LLT<Eigen::MatrixXcd> h_, schur_;
+  mutable Eigen::MatrixXcd rhs_;  // right-hand side in K0's rows, zero off the old rotations
+};
+
+}  // namespace cplslam
