@@ -5,7 +5,7 @@
 //        CPLSLAM_R0=r for the staircase's starting rank, CPLSLAM_ROTATION_BLOCK=1
 //        for the rotation-block preconditioner, CPLSLAM_GRAD_TOL=x for grad_tol_rel,
 //        CPLSLAM_STREAM_TOL=x for streaming_grad_tol_rel, CPLSLAM_REORDER=x for
-//        reorder_fill_growth, CPLSLAM_SHIFTED_PRECON=0|1, CPLSLAM_UPDATE_PRECON=0|1, CPLSLAM_SLEEP_US=us idle
+//        reorder_fill_growth, CPLSLAM_SHIFTED_PRECON=0|1, CPLSLAM_UPDATE_RATIO=x, CPLSLAM_SLEEP_US=us idle
 //        before each step, as between lock-step updates, CPLSLAM_SPIN_US=us polling
 //        before each step, as cplslamd --spin-us; final F is after refine())
 #include <algorithm>
@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
     if (const char* g = std::getenv("CPLSLAM_STREAM_TOL")) options.streaming_grad_tol_rel = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_REORDER")) options.reorder_fill_growth = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_SHIFTED_PRECON")) options.shifted_preconditioner = std::atoi(g) != 0;
-    if (const char* g = std::getenv("CPLSLAM_UPDATE_PRECON")) options.update_preconditioner = std::atoi(g) != 0;
+    if (const char* g = std::getenv("CPLSLAM_UPDATE_RATIO")) options.preconditioner_update_ratio = std::atof(g);
     cplslam::IncrementalSolver inc(options);
     std::vector<double> ms;
     int trivial = 0, certified = 0, shifted = 0, reordered = 0, updated = 0;

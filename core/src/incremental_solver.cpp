@@ -188,7 +188,8 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   // Precondition with the last certified solve's S + eta I (plus what is new).
   if (warm_->certified_shift.size() > 0 && options.shifted_preconditioner)
     hints.preconditioner_shift = &warm_->certified_shift;
-  if (warm_->factor.system != nullptr && options.shifted_preconditioner && options.update_preconditioner)
+  if (warm_->factor.system != nullptr && options.shifted_preconditioner &&
+      options.preconditioner_update_ratio > 0)
     hints.certified_factor = &warm_->factor;
   Eigen::MatrixXcd y;
   if (warm_->y.rows() > 0) {

@@ -42,8 +42,13 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   const DataMatrix m(problem);
   const auto augmented = std::make_shared<AugmentedSystem>(problem);
   std::unique_ptr<Preconditioner> precon;
-  if (hints.certified_factor != nullptr && !options.rotation_block_preconditioner)
-    precon = UpdatedPreconditioner::create(*hints.certified_factor, graph, preconditioner_regularization(problem));
+  if (hints.certified_factor != nullptr && !options.rotation_block_preconditioner &&
+      options.preconditioner_update_ratio > 0) {
+    UpdateLimits limits;
+    limits.max_residual_nonzeros_per_flop = options.preconditioner_update_ratio;
+    precon = UpdatedPreconditioner::create(*hints.certified_factor, graph, preconditioner_regularization(problem),
+                                           limits);
+  }
   const bool updated = precon != nullptr;
   if (!updated)
     precon = make_preconditioner(problem, options.rotation_block_preconditioner ? PreconditionerKind::kRotationBlock

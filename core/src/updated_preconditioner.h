@@ -15,11 +15,13 @@
 // Woodbury identity (H = W^-1 + U^H K0^-1 U, p x p) and the Schur complement
 // onto the new variables (D + residuals among new variables only +
 // B H^-1 B^H, q x q). Its rotation block inverts M+ + diag(d), d = eta - lambda
-// on the old poses: the previous optimum's S, a better model of the trust
-// region's Hessian than M + delta I (measured on M3500: 2.2 instead of 2.4
-// trust-region iterations per update), and positive definite because K0 is
-// and the new terms are PSD. Setting up costs one solve by K0 with p columns
-// (p = residuals touching an old variable) instead of a factorization.
+// on the old poses: the operator of AugmentedPreconditioner with the previous
+// solve's shift (preconditioner.h), positive definite because K0 is and the
+// new terms are PSD. Setting up costs, per residual touching an old
+// variable, a forward solve by L (K0 = L L^H) that visits only the
+// elimination-tree paths of its few rows and one dense backward solve,
+// instead of a factorization (measured: streamed instructions M3500 -12.9%,
+// intel -4.6%; see UpdateLimits for when a factorization is cheaper).
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -48,9 +50,9 @@ struct CertifiedFactor {
 struct UpdateLimits {
   std::size_t max_residuals = 8;
   std::size_t max_new_variables = 64;
-  // p nnz(L) must stay below this times the factorization's flops (intel's
-  // and M3500's updates pass, CSAIL's sparser factors mostly do not).
-  double max_residual_nonzeros_per_flop = 1 / 1.4;
+  // p nnz(L) must stay below this times the factorization's flops
+  // (SolverOptions::preconditioner_update_ratio).
+  double max_residual_nonzeros_per_flop = 0.5;
 };
 
 class UpdatedPreconditioner : public Preconditioner {

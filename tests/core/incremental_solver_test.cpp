@@ -32,10 +32,11 @@ std::vector<Step> online_steps(const MeasurementGraph& g) {
   return steps;
 }
 
-// expect_updated: some solve was preconditioned by updating the previous
-// certified factorization (UpdatedPreconditioner), as on the benchmarks.
-void stream_and_check(const MeasurementGraph& g, const std::string& name, bool expect_updated = false) {
-  IncrementalSolver inc;
+// With `options`; expect_updated: some solve was preconditioned by updating
+// the previous certified factorization (UpdatedPreconditioner).
+void stream_and_check(const MeasurementGraph& g, const std::string& name, const SolverOptions& options = {},
+                      bool expect_updated = false) {
+  IncrementalSolver inc(options);
   int solves = 0, uncertified = 0, updated = 0;
   std::string first_failure;
   for (const Step& step : online_steps(g)) {
@@ -167,7 +168,13 @@ class SmallDatasetStream : public ::testing::TestWithParam<const char*> {};
 TEST_P(SmallDatasetStream, EveryUpdateCertifiedAndFinalEqualsBatch) {
   const std::string path = std::string(CPLSLAM_DATASET_DIR) + "/" + GetParam() + ".g2o";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not found";
-  stream_and_check(read_graph_file(path), GetParam(), /*expect_updated=*/true);
+  stream_and_check(read_graph_file(path), GetParam());
+  // Again with every solve after a certified one preconditioned by updating
+  // the previous factorization (the default only does where it is cheaper).
+  SolverOptions always_update;
+  always_update.preconditioner_update_ratio = 1e9;
+  stream_and_check(read_graph_file(path), std::string(GetParam()) + " (updated preconditioner)", always_update,
+                   /*expect_updated=*/true);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shared2D, SmallDatasetStream, ::testing::Values("MITb", "FR079", "CSAIL"));

@@ -53,10 +53,13 @@ struct SolverOptions {
   // its S + eta I plus the new measurements (the previous multipliers shift
   // the rotation block) rather than M + delta I; see preconditioner.h.
   bool shifted_preconditioner = true;
-  // ... and, when few measurements were added since, apply that
-  // preconditioner by updating the certified solve's own factorization
-  // (Woodbury identity, see updated_preconditioner.h) instead of factoring.
-  bool update_preconditioner = true;
+  // ... and apply that preconditioner by updating the certified solve's own
+  // factorization with the measurements added since (Woodbury identity, see
+  // updated_preconditioner.h) instead of factoring, when that is cheaper:
+  // (residuals touching old variables) x nnz(L) < this x the factorization's
+  // flops (measured: 0.5 wins on intel and M3500 and costs nothing on the
+  // sparser MITb, FR079, CSAIL; 1/1.4 cost MITb 3%). 0 never updates.
+  double preconditioner_update_ratio = 0.5;
   int max_rtr_iterations = 500;
   int max_tcg_iterations = 1000;
   // tCG preconditioner: false uses the exact M^-1 through the sparse
