@@ -164,17 +164,20 @@ bool UpdatedPreconditioner::setup(const CertifiedFactor& base, const Measurement
     for (const Term& t : old_terms_[static_cast<std::size_t>(a)]) h.row(a) += std::conj(t.coeff) * g.row(t.row);
   }
   h = 0.5 * (h + h.adjoint()).eval();  // Hermitian up to round-off
-  h_.compute(h);
-  if (h_.info() != Eigen::Success) return false;
+  if (p > 0) {
+    h_.compute(h);
+    if (h_.info() != Eigen::Success) return false;
+  }
   gz_.resize(static_cast<Eigen::Index>(old_poses_), p);
-  for (std::size_t k = 0; k < old_poses_; ++k) gz_.row(static_cast<Eigen::Index>(k)) = g.row(k0.rotation_row(k));
+  if (p > 0)  // (rows of an empty matrix would offset a null pointer)
+    for (std::size_t k = 0; k < old_poses_; ++k) gz_.row(static_cast<Eigen::Index>(k)) = g.row(k0.rotation_row(k));
 
   // Schur complement onto the new variables: D + B2 W2 B2^H + B H^-1 B^H.
   bn_ = Eigen::MatrixXcd::Zero(q, p);
   for (Eigen::Index a = 0; a < p; ++a)
     for (const auto& [index, value] : new_terms[static_cast<std::size_t>(a)]) bn_(index, a) += value;
   if (q > 0) {
-    schur += bn_ * h_.solve(bn_.adjoint());
+    if (p > 0) schur += bn_ * h_.solve(bn_.adjoint());
     schur = 0.5 * (schur + schur.adjoint()).eval();
     schur_.compute(schur);
     if (schur_.info() != Eigen::Success) return false;

@@ -53,28 +53,30 @@ TEST(FillOrdering, OrderingsFromANodeOrderPermuteBothMatricesAndKeepEachPoseToge
   EXPECT_EQ(o.beta[0], static_cast<long>(nl + n - 2));
 }
 
+// The message of the std::invalid_argument fill_orderings throws ("" if none).
+std::string rejection(const MeasurementGraph& g, const NodeOrder& order) {
+  try {
+    fill_orderings(g, order);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(FillOrdering, NodeOrderThatIsNotAPermutationIsRejectedWithTheReason) {
   const auto s = testing::square_loops(12, 1, 0.05, 0.02, true);
   const MeasurementGraph& g = s.graph;
-  NodeOrder order = amd_node_order(g);
-  NodeOrder short_order(order.begin(), order.end() - 1);
-  try {
-    fill_orderings(g, short_order);
-    FAIL() << "no exception";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("entries for"), std::string::npos) << e.what();
-  }
+  const NodeOrder order = amd_node_order(g);
+  EXPECT_EQ(rejection(g, order), "");
+  const std::string too_short = rejection(g, NodeOrder(order.begin(), order.end() - 1));
+  EXPECT_NE(too_short.find("entries for"), std::string::npos) << too_short;
   NodeOrder duplicate = order;
   duplicate[1] = duplicate[0];
-  try {
-    fill_orderings(g, duplicate);
-    FAIL() << "no exception";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("not a permutation"), std::string::npos) << e.what();
-  }
+  const std::string repeated = rejection(g, duplicate);
+  EXPECT_NE(repeated.find("not a permutation"), std::string::npos) << repeated;
   NodeOrder out_of_range = order;
   out_of_range[0] = static_cast<long>(g.num_poses());
-  EXPECT_THROW(fill_orderings(g, out_of_range), std::invalid_argument);
+  EXPECT_NE(rejection(g, out_of_range).find("not a permutation"), std::string::npos);
 }
 
 TEST(FillOrdering, SolveInAGivenOrderFindsTheSameCertifiedOptimum) {

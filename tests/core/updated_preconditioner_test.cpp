@@ -33,20 +33,22 @@ struct Base {
   ProblemMatrices problem;
   std::shared_ptr<AugmentedSystem> system;
   CertifiedFactor factor;
+  Eigen::VectorXd shift;
 };
 
-// K0 of `prefix` factored with rotation shift `shift` (positive: definite).
-Base factor_prefix(const MeasurementGraph& prefix, const Eigen::VectorXd& shift) {
+// K0 of `prefix` factored with a positive rotation shift (so definite).
+Base factor_prefix(const MeasurementGraph& prefix) {
   Base b;
+  b.shift = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(prefix.num_poses()), 0.3);
   b.problem = build_problem_matrices(prefix);
   b.system = std::make_shared<AugmentedSystem>(b.problem);
-  EXPECT_TRUE(b.system->factorize(shift, &b));
+  EXPECT_TRUE(b.system->factorize(b.shift, &b));
   b.factor = CertifiedFactor{b.system, prefix.num_poses(), prefix.num_landmarks(), prefix.pose_measurements().size(),
                              prefix.landmark_measurements().size()};
   return b;
 }
 
-void expect_matches_factorization(const MeasurementGraph& grown, const Base& base, const Eigen::VectorXd& shift) {
+void expect_matches_factorization(const MeasurementGraph& grown, const Base& base) {
   const ProblemMatrices problem = build_problem_matrices(grown);
   const double delta = preconditioner_regularization(problem);
   UpdateLimits unlimited;
@@ -56,7 +58,7 @@ void expect_matches_factorization(const MeasurementGraph& grown, const Base& bas
   const auto updated = UpdatedPreconditioner::create(base.factor, grown, delta, unlimited);
   ASSERT_NE(updated, nullptr);
   AugmentedSystem system(problem);
-  AugmentedPreconditioner direct(problem, system, &shift);
+  AugmentedPreconditioner direct(problem, system, &base.shift);
   const Eigen::MatrixXcd g = Eigen::MatrixXcd::Random(static_cast<Eigen::Index>(grown.num_poses()), 2);
   const Eigen::MatrixXcd expected = direct.apply(g);
   EXPECT_LT((updated->apply(g) - expected).norm(), 1e-8 * expected.norm());
@@ -67,17 +69,13 @@ TEST(UpdatedPreconditioner, NewPosesLandmarksAndLoopClosuresGiveTheGrownFactoriz
   const MeasurementGraph prefix = online_prefix(s.graph, 4);  // 4 of the 5 landmarks
   const MeasurementGraph grown = online_prefix(s.graph, 17);  // the second lap closes on the first
   ASSERT_GT(grown.num_landmarks(), prefix.num_landmarks());
-  const Eigen::VectorXd shift = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(prefix.num_poses()), 0.3);
-  const Base base = factor_prefix(prefix, shift);
-  expect_matches_factorization(grown, base, shift);
+  expect_matches_factorization(grown, factor_prefix(prefix));
 }
 
 TEST(UpdatedPreconditioner, NothingNewIsTheBaseFactorization) {
   const auto s = testing::square_loops(10, 2, 0.05, 0.02, true);
   const MeasurementGraph prefix = online_prefix(s.graph, 12);
-  const Eigen::VectorXd shift = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(prefix.num_poses()), 0.3);
-  const Base base = factor_prefix(prefix, shift);
-  expect_matches_factorization(prefix, base, shift);
+  expect_matches_factorization(prefix, factor_prefix(prefix));
 }
 
 TEST(UpdatedPreconditioner, MeasurementBetweenOldPosesOnly) {
@@ -88,17 +86,14 @@ TEST(UpdatedPreconditioner, MeasurementBetweenOldPosesOnly) {
   closure.from = prefix.pose_ids()[2];
   closure.to = prefix.pose_ids()[12];
   grown.add_pose_measurement(closure);
-  const Eigen::VectorXd shift = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(prefix.num_poses()), 0.3);
-  const Base base = factor_prefix(prefix, shift);
-  expect_matches_factorization(grown, base, shift);
+  expect_matches_factorization(grown, factor_prefix(prefix));
 }
 
 TEST(UpdatedPreconditioner, DeclinesUpdatesBeyondItsLimitsAndGraphsItWasNotBuiltFrom) {
   const auto s = testing::square_loops(10, 3, 0.05, 0.02, true);
   const MeasurementGraph prefix = online_prefix(s.graph, 14);
   const MeasurementGraph grown = online_prefix(s.graph, 30);
-  const Eigen::VectorXd shift = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(prefix.num_poses()), 0.3);
-  const Base base = factor_prefix(prefix, shift);
+  const Base base = factor_prefix(prefix);
   UpdateLimits few;
   few.max_residuals = 2;
   few.max_residual_nonzeros_per_flop = 1e9;

@@ -40,13 +40,20 @@ TEST(MeasurementQueue, TakeAllTimesOutWhenEmpty) {
   EXPECT_GE(std::chrono::steady_clock::now() - t0, 25ms);
 }
 
+// What a waiter (take_all(10 s, spin)) gets when record(sequence) is pushed 20 ms later.
+std::vector<MeasurementRecord> take_while_pushing(MeasurementQueue& q, std::chrono::microseconds spin,
+                                                  std::int64_t sequence) {
+  std::vector<MeasurementRecord> got;
+  std::thread consumer([&] { got = q.take_all(10s, spin); });
+  std::this_thread::sleep_for(20ms);
+  q.push(record(sequence));
+  consumer.join();
+  return got;
+}
+
 TEST(MeasurementQueue, PollingWaiterTakesWhatArrivesDuringItsSpinAndStillTimesOut) {
   MeasurementQueue q;
-  std::vector<MeasurementRecord> got;
-  std::thread consumer([&] { got = q.take_all(10s, 5s); });
-  std::this_thread::sleep_for(20ms);
-  q.push(record(4));
-  consumer.join();
+  const auto got = take_while_pushing(q, 5s, 4);
   ASSERT_EQ(got.size(), 1u);
   EXPECT_EQ(got[0].sequence, 4);
   // The spin never outlasts the timeout, and an empty take does not leave a stale hint.
@@ -61,11 +68,7 @@ TEST(MeasurementQueue, PollingWaiterTakesWhatArrivesDuringItsSpinAndStillTimesOu
 
 TEST(MeasurementQueue, WaiterWakesOnPushAndOnClose) {
   MeasurementQueue q;
-  std::vector<MeasurementRecord> got;
-  std::thread consumer([&] { got = q.take_all(10s); });
-  std::this_thread::sleep_for(20ms);
-  q.push(record(7));
-  consumer.join();
+  std::vector<MeasurementRecord> got = take_while_pushing(q, 0us, 7);
   ASSERT_EQ(got.size(), 1u);
   EXPECT_EQ(got[0].sequence, 7);
 
