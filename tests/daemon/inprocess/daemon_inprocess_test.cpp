@@ -249,8 +249,10 @@ TEST_F(DaemonInProcess, StopAppliesWhatIsQueuedAndPublishesTheLastMap) {
 }
 
 TEST_F(DaemonInProcess, ReceivingGoesOnDuringASolveAndItsArrivalsCoalesce) {
-  // A first update big enough that its solve takes a while (seconds here).
-  const auto big = circle_stream(5, 3000, 0);
+  // A first update big enough that its solve outlasts 20 more arrivals
+  // (3000 poses were solved before they were all accepted on a loaded machine).
+  constexpr int kBig = 20000;
+  const auto big = circle_stream(5, kBig, 0);
   Daemon daemon(options_, &lcm_);
   daemon.start();
   const auto batch = testing::batch_msg(big.poses, {});
@@ -270,7 +272,7 @@ TEST_F(DaemonInProcess, ReceivingGoesOnDuringASolveAndItsArrivalsCoalesce) {
   }
   const StatsSnapshot during = daemon.stats();
   EXPECT_EQ(during.accepted, n_big + 20);
-  ASSERT_TRUE(listener_.maps.wait([](const certified_map_t& m) { return m.num_poses == 3020; }, 120s));
+  ASSERT_TRUE(listener_.maps.wait([](const certified_map_t& m) { return m.num_poses == kBig + 20; }, 120s));
   daemon.stop();
   if (during.maps_certified + during.maps_uncertified > 0) {
     GTEST_SKIP() << "the first solve ended before the 20 arrivals were accepted: inconclusive";
@@ -278,12 +280,12 @@ TEST_F(DaemonInProcess, ReceivingGoesOnDuringASolveAndItsArrivalsCoalesce) {
   // They were accepted while the solver was busy, and all went into the next update.
   const auto maps = listener_.maps.all();
   ASSERT_GE(maps.size(), 2u);
-  EXPECT_EQ(maps[0].num_poses, 3000);
-  EXPECT_EQ(maps[1].num_poses, 3020);
+  EXPECT_EQ(maps[0].num_poses, kBig);
+  EXPECT_EQ(maps[1].num_poses, kBig + 20);
   EXPECT_EQ(maps[1].newest_source, 6);
   EXPECT_EQ(maps[1].newest_sequence, 19);
   const auto lines = read_lines(log_path_);
-  EXPECT_EQ(count_containing(lines, "\"map_seq\":1,\"n_poses\":3020,"), 1u);
+  EXPECT_EQ(count_containing(lines, "\"map_seq\":1,\"n_poses\":" + std::to_string(kBig + 20) + ","), 1u);
   EXPECT_EQ(count_containing(lines, "\"measurements\":20,"), 1u);
 }
 
