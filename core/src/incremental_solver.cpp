@@ -202,7 +202,7 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
     hints.warm_start = &y;
   }
   sol = solve_from(graph_, options, hints, &internals);
-  sol.stats.shifted_preconditioner = hints.preconditioner_shift != nullptr;
+  sol.stats.shifted_preconditioner = internals.used_shifted_preconditioner;
   sol.stats.updated_preconditioner = internals.used_updated_preconditioner;
   warm_->certified_shift = std::move(internals.certified_shift);
   warm_->factor = std::move(internals.certified_factor);

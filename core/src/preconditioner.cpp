@@ -41,6 +41,7 @@ AugmentedPreconditioner::AugmentedPreconditioner(const ProblemMatrices& problem,
     shifted.head(leading_shift->size()) = *leading_shift;
     if (system_.factorize(shifted, this)) {
       shift_ = std::move(shifted);
+      shifted_ = true;
       return;
     }
   }

@@ -20,6 +20,9 @@ class Preconditioner {
   virtual ~Preconditioner() = default;
   // Approximates M^-1 G, column by column.
   virtual Eigen::MatrixXcd apply(const Eigen::MatrixXcd& g) const = 0;
+  // True if the rotation block carries a certified solve's shift eta - lambda
+  // (see AugmentedPreconditioner) rather than delta.
+  virtual bool shifted() const { return false; }
 };
 
 // Pose graphs: (L(G~z) + Sigma~z + delta I)^-1, the rotation block of Gamma~
@@ -52,11 +55,13 @@ class AugmentedPreconditioner : public Preconditioner {
   AugmentedPreconditioner(const ProblemMatrices& problem, AugmentedSystem& system,
                           const Eigen::VectorXd* leading_shift = nullptr);
   Eigen::MatrixXcd apply(const Eigen::MatrixXcd& g) const override;
+  bool shifted() const override { return shifted_; }
 
  private:
   void refactor() const;
   AugmentedSystem& system_;
   Eigen::VectorXd shift_;
+  bool shifted_ = false;  // the leading shift was definite and is in use
 };
 
 enum class PreconditionerKind { kAuto, kRotationBlock, kAugmented };

@@ -21,6 +21,7 @@ struct SolveInternals {
   // and the factorization of K(eta - lambda) that proved it (else null).
   Eigen::VectorXd certified_shift;
   CertifiedFactor certified_factor;
+  bool used_shifted_preconditioner = false;  // the previous shift (Preconditioner::shifted)
   bool used_updated_preconditioner = false;
 };
 

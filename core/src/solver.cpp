@@ -160,6 +160,7 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
     internals->gap_resolution = resolution;
     internals->node_order = std::move(problem.node_order);
     internals->augmented_factor_flops = augmented->factor_flops();
+    internals->used_shifted_preconditioner = precon->shifted();
     internals->used_updated_preconditioner = updated;
     internals->certified_shift.resize(0);
     internals->certified_factor = CertifiedFactor{};

@@ -63,6 +63,7 @@ class UpdatedPreconditioner : public Preconditioner {
   static std::unique_ptr<UpdatedPreconditioner> create(const CertifiedFactor& base, const MeasurementGraph& graph,
                                                        double delta, const UpdateLimits& limits = UpdateLimits{});
   Eigen::MatrixXcd apply(const Eigen::MatrixXcd& g) const override;
+  bool shifted() const override { return true; }
 
   std::size_t num_residuals() const { return static_cast<std::size_t>(gz_.cols()); }
   std::size_t num_new_variables() const { return static_cast<std::size_t>(bn_.rows()); }

@@ -36,6 +36,7 @@ class AugmentedPreconditionerTest : public ::testing::Test {
 TEST_F(AugmentedPreconditionerTest, InvertsMPlusDelta) {
   AugmentedSystem system(problem_);
   AugmentedPreconditioner p(problem_, system);
+  EXPECT_FALSE(p.shifted());
   const Eigen::MatrixXcd md = dense_m(m_, n_) + preconditioner_regularization(problem_) *
                                                     Eigen::MatrixXcd::Identity(n_, n_);
   EXPECT_LT((md * p.apply(g_) - g_).norm(), 1e-8 * g_.norm());
@@ -47,6 +48,7 @@ TEST_F(AugmentedPreconditionerTest, LeadingShiftMovesTheFirstRotationsOnly) {
   const Eigen::VectorXd shift = Eigen::VectorXd::Constant(lead, 0.5);
   AugmentedSystem system(problem_);
   AugmentedPreconditioner p(problem_, system, &shift);
+  EXPECT_TRUE(p.shifted());
   Eigen::VectorXd d = Eigen::VectorXd::Constant(n_, preconditioner_regularization(problem_));
   d.head(lead) = shift;
   const Eigen::MatrixXcd md = dense_m(m_, n_) + Eigen::MatrixXcd(d.cast<std::complex<double>>().asDiagonal());
@@ -57,6 +59,7 @@ TEST_F(AugmentedPreconditionerTest, IndefiniteLeadingShiftFallsBackToDelta) {
   const Eigen::VectorXd shift = Eigen::VectorXd::Constant(n_, -1e6 * problem_.scale);
   AugmentedSystem system(problem_);
   AugmentedPreconditioner p(problem_, system, &shift);
+  EXPECT_FALSE(p.shifted());
   const Eigen::MatrixXcd md = dense_m(m_, n_) + preconditioner_regularization(problem_) *
                                                     Eigen::MatrixXcd::Identity(n_, n_);
   EXPECT_LT((md * p.apply(g_) - g_).norm(), 1e-8 * g_.norm());
