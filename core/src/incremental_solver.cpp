@@ -32,8 +32,7 @@ struct IncrementalSolver::WarmStart {
   std::size_t order_poses = 0, order_landmarks = 0;
   double fill_at_amd = 0;  // factorization flops per graph entry right after AMD ordered
   bool reorder = true;
-  Eigen::VectorXd certified_shift;  // eta - lambda of the last solve, if it proved S + eta I > 0
-  CertifiedFactor factor;           // and the factorization that proved it
+  CertifiedFactor certified;  // of the last solve, if it proved S + eta I > 0 (else shift empty)
 };
 
 IncrementalSolver::IncrementalSolver(SolverOptions options)
@@ -186,11 +185,7 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
     hints.node_order = &extended;
   }
   // Precondition with the last certified solve's S + eta I (plus what is new).
-  if (warm_->certified_shift.size() > 0 && options.shifted_preconditioner)
-    hints.preconditioner_shift = &warm_->certified_shift;
-  if (warm_->factor.system != nullptr && options.shifted_preconditioner &&
-      options.preconditioner_update_ratio > 0)
-    hints.certified_factor = &warm_->factor;
+  if (warm_->certified.shift.size() > 0) hints.previous = &warm_->certified;
   Eigen::MatrixXcd y;
   if (warm_->y.rows() > 0) {
     // Extend Y to the new poses (compact indices grow in order of appearance,
@@ -204,8 +199,7 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   sol = solve_from(graph_, options, hints, &internals);
   sol.stats.shifted_preconditioner = internals.used_shifted_preconditioner;
   sol.stats.updated_preconditioner = internals.used_updated_preconditioner;
-  warm_->certified_shift = std::move(internals.certified_shift);
-  warm_->factor = std::move(internals.certified_factor);
+  warm_->certified = std::move(internals.certified);
   // Factorization cost per graph entry: re-order with AMD once it has grown.
   const double entries = static_cast<double>(graph_.num_poses() + graph_.num_landmarks() +
                                              graph_.pose_measurements().size() +

@@ -17,10 +17,8 @@ struct SolveInternals {
   double gap_resolution = 0;  // floor of the relative gap's denominator
   NodeOrder node_order;     // the elimination order used
   double augmented_factor_flops = 0;  // of the augmented matrix's factorization
-  // eta - lambda when S + eta I was proved positive definite, else empty,
-  // and the factorization of K(eta - lambda) that proved it (else null).
-  Eigen::VectorXd certified_shift;
-  CertifiedFactor certified_factor;
+  // When S + eta I was proved positive definite (else shift is empty).
+  CertifiedFactor certified;
   bool used_shifted_preconditioner = false;  // the previous shift (Preconditioner::shifted)
   bool used_updated_preconditioner = false;
 };
@@ -29,13 +27,11 @@ struct SolveInternals {
 struct SolveHints {
   const Eigen::MatrixXcd* warm_start = nullptr;  // Y, n x r, rows on the unit sphere
   const NodeOrder* node_order = nullptr;         // instead of AMD's
-  // eta - lambda of a certified solve of a prefix of the graph (its first
-  // poses, in order): the preconditioner's rotation shift for those poses.
-  const Eigen::VectorXd* preconditioner_shift = nullptr;
-  // That solve's factorization of K(eta - lambda): if the update since is
-  // small, the preconditioner updates it (UpdatedPreconditioner, the same
-  // operator as with preconditioner_shift) instead of factoring anew.
-  const CertifiedFactor* certified_factor = nullptr;
+  // A certified solve of a prefix of the graph: its eta - lambda shifts the
+  // preconditioner's rotation block for those poses, and if the update since
+  // is small the preconditioner updates that solve's factorization
+  // (UpdatedPreconditioner, the same operator) instead of factoring anew.
+  const CertifiedFactor* previous = nullptr;
 };
 
 // Relative gap as reported everywhere: (F - bound) / max(F, resolution).

@@ -41,19 +41,19 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   ProblemMatrices problem = build_problem_matrices(graph, hints.node_order);
   const DataMatrix m(problem);
   const auto augmented = std::make_shared<AugmentedSystem>(problem);
+  const CertifiedFactor* previous =
+      options.shifted_preconditioner && !options.rotation_block_preconditioner ? hints.previous : nullptr;
   std::unique_ptr<Preconditioner> precon;
-  if (hints.certified_factor != nullptr && !options.rotation_block_preconditioner &&
-      options.preconditioner_update_ratio > 0) {
+  if (previous != nullptr && options.preconditioner_update_ratio > 0) {
     UpdateLimits limits;
     limits.max_residual_nonzeros_per_flop = options.preconditioner_update_ratio;
-    precon = UpdatedPreconditioner::create(*hints.certified_factor, graph, preconditioner_regularization(problem),
-                                           limits);
+    precon = UpdatedPreconditioner::create(*previous, graph, preconditioner_regularization(problem), limits);
   }
   const bool updated = precon != nullptr;
   if (!updated)
     precon = make_preconditioner(problem, options.rotation_block_preconditioner ? PreconditionerKind::kRotationBlock
                                                                                 : PreconditionerKind::kAugmented,
-                                 augmented.get(), hints.preconditioner_shift);
+                                 augmented.get(), previous != nullptr ? &previous->shift : nullptr);
   CertificateChecker checker(problem, *augmented);
   sol.stats.time_build = seconds_since(t0);
   sol.stats.reordered = hints.node_order == nullptr;
@@ -162,16 +162,16 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
     internals->augmented_factor_flops = augmented->factor_flops();
     internals->used_shifted_preconditioner = precon->shifted();
     internals->used_updated_preconditioner = updated;
-    internals->certified_shift.resize(0);
-    internals->certified_factor = CertifiedFactor{};
+    internals->certified = CertifiedFactor{};
     if (st.certified) {
-      internals->certified_shift = st.eta - st.lambda.array();
       // The staircase stops right after the factorization that proved
       // S + eta I > 0; polishing may have re-factored for the preconditioner.
-      if (augmented->owned_by(&checker))
-        internals->certified_factor = CertifiedFactor{augmented, graph.num_poses(), graph.num_landmarks(),
-                                                      graph.pose_measurements().size(),
-                                                      graph.landmark_measurements().size()};
+      internals->certified = CertifiedFactor{st.eta - st.lambda.array(),
+                                             augmented->owned_by(&checker) ? augmented : nullptr,
+                                             graph.num_poses(),
+                                             graph.num_landmarks(),
+                                             graph.pose_measurements().size(),
+                                             graph.landmark_measurements().size()};
     }
   }
   return sol;

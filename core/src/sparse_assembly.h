@@ -11,6 +11,23 @@
 
 namespace cplslam {
 
+// Sorts the rows of one column [begin, end) of a compressed matrix's arrays in
+// place (insertion sort: these columns hold a handful of entries).
+template <typename Scalar, typename Index>
+void sort_column_rows(Index begin, Index end, Index* inner, Scalar* value) {
+  for (Index a = begin + 1; a < end; ++a) {
+    const Index row = inner[a];
+    const Scalar v = value[a];
+    Index b = a;
+    for (; b > begin && inner[b - 1] > row; --b) {
+      inner[b] = inner[b - 1];
+      value[b] = value[b - 1];
+    }
+    inner[b] = row;
+    value[b] = v;
+  }
+}
+
 template <typename Scalar, typename Index>
 void assemble_columns(Index rows, Index cols, const std::vector<Eigen::Triplet<Scalar, Index>>& terms,
                       Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>* out) {
@@ -32,17 +49,7 @@ void assemble_columns(Index rows, Index cols, const std::vector<Eigen::Triplet<S
   Index write = 0;
   for (Index c = 0; c < cols; ++c) {
     const Index begin = outer[c], end = outer[c + 1];
-    for (Index a = begin + 1; a < end; ++a) {
-      const Index row = inner[a];
-      const Scalar v = value[a];
-      Index b = a;
-      for (; b > begin && inner[b - 1] > row; --b) {
-        inner[b] = inner[b - 1];
-        value[b] = value[b - 1];
-      }
-      inner[b] = row;
-      value[b] = v;
-    }
+    sort_column_rows(begin, end, inner, value);
     outer[c] = write;
     for (Index a = begin; a < end; ++a) {
       if (write > outer[c] && inner[write - 1] == inner[a]) {

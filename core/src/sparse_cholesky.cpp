@@ -222,20 +222,7 @@ Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
       out_value[k] = e.conjugate ? conjugate(value[p]) : value[p];
     }
   }
-  // Columns hold a handful of entries: insertion sort by row.
-  for (Index c = 0; c < n; ++c) {
-    for (Index a = out_outer[c] + 1; a < out_outer[c + 1]; ++a) {
-      const Index row = out_inner[a];
-      const Scalar v = out_value[a];
-      Index b = a;
-      for (; b > out_outer[c] && out_inner[b - 1] > row; --b) {
-        out_inner[b] = out_inner[b - 1];
-        out_value[b] = out_value[b - 1];
-      }
-      out_inner[b] = row;
-      out_value[b] = v;
-    }
-  }
+  for (Index c = 0; c < n; ++c) sort_column_rows(out_outer[c], out_outer[c + 1], out_inner, out_value);
   return out;
 }
 
