@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "sparse_assembly.h"
 #include "sparse_cholesky.h"
 
 namespace cplslam {
@@ -25,9 +26,8 @@ NodeOrder amd_node_order(const MeasurementGraph& graph) {
   for (const LandmarkMeasurement& m : graph.landmark_measurements())
     t.emplace_back(n + static_cast<long>(*graph.landmark_index(m.landmark)),
                    static_cast<long>(*graph.pose_index(m.pose)), 1.0);
-  Eigen::SparseMatrix<double, Eigen::ColMajor, long> pattern(n + nl, n + nl);
-  pattern.setFromTriplets(t.begin(), t.end());
-  pattern.makeCompressed();
+  Eigen::SparseMatrix<double, Eigen::ColMajor, long> pattern;
+  assemble_columns(n + nl, n + nl, t, &pattern);
   NodeOrder order = amd_ordering(pattern);
   for (long& node : order)
     if (node >= n) node = landmark_node(static_cast<std::size_t>(node - n));
