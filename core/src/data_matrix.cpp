@@ -1,6 +1,5 @@
 #include "data_matrix.h"
 
-#include <algorithm>
 #include <stdexcept>
 
 namespace cplslam {
@@ -43,18 +42,8 @@ void subtract_adjoint_product(const ComplexSparse& a, const Eigen::MatrixXcd& x,
 
 DataMatrix::DataMatrix(const ProblemMatrices& problem) : problem_(problem) {
   if (problem.num_beta == 0) return;
-  beta_pinv_ = inverse_permutation(problem.orderings.beta);
-  const RealSparse lambda = permuted_upper(problem.lambda_lower, problem.orderings.beta);
-  // Rows of Theta moved as Lambda's: row i goes to beta_pinv_[i].
-  theta_.resize(problem.theta.rows(), problem.theta.cols());
-  theta_.resizeNonZeros(problem.theta.nonZeros());
-  std::copy(problem.theta.outerIndexPtr(), problem.theta.outerIndexPtr() + problem.theta.outerSize() + 1,
-            theta_.outerIndexPtr());
-  std::copy(problem.theta.valuePtr(), problem.theta.valuePtr() + problem.theta.nonZeros(), theta_.valuePtr());
-  for (SpIndex k = 0; k < problem.theta.nonZeros(); ++k)
-    theta_.innerIndexPtr()[k] = beta_pinv_[static_cast<std::size_t>(problem.theta.innerIndexPtr()[k])];
-  lambda_factor_.analyze_prepermuted(lambda);
-  if (!lambda_factor_.factorize(lambda))
+  lambda_factor_.analyze_prepermuted(problem.lambda_upper);
+  if (!lambda_factor_.factorize(problem.lambda_upper))
     throw std::runtime_error("translation block Lambda is not positive definite (graph not connected?)");
 }
 
@@ -64,18 +53,18 @@ Eigen::MatrixXcd DataMatrix::apply(const Eigen::MatrixXcd& y) const {
   add_product(problem_.q, y, out);
   if (problem_.num_beta == 0) return out;
   Eigen::MatrixXcd ty = Eigen::MatrixXcd::Zero(static_cast<Eigen::Index>(problem_.num_beta), y.cols());
-  add_product(theta_, y, ty);
-  subtract_adjoint_product(theta_, lambda_factor_.solve_complex(ty), out);
+  add_product(problem_.theta, y, ty);
+  subtract_adjoint_product(problem_.theta, lambda_factor_.solve_complex(ty), out);
   return out;
 }
 
 Eigen::VectorXcd DataMatrix::recover_beta(const Eigen::VectorXcd& z) const {
   if (problem_.num_beta == 0) return Eigen::VectorXcd();
   Eigen::MatrixXcd tz = Eigen::MatrixXcd::Zero(static_cast<Eigen::Index>(problem_.num_beta), 1);
-  add_product(theta_, z, tz);
+  add_product(problem_.theta, z, tz);
   const Eigen::MatrixXcd x = lambda_factor_.solve_complex(tz);
   Eigen::VectorXcd beta(x.rows());
-  for (Eigen::Index i = 0; i < beta.size(); ++i) beta(i) = -x(static_cast<Eigen::Index>(beta_pinv_[static_cast<std::size_t>(i)]), 0);
+  for (Eigen::Index i = 0; i < beta.size(); ++i) beta(i) = -x(static_cast<Eigen::Index>(problem_.beta_pinv[static_cast<std::size_t>(i)]), 0);
   return beta;
 }
 

@@ -1,13 +1,12 @@
 // The data matrix M~ of (QP), Eq. (14): M = Q - Theta^H Lambda^-1 Theta, the
 // Schur complement of Gamma~ onto the rotations. M is dense and never formed:
 // it is applied through a sparse Cholesky factorization of Lambda (CHOLMOD).
-// Lambda and Theta's rows are kept in Lambda's fill-reducing order (P Lambda
-// P^T, P Theta: M is the same), so CHOLMOD factors and solves without permuting.
+// Lambda and Theta's rows are in Lambda's fill-reducing order (P Lambda P^T,
+// P Theta: M is the same), so CHOLMOD factors and solves without permuting.
 #pragma once
 
 #include <Eigen/Core>
 #include <cstddef>
-#include <vector>
 
 #include "problem_matrices.h"
 #include "sparse_cholesky.h"
@@ -32,8 +31,6 @@ class DataMatrix {
 
  private:
   const ProblemMatrices& problem_;
-  std::vector<SpIndex> beta_pinv_;  // row of beta_i in the permuted order
-  ComplexSparse theta_;             // P Theta
   SparseCholesky<double> lambda_factor_;
   mutable long products_ = 0;
 };

@@ -26,10 +26,10 @@ struct IncrementalSolver::WarmStart {
   std::size_t solved_poses = 0, solved_landmarks = 0;
   std::size_t solved_pose_meas = 0, solved_landmark_meas = 0;
   double gap_resolution = 0;
-  // Elimination order of the last solve: poses 0..order_poses-1 and
-  // landmarks 0..order_landmarks-1 (compact indices grow by appearance).
-  NodeOrder node_order;
-  std::size_t order_poses = 0, order_landmarks = 0;
+  // The matrices of the last solve (of its first problem->num_poses poses and
+  // num_landmarks landmarks: compact indices grow by appearance), in its
+  // elimination order problem->node_order.
+  std::shared_ptr<ProblemMatrices> problem;
   double fill_at_amd = 0;  // factorization flops per graph entry right after AMD ordered
   bool reorder = true;
   CertifiedFactor certified;  // of the last solve, if it proved S + eta I > 0 (else shift empty)
@@ -178,12 +178,16 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   // old rows keep their pattern (no AMD, a fill that grows slowly).
   SolveHints hints;
   NodeOrder extended;
-  if (!warm_->reorder && options.reorder_fill_growth > 0) {
-    extended = warm_->node_order;
-    for (std::size_t l = warm_->order_landmarks; l < graph_.num_landmarks(); ++l) extended.push_back(landmark_node(l));
-    for (std::size_t k = warm_->order_poses; k < graph_.num_poses(); ++k) extended.push_back(static_cast<long>(k));
+  if (!warm_->reorder && options.reorder_fill_growth > 0 && warm_->problem != nullptr) {
+    extended = warm_->problem->node_order;
+    for (std::size_t l = warm_->problem->num_landmarks; l < graph_.num_landmarks(); ++l)
+      extended.push_back(landmark_node(l));
+    for (std::size_t k = warm_->problem->num_poses; k < graph_.num_poses(); ++k) extended.push_back(static_cast<long>(k));
     hints.node_order = &extended;
   }
+  // Only the new measurements are assembled into the kept matrices (with the
+  // extended order; anew with AMD's).
+  hints.problem = warm_->problem;
   // Precondition with the last certified solve's S + eta I (plus what is new).
   if (warm_->certified.shift.size() > 0) hints.previous = &warm_->certified;
   Eigen::MatrixXcd y;
@@ -207,9 +211,7 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   const double fill = internals.augmented_factor_flops / entries;
   if (hints.node_order == nullptr) warm_->fill_at_amd = fill;
   warm_->reorder = fill > (1 + options.reorder_fill_growth) * warm_->fill_at_amd;
-  warm_->node_order = std::move(internals.node_order);
-  warm_->order_poses = graph_.num_poses();
-  warm_->order_landmarks = graph_.num_landmarks();
+  warm_->problem = std::move(internals.problem);
   // Return to the lowest rank for the next warm start: keep the leading r0
   // right-singular directions of Y (exact when the relaxation is tight).
   warm_->gap_resolution = internals.gap_resolution;

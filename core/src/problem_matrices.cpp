@@ -4,6 +4,8 @@
 #include "sparse_cholesky.h"
 
 #include <algorithm>
+#include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 namespace cplslam {
@@ -13,104 +15,209 @@ using Complex = std::complex<double>;
 template <typename T>
 using Triplets = std::vector<Eigen::Triplet<T, SpIndex>>;
 
+// The terms of Gamma~ (Eq. 11) that measurements add, already in the stored
+// (permuted) coordinates of every matrix.
+class Terms {
+ public:
+  Terms(const ProblemMatrices& layout, std::size_t pose_measurements, std::size_t landmark_measurements)
+      : layout_(layout) {
+    lambda_.reserve(3 * (pose_measurements + landmark_measurements));
+    theta_.reserve(2 * (pose_measurements + landmark_measurements));
+    q_.reserve(4 * pose_measurements + landmark_measurements);
+    augmented_.reserve(6 * pose_measurements + 4 * landmark_measurements);
+  }
+
+  // A structural zero on z_k's diagonal, so that every rotation's diagonal
+  // entry exists (AugmentedMatrix::set_shift writes it).
+  void add_rotation_diagonal(std::size_t k) {
+    q_.emplace_back(k, k, 0.0);
+    const SpIndex r = rotation(k);
+    augmented_.emplace_back(r, r, 0.0);
+  }
+
+  // tau |c_j - c_i - z_i c~|^2 + kappa |z_j - z_i z~|^2.
+  void add(const PoseMeasurement& m, std::size_t i, std::size_t j) {
+    const Complex ct(m.dx, m.dy);
+    const Complex zt = std::polar(1.0, m.dtheta);
+    // Laplacian in (c_i, c_j), cross terms with z_i.
+    add_laplacian(pose_beta(i), pose_beta(j), m.tau);
+    add_theta(pose_beta(j), i, -m.tau * ct);
+    add_theta(pose_beta(i), i, m.tau * ct);
+    add_q(i, i, m.tau * std::norm(ct));
+    // Connection Laplacian L(G~z): Q(j, i) = -kappa z~.
+    add_q(i, i, m.kappa);
+    add_q(j, j, m.kappa);
+    add_q(j, i, -m.kappa * zt);
+  }
+
+  // nu |s_l - c_i - z_i s~|^2.
+  void add(const LandmarkMeasurement& m, std::size_t i, std::size_t l) {
+    const Complex st(m.dx, m.dy);
+    const long s = static_cast<long>(layout_.landmark_row(l));
+    add_laplacian(pose_beta(i), s, m.nu);
+    add_theta(s, i, -m.nu * st);
+    add_theta(pose_beta(i), i, m.nu * st);
+    add_q(i, i, m.nu * std::norm(st));
+  }
+
+  Triplets<double>& lambda() { return lambda_; }
+  Triplets<Complex>& theta() { return theta_; }
+  Triplets<Complex>& q() { return q_; }
+  Triplets<Complex>& augmented() { return augmented_; }
+
+ private:
+  // Row of beta for pose k's translation; -1 for the anchor c_0 (Eq. 12 with c_0 = 0).
+  long pose_beta(std::size_t k) const { return k == 0 ? -1 : static_cast<long>(layout_.pose_row(k)); }
+  SpIndex beta_position(long b) const { return layout_.beta_pinv[static_cast<std::size_t>(b)]; }
+  SpIndex augmented_position(long b) const { return layout_.augmented_pinv[static_cast<std::size_t>(b)]; }
+  SpIndex rotation(std::size_t k) const { return layout_.augmented_pinv[layout_.num_beta + k]; }
+
+  // Entry (r, c) = v of the Hermitian P K P^T, kept in its upper triangle.
+  void add_augmented(SpIndex r, SpIndex c, Complex v) {
+    if (r <= c) augmented_.emplace_back(r, c, v);
+    else augmented_.emplace_back(c, r, std::conj(v));
+  }
+  // Weight w on the Laplacian entries of the edge (a, b) of beta rows.
+  void add_laplacian(long a, long b, double w) {
+    for (const long x : {a, b}) {
+      if (x < 0) continue;
+      const SpIndex p = beta_position(x);
+      lambda_.emplace_back(p, p, w);
+      augmented_.emplace_back(augmented_position(x), augmented_position(x), w);
+    }
+    if (a < 0 || b < 0) return;
+    const SpIndex pa = beta_position(a), pb = beta_position(b);
+    lambda_.emplace_back(std::min(pa, pb), std::max(pa, pb), -w);
+    add_augmented(augmented_position(a), augmented_position(b), -w);
+  }
+  // Theta(b, k) = v: also K(b, z_k) = v.
+  void add_theta(long b, std::size_t k, Complex v) {
+    if (b < 0) return;
+    theta_.emplace_back(beta_position(b), static_cast<SpIndex>(k), v);
+    add_augmented(augmented_position(b), rotation(k), v);
+  }
+  // Q(a, b) = v and, off the diagonal, Q(b, a) = conj(v).
+  void add_q(std::size_t a, std::size_t b, Complex v) {
+    q_.emplace_back(static_cast<SpIndex>(a), static_cast<SpIndex>(b), v);
+    if (a != b) q_.emplace_back(static_cast<SpIndex>(b), static_cast<SpIndex>(a), std::conj(v));
+    add_augmented(rotation(a), rotation(b), v);
+  }
+
+  const ProblemMatrices& layout_;
+  Triplets<double> lambda_;
+  Triplets<Complex> theta_, q_, augmented_;
+};
+
+// Whether `p` was assembled for a prefix of `graph` in a prefix of `order`.
+bool extends(const ProblemMatrices& p, const MeasurementGraph& graph, const NodeOrder& order) {
+  const std::size_t nodes = p.num_poses + p.num_landmarks;
+  return p.num_poses >= 1 && p.num_poses <= graph.num_poses() && p.num_landmarks <= graph.num_landmarks() &&
+         p.num_pose_measurements <= graph.pose_measurements().size() &&
+         p.num_landmark_measurements <= graph.landmark_measurements().size() && p.node_order.size() == nodes &&
+         order.size() >= nodes && std::equal(p.node_order.begin(), p.node_order.end(), order.begin());
+}
+
+// (old + terms) into *out, where `old` (possibly smaller, or empty) holds
+// the leading rows and columns.
+template <typename Scalar>
+void add_terms(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& old, SpIndex rows, SpIndex cols,
+               const Triplets<Scalar>& terms, Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>* out) {
+  if (old.nonZeros() == 0) {
+    assemble_columns(rows, cols, terms, out);
+    return;
+  }
+  Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex> added;
+  assemble_columns(rows, cols, terms, &added);
+  add_compressed(old, added, out);
+}
+
 }  // namespace
 
 ProblemMatrices build_problem_matrices(const MeasurementGraph& graph, const NodeOrder* node_order) {
+  ProblemMatrices p;
+  update_problem_matrices(graph, node_order, &p);
+  return p;
+}
+
+bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* node_order, ProblemMatrices* problem) {
+  const bool extend = node_order != nullptr && extends(*problem, graph, *node_order);
+  const auto& pm = graph.pose_measurements();
+  const auto& lm = graph.landmark_measurements();
+  if (extend && problem->num_poses == graph.num_poses() && problem->num_landmarks == graph.num_landmarks() &&
+      problem->num_pose_measurements == pm.size() && problem->num_landmark_measurements == lm.size())
+    return true;  // nothing new (node_order then equals problem->node_order)
+
   ProblemMatrices p;
   const std::size_t n = graph.num_poses();
   const std::size_t nl = graph.num_landmarks();
   p.num_poses = n;
   p.num_landmarks = nl;
   p.num_beta = nl + n - 1;
-  const SpIndex big_n = static_cast<SpIndex>(p.num_beta);
-
-  Triplets<double> lambda;   // lower triangle only
-  Triplets<Complex> theta, q;
-  const auto& pm = graph.pose_measurements();
-  const auto& lm = graph.landmark_measurements();
-  lambda.reserve(3 * (pm.size() + lm.size()));
-  theta.reserve(2 * (pm.size() + lm.size()));
-  q.reserve(4 * pm.size() + lm.size());
-
-  // Adds weight w to the Laplacian entries of the edge (a, b) of beta rows;
-  // a row of -1 is the anchor c_0 and is dropped (Eq. 12 with c_0 = 0).
-  auto add_laplacian = [&](long a, long b, double w) {
-    if (a >= 0) lambda.emplace_back(a, a, w);
-    if (b >= 0) lambda.emplace_back(b, b, w);
-    if (a >= 0 && b >= 0) lambda.emplace_back(std::max(a, b), std::min(a, b), -w);
-  };
-  auto pose_row = [&](std::size_t k) -> long { return k == 0 ? -1 : static_cast<long>(p.pose_row(k)); };
-
-  for (const PoseMeasurement& m : pm) {
-    const std::size_t i = *graph.pose_index(m.from);
-    const std::size_t j = *graph.pose_index(m.to);
-    const Complex ct(m.dx, m.dy);
-    const Complex zt = std::polar(1.0, m.dtheta);
-    // tau |c_j - c_i - z_i c~|^2: Laplacian in (c_i, c_j), cross terms with z_i.
-    add_laplacian(pose_row(i), pose_row(j), m.tau);
-    if (pose_row(j) >= 0) theta.emplace_back(pose_row(j), i, -m.tau * ct);
-    if (pose_row(i) >= 0) theta.emplace_back(pose_row(i), i, m.tau * ct);
-    q.emplace_back(i, i, m.tau * std::norm(ct));
-    // kappa |z_j - z_i z~|^2: connection Laplacian L(G~z), Q(j,i) = -kappa z~.
-    q.emplace_back(i, i, m.kappa);
-    q.emplace_back(j, j, m.kappa);
-    q.emplace_back(j, i, -m.kappa * zt);
-    q.emplace_back(i, j, -m.kappa * std::conj(zt));
-  }
-  for (const LandmarkMeasurement& m : lm) {
-    const std::size_t i = *graph.pose_index(m.pose);
-    const long l = static_cast<long>(p.landmark_row(*graph.landmark_index(m.landmark)));
-    const Complex st(m.dx, m.dy);
-    // nu |s_l - c_i - z_i s~|^2.
-    add_laplacian(pose_row(i), l, m.nu);
-    theta.emplace_back(l, i, -m.nu * st);
-    if (pose_row(i) >= 0) theta.emplace_back(pose_row(i), i, m.nu * st);
-    q.emplace_back(i, i, m.nu * std::norm(st));
-  }
-
-  const SpIndex sn = static_cast<SpIndex>(n);
-  // (measured: 25% less time than Eigen's setFromTriplets here, end of intel's stream)
-  assemble_columns(big_n, big_n, lambda, &p.lambda_lower);
-  assemble_columns(big_n, sn, theta, &p.theta);
-  assemble_columns(sn, sn, q, &p.q);
-
+  p.num_pose_measurements = pm.size();
+  p.num_landmark_measurements = lm.size();
   p.node_order = node_order != nullptr ? *node_order : amd_node_order(graph);
   p.orderings = fill_orderings(graph, p.node_order);
+  p.beta_pinv = inverse_permutation(p.orderings.beta);
+  p.augmented_pinv = inverse_permutation(p.orderings.augmented);
+
+  const ProblemMatrices empty;
+  const ProblemMatrices& old = extend ? *problem : empty;
+  Terms terms(p, pm.size() - old.num_pose_measurements, lm.size() - old.num_landmark_measurements);
+  for (std::size_t k = old.num_poses; k < n; ++k) terms.add_rotation_diagonal(k);
+  for (std::size_t e = old.num_pose_measurements; e < pm.size(); ++e)
+    terms.add(pm[e], *graph.pose_index(pm[e].from), *graph.pose_index(pm[e].to));
+  for (std::size_t e = old.num_landmark_measurements; e < lm.size(); ++e)
+    terms.add(lm[e], *graph.pose_index(lm[e].pose), *graph.landmark_index(lm[e].landmark));
+
+  const SpIndex big_n = static_cast<SpIndex>(p.num_beta);
+  const SpIndex sn = static_cast<SpIndex>(n);
+  add_terms(old.lambda_upper, big_n, big_n, terms.lambda(), &p.lambda_upper);
+  add_terms(old.theta, big_n, sn, terms.theta(), &p.theta);
+  add_terms(old.q, sn, sn, terms.q(), &p.q);
+  add_terms(old.augmented_upper, big_n + sn, big_n + sn, terms.augmented(), &p.augmented_upper);
 
   double scale = 0;
-  for (SpIndex k = 0; k < p.lambda_lower.outerSize(); ++k)
-    scale = std::max(scale, p.lambda_lower.coeff(k, k));
-  for (SpIndex k = 0; k < sn; ++k) scale = std::max(scale, p.q.coeff(k, k).real());
+  auto diagonal_max = [&scale](const auto& m) {
+    for (SpIndex c = 0; c < m.outerSize(); ++c)
+      for (typename std::decay_t<decltype(m)>::InnerIterator it(m, c); it; ++it)
+        if (it.row() == c) scale = std::max(scale, std::real(it.value()));
+  };
+  diagonal_max(p.lambda_upper);
+  diagonal_max(p.q);
   p.scale = scale > 0 ? scale : 1.0;
-  return p;
+
+  // Commit (no-throw from here on).
+  std::swap(problem->num_poses, p.num_poses);
+  std::swap(problem->num_landmarks, p.num_landmarks);
+  std::swap(problem->num_beta, p.num_beta);
+  std::swap(problem->num_pose_measurements, p.num_pose_measurements);
+  std::swap(problem->num_landmark_measurements, p.num_landmark_measurements);
+  problem->node_order.swap(p.node_order);
+  problem->orderings.beta.swap(p.orderings.beta);
+  problem->orderings.augmented.swap(p.orderings.augmented);
+  problem->beta_pinv.swap(p.beta_pinv);
+  problem->augmented_pinv.swap(p.augmented_pinv);
+  problem->lambda_upper.swap(p.lambda_upper);
+  problem->theta.swap(p.theta);
+  problem->q.swap(p.q);
+  problem->augmented_upper.swap(p.augmented_upper);
+  problem->scale = p.scale;
+  return extend;
 }
 
 AugmentedMatrix::AugmentedMatrix(const ProblemMatrices& p)
-    : pinv_(inverse_permutation(p.orderings.augmented)), num_beta_(p.num_beta) {
-  const SpIndex nb = static_cast<SpIndex>(p.num_beta);
-  const SpIndex n = static_cast<SpIndex>(p.num_poses);
-  // K's lower triangle, entry by entry, into the upper triangle of P K P^T.
-  PermutedUpperTriplets<Complex> t(pinv_, static_cast<std::size_t>(p.lambda_lower.nonZeros() + p.theta.nonZeros() +
-                                                                    p.q.nonZeros() / 2 + n));
-  for (SpIndex c = 0; c < p.lambda_lower.outerSize(); ++c)
-    for (RealSparse::InnerIterator it(p.lambda_lower, c); it; ++it) t.add(it.row(), it.col(), it.value());
-  // Theta^H sits below the diagonal: row nb + z-index, column beta-index.
-  for (SpIndex c = 0; c < p.theta.outerSize(); ++c)
-    for (ComplexSparse::InnerIterator it(p.theta, c); it; ++it)
-      t.add(nb + it.col(), it.row(), std::conj(it.value()));
-  q_diagonal_.setZero(n);
-  for (SpIndex c = 0; c < p.q.outerSize(); ++c)
-    for (ComplexSparse::InnerIterator it(p.q, c); it; ++it) {
-      if (it.row() > it.col()) t.add(nb + it.row(), nb + it.col(), it.value());
-      if (it.row() == it.col()) q_diagonal_(c) += it.value().real();
-    }
-  for (SpIndex k = 0; k < n; ++k) t.add(nb + k, nb + k, q_diagonal_(k));
-  t.build(&upper_);
-  z_diagonal_positions_.resize(static_cast<std::size_t>(n));
-  for (SpIndex k = 0; k < n; ++k) {
-    // Upper triangle, sorted: the diagonal is the last entry of its column.
-    const SpIndex col = rotation_row(static_cast<std::size_t>(k));
-    z_diagonal_positions_[static_cast<std::size_t>(k)] = upper_.outerIndexPtr()[col + 1] - 1;
+    : upper_(p.augmented_upper), pinv_(p.augmented_pinv), num_beta_(p.num_beta) {
+  const std::size_t n = p.num_poses;
+  q_diagonal_.resize(static_cast<Eigen::Index>(n));
+  z_diagonal_positions_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    // Upper triangle, sorted: the diagonal is the last entry of its column
+    // (every rotation has one, see Terms::add_rotation_diagonal).
+    const SpIndex col = rotation_row(k);
+    const SpIndex at = upper_.outerIndexPtr()[col + 1] - 1;
+    if (upper_.innerIndexPtr()[at] != col) throw std::logic_error("AugmentedMatrix: a rotation has no diagonal entry");
+    z_diagonal_positions_[k] = at;
+    q_diagonal_(static_cast<Eigen::Index>(k)) = upper_.valuePtr()[at].real();
   }
 }
 

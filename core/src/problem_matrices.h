@@ -22,19 +22,31 @@ using SpIndex = long;  // CHOLMOD's SuiteSparse_long
 using RealSparse = Eigen::SparseMatrix<double, Eigen::ColMajor, SpIndex>;
 using ComplexSparse = Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, SpIndex>;
 
+// Every matrix is stored as the factorizations use it: Lambda and Theta's rows
+// in Lambda's fill-reducing order, K (below) permuted by its own. Both orders
+// list the variables node by node in ProblemMatrices::node_order, so when
+// the order only grows (new nodes last, the incremental solver) the old
+// variables keep their rows and update_problem_matrices() copies the old
+// entries and assembles only the new measurements' terms.
 struct ProblemMatrices {
   std::size_t num_poses = 0;      // n
   std::size_t num_landmarks = 0;  // n'
   std::size_t num_beta = 0;       // N = n' + n - 1
+  // The graph's measurements assembled: the first so many of each kind.
+  std::size_t num_pose_measurements = 0, num_landmark_measurements = 0;
 
-  RealSparse lambda_lower;  // N x N, lower triangle of Lambda (reduced)
-  ComplexSparse theta;      // N x n
-  ComplexSparse q;          // n x n, full Hermitian Q = L(G~z) + Sigma~z
   NodeOrder node_order;     // elimination order of the graph's nodes
   FillOrderings orderings;  // for Lambda's and the augmented factorization, from node_order
-  double scale = 1;         // largest diagonal entry of Gamma~, for tolerances
+  std::vector<SpIndex> beta_pinv;       // row of P Lambda P^T holding beta_i (P = orderings.beta)
+  std::vector<SpIndex> augmented_pinv;  // row of P K P^T holding variable i of K ([beta, z])
 
-  // Row of beta holding landmark l / pose k's translation (k >= 1).
+  RealSparse lambda_upper;        // N x N, upper triangle of P Lambda P^T (Lambda reduced)
+  ComplexSparse theta;            // N x n, P Theta
+  ComplexSparse q;                // n x n, full Hermitian Q = L(G~z) + Sigma~z (rotations unpermuted)
+  ComplexSparse augmented_upper;  // upper triangle of P K P^T, K = [[Lambda, Theta], [Theta^H, Q]]
+  double scale = 1;               // largest diagonal entry of Gamma~, for tolerances
+
+  // Row of beta (before P) holding landmark l / pose k's translation (k >= 1).
   std::size_t landmark_row(std::size_t l) const { return l; }
   std::size_t pose_row(std::size_t k) const { return num_landmarks + k - 1; }
 };
@@ -44,13 +56,21 @@ struct ProblemMatrices {
 // incremental solver's previous order, new nodes last), else in AMD order.
 ProblemMatrices build_problem_matrices(const MeasurementGraph& graph, const NodeOrder* node_order = nullptr);
 
+// Brings `problem` up to date with `graph`. If `problem` was assembled from
+// a prefix of this graph (its first measurements, as an incremental solver's
+// graph grows) and `node_order` extends problem->node_order, only the newer
+// measurements are assembled and added to the kept entries; otherwise
+// everything is assembled anew (AMD order if `node_order` is null). Returns
+// true iff it extended. On an exception `problem` is unchanged.
+bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* node_order, ProblemMatrices* problem);
+
 // The augmented Hermitian matrix
 //   K = [[Lambda, Theta], [Theta^H, Q + diag(d)]]     (size N + n)
 // whose Schur complement onto z is M + diag(d) (Eq. 14 with a shifted
 // rotation block). Used by the Appendix C preconditioner (d = delta) and by the
-// certificate (d = eta - lambda). Stored as the upper triangle of P K P^T, P
-// the augmented fill-reducing order (orderings.augmented), ready for
-// SparseCholesky::analyze_prepermuted. set_shift() rewrites only the diagonal.
+// certificate (d = eta - lambda). A copy of ProblemMatrices::augmented_upper
+// (ready for SparseCholesky::analyze_prepermuted) that set_shift() rewrites on
+// the rotations' diagonal only.
 class AugmentedMatrix {
  public:
   explicit AugmentedMatrix(const ProblemMatrices& p);
@@ -63,7 +83,7 @@ class AugmentedMatrix {
 
  private:
   ComplexSparse upper_;
-  std::vector<SpIndex> pinv_;  // row of variable i of K in P K P^T
+  std::vector<SpIndex> pinv_;  // row of variable i of K in P K P^T (ProblemMatrices::augmented_pinv)
   std::size_t num_beta_;
   Eigen::VectorXd q_diagonal_;                 // diag(Q)
   std::vector<SpIndex> z_diagonal_positions_;  // value index of each z diagonal

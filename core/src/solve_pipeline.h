@@ -4,9 +4,11 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "cplslam/solver.h"
 #include "fill_ordering.h"
+#include "problem_matrices.h"
 #include "updated_preconditioner.h"
 
 namespace cplslam {
@@ -15,7 +17,9 @@ namespace cplslam {
 struct SolveInternals {
   Eigen::MatrixXcd y;       // the staircase's final Y (n x rank)
   double gap_resolution = 0;  // floor of the relative gap's denominator
-  NodeOrder node_order;     // the elimination order used
+  // The matrices it assembled (their node_order is the elimination order
+  // used), for SolveHints::problem of the next solve.
+  std::shared_ptr<ProblemMatrices> problem;
   double augmented_factor_flops = 0;  // of the augmented matrix's factorization
   // When S + eta I was proved positive definite (else shift is empty).
   CertifiedFactor certified;
@@ -27,6 +31,11 @@ struct SolveInternals {
 struct SolveHints {
   const Eigen::MatrixXcd* warm_start = nullptr;  // Y, n x r, rows on the unit sphere
   const NodeOrder* node_order = nullptr;         // instead of AMD's
+  // The previous solve's matrices (SolveInternals::problem), if the graph has
+  // only grown since: updated in place (update_problem_matrices), so that
+  // with a node_order that extends theirs only the new measurements are
+  // assembled.
+  std::shared_ptr<ProblemMatrices> problem;
   // A certified solve of a prefix of the graph: its eta - lambda shifts the
   // preconditioner's rotation block for those poses, and if the update since
   // is small the preconditioner updates that solve's factorization

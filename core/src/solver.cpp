@@ -38,7 +38,9 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   graph.check_solvable();
   Solution sol;
   auto t0 = std::chrono::steady_clock::now();
-  ProblemMatrices problem = build_problem_matrices(graph, hints.node_order);
+  std::shared_ptr<ProblemMatrices> kept = hints.problem != nullptr ? hints.problem : std::make_shared<ProblemMatrices>();
+  update_problem_matrices(graph, hints.node_order, kept.get());
+  const ProblemMatrices& problem = *kept;
   const DataMatrix m(problem);
   const auto augmented = std::make_shared<AugmentedSystem>(problem);
   const CertifiedFactor* previous =
@@ -158,7 +160,7 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   if (internals != nullptr) {
     internals->y = st.y;
     internals->gap_resolution = resolution;
-    internals->node_order = std::move(problem.node_order);
+    internals->problem = std::move(kept);
     internals->augmented_factor_flops = augmented->factor_flops();
     internals->used_shifted_preconditioner = precon->shifted();
     internals->used_updated_preconditioner = updated;

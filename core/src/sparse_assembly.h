@@ -7,6 +7,7 @@
 
 #include <Eigen/SparseCore>
 #include <algorithm>
+#include <stdexcept>
 #include <vector>
 
 namespace cplslam {
@@ -63,6 +64,55 @@ void assemble_columns(Index rows, Index cols, const std::vector<Eigen::Triplet<S
   }
   outer[cols] = write;
   out->resizeNonZeros(write);
+}
+
+// *out = a + b for compressed matrices with sorted rows, where a (at most
+// b's size) holds the leading rows and columns: one merge per column, no
+// sorting (how the incremental solver adds new measurements' terms to the
+// kept matrices). `out` must be neither `a` nor `b`.
+template <typename Scalar, typename Index>
+void add_compressed(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& a,
+                    const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& b,
+                    Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>* out) {
+  if (a.rows() > b.rows() || a.cols() > b.cols() || !a.isCompressed() || !b.isCompressed())
+    throw std::logic_error("add_compressed: the first matrix must be compressed and fit in the second");
+  const Index cols = b.cols();
+  out->resize(b.rows(), cols);
+  out->resizeNonZeros(a.nonZeros() + b.nonZeros());
+  const Index *ao = a.outerIndexPtr(), *ai = a.innerIndexPtr(), *bo = b.outerIndexPtr(), *bi = b.innerIndexPtr();
+  const Scalar *av = a.valuePtr(), *bv = b.valuePtr();
+  Index* outer = out->outerIndexPtr();
+  Index* inner = out->innerIndexPtr();
+  Scalar* value = out->valuePtr();
+  Index w = 0;
+  for (Index c = 0; c < cols; ++c) {
+    outer[c] = w;
+    Index p = c < a.cols() ? ao[c] : 0, pe = c < a.cols() ? ao[c + 1] : 0;
+    Index q = bo[c];
+    const Index qe = bo[c + 1];
+    while (p < pe && q < qe) {
+      if (ai[p] < bi[q]) {
+        inner[w] = ai[p];
+        value[w++] = av[p++];
+      } else if (bi[q] < ai[p]) {
+        inner[w] = bi[q];
+        value[w++] = bv[q++];
+      } else {
+        inner[w] = ai[p];
+        value[w++] = av[p++] + bv[q++];
+      }
+    }
+    for (; p < pe; ++p, ++w) {
+      inner[w] = ai[p];
+      value[w] = av[p];
+    }
+    for (; q < qe; ++q, ++w) {
+      inner[w] = bi[q];
+      value[w] = bv[q];
+    }
+  }
+  outer[cols] = w;
+  out->resizeNonZeros(w);
 }
 
 }  // namespace cplslam

@@ -95,7 +95,8 @@ TEST(FillOrdering, SolveInAGivenOrderFindsTheSameCertifiedOptimum) {
   const Solution given = solve_from(g, SolverOptions{}, hints, &internals);
   EXPECT_TRUE(given.certificate.certified);
   EXPECT_FALSE(given.stats.reordered);
-  EXPECT_EQ(internals.node_order, natural);
+  ASSERT_NE(internals.problem, nullptr);
+  EXPECT_EQ(internals.problem->node_order, natural);
   EXPECT_NEAR(given.certificate.objective, amd.certificate.objective, 1e-9 * amd.certificate.objective);
 }
 

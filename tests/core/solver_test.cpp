@@ -57,8 +57,9 @@ TEST(DataMatrix, IsHermitianPsdAndMatchesGammaSchurComplement) {
   EXPECT_LT((md - md.adjoint()).norm(), 1e-9 * md.norm());
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> eig(md);
   EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-9 * md.norm());
-  // Direct Schur complement with dense matrices: Q - Theta^H Lambda^-1 Theta.
-  const Eigen::MatrixXd lambda = Eigen::MatrixXd(p.lambda_lower).selfadjointView<Eigen::Lower>();
+  // Direct Schur complement with dense matrices: Q - Theta^H Lambda^-1 Theta
+  // (both stored with Lambda's rows permuted, which leaves M unchanged).
+  const Eigen::MatrixXd lambda = Eigen::MatrixXd(p.lambda_upper).selfadjointView<Eigen::Upper>();
   const Eigen::MatrixXcd theta = Eigen::MatrixXcd(p.theta);
   const Eigen::MatrixXcd direct =
       Eigen::MatrixXcd(p.q) - theta.adjoint() * lambda.cast<Complex>().inverse() * theta;

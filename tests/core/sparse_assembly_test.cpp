@@ -1,5 +1,6 @@
 // assemble_columns() gives what Eigen's setFromTriplets gives: duplicates
-// summed, rows sorted in every column, empty columns kept.
+// summed, rows sorted in every column, empty columns kept; add_compressed()
+// the sum of two such matrices.
 #include "sparse_assembly.h"
 
 #include <gtest/gtest.h>
@@ -42,6 +43,34 @@ TEST(SparseAssembly, SumsDuplicatesAndSortsRowsAsEigenDoes) {
 TEST(SparseAssembly, EmptyColumnsAndNoTerms) {
   expect_same_as_eigen<double>(4, 6, {{0, 5, 1.0}, {3, 0, 2.0}, {3, 0, -2.0}});
   expect_same_as_eigen<double>(3, 3, {});
+}
+
+TEST(SparseAssembly, AddCompressedEqualsTheSumWithTheSmallerMatrixLeading) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> v(-1, 1);
+  using Matrix = Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, long>;
+  std::vector<Eigen::Triplet<std::complex<double>, long>> ta, tb;
+  std::uniform_int_distribution<long> ra(0, 19), ca(0, 14), rb(0, 29), cb(0, 24);
+  for (int k = 0; k < 120; ++k) ta.emplace_back(ra(rng), ca(rng), std::complex<double>(v(rng), v(rng)));
+  for (int k = 0; k < 60; ++k) tb.emplace_back(rb(rng), cb(rng), std::complex<double>(v(rng), v(rng)));
+  for (const auto& t : ta) tb.emplace_back(t.row(), t.col(), 0.5);  // overlapping entries too
+  Matrix a, b, sum;
+  assemble_columns(20L, 15L, ta, &a);
+  assemble_columns(30L, 25L, tb, &b);
+  add_compressed(a, b, &sum);
+  std::vector<Eigen::Triplet<std::complex<double>, long>> both = ta;
+  both.insert(both.end(), tb.begin(), tb.end());
+  Matrix expected;
+  assemble_columns(30L, 25L, both, &expected);
+  ASSERT_EQ(sum.rows(), 30);
+  ASSERT_EQ(sum.cols(), 25);
+  ASSERT_EQ(sum.nonZeros(), expected.nonZeros());
+  for (long c = 0; c <= 25; ++c) EXPECT_EQ(sum.outerIndexPtr()[c], expected.outerIndexPtr()[c]) << c;
+  for (long k = 0; k < sum.nonZeros(); ++k) {
+    EXPECT_EQ(sum.innerIndexPtr()[k], expected.innerIndexPtr()[k]) << k;
+    EXPECT_NEAR(std::abs(sum.valuePtr()[k] - expected.valuePtr()[k]), 0.0, 1e-12) << k;
+  }
+  EXPECT_THROW(add_compressed(b, a, &sum), std::logic_error);
 }
 
 }  // namespace

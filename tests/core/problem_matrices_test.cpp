@@ -1,0 +1,129 @@
+// update_problem_matrices(): growing kept matrices by the new measurements
+// gives exactly what assembling the grown graph in the same order gives.
+#include "problem_matrices.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "test_graphs.h"
+
+namespace cplslam {
+namespace {
+
+template <typename Scalar>
+void expect_same_matrix(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& a,
+                        const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& b, const char* what) {
+  ASSERT_EQ(a.rows(), b.rows()) << what;
+  ASSERT_EQ(a.cols(), b.cols()) << what;
+  ASSERT_EQ(a.nonZeros(), b.nonZeros()) << what;
+  for (SpIndex c = 0; c <= a.cols(); ++c) ASSERT_EQ(a.outerIndexPtr()[c], b.outerIndexPtr()[c]) << what << " column " << c;
+  double largest = 0;
+  for (SpIndex k = 0; k < b.nonZeros(); ++k) largest = std::max(largest, std::abs(b.valuePtr()[k]));
+  for (SpIndex k = 0; k < a.nonZeros(); ++k) {
+    ASSERT_EQ(a.innerIndexPtr()[k], b.innerIndexPtr()[k]) << what << " entry " << k;
+    EXPECT_LE(std::abs(a.valuePtr()[k] - b.valuePtr()[k]), 1e-14 * largest) << what << " entry " << k;
+  }
+}
+
+void expect_same(const ProblemMatrices& a, const ProblemMatrices& b) {
+  EXPECT_EQ(a.num_poses, b.num_poses);
+  EXPECT_EQ(a.num_landmarks, b.num_landmarks);
+  EXPECT_EQ(a.num_pose_measurements, b.num_pose_measurements);
+  EXPECT_EQ(a.num_landmark_measurements, b.num_landmark_measurements);
+  EXPECT_EQ(a.node_order, b.node_order);
+  EXPECT_EQ(a.beta_pinv, b.beta_pinv);
+  EXPECT_EQ(a.augmented_pinv, b.augmented_pinv);
+  expect_same_matrix(a.lambda_upper, b.lambda_upper, "Lambda");
+  expect_same_matrix(a.theta, b.theta, "Theta");
+  expect_same_matrix(a.q, b.q, "Q");
+  expect_same_matrix(a.augmented_upper, b.augmented_upper, "K");
+  EXPECT_DOUBLE_EQ(a.scale, b.scale);
+}
+
+// The graph of `s` as an online front-end sends it: pose by pose, each step
+// with the measurements whose newest pose it is, up to pose `last`.
+MeasurementGraph online_prefix(const MeasurementGraph& full, std::size_t last) {
+  MeasurementGraph g;
+  for (std::size_t k = 0; k <= last; ++k) {
+    for (const PoseMeasurement& m : full.pose_measurements())
+      if (std::max(*full.pose_index(m.from), *full.pose_index(m.to)) == k) g.add_pose_measurement(m);
+    for (const LandmarkMeasurement& m : full.landmark_measurements())
+      if (*full.pose_index(m.pose) == k) g.add_landmark_measurement(m);
+  }
+  return g;
+}
+
+// `order` followed by the graph's nodes it lacks: new landmarks, then new
+// poses (as IncrementalSolver extends it).
+NodeOrder extended(NodeOrder order, const ProblemMatrices& p, const MeasurementGraph& g) {
+  for (std::size_t l = p.num_landmarks; l < g.num_landmarks(); ++l) order.push_back(landmark_node(l));
+  for (std::size_t k = p.num_poses; k < g.num_poses(); ++k) order.push_back(static_cast<long>(k));
+  return order;
+}
+
+TEST(ProblemMatrices, GrowingByNewMeasurementsEqualsAssemblingTheGrownGraph) {
+  const auto s = testing::square_loops(12, 3, 0.05, 0.02, true);
+  ProblemMatrices kept = build_problem_matrices(online_prefix(s.graph, 5));
+  // Steps that add poses, landmarks (which shift every pose's natural beta
+  // row) and loop closures to old poses, one at a time and several at once.
+  for (const std::size_t last : {6u, 7u, 13u, 14u, 20u, 35u}) {
+    const MeasurementGraph g = online_prefix(s.graph, last);
+    const NodeOrder order = extended(kept.node_order, kept, g);
+    EXPECT_TRUE(update_problem_matrices(g, &order, &kept)) << last;
+    expect_same(kept, build_problem_matrices(g, &order));
+  }
+  EXPECT_GT(kept.num_landmarks, 0u);
+}
+
+TEST(ProblemMatrices, AMeasurementBetweenOldPosesIsAddedToTheKeptColumns) {
+  const auto s = testing::square_loops(10, 2, 0.05, 0.02, true);
+  MeasurementGraph g = online_prefix(s.graph, 19);
+  ProblemMatrices kept = build_problem_matrices(g);
+  // A late loop closure between two solved poses and a second sighting of
+  // an old landmark from an old pose: new entries inside the old block.
+  PoseMeasurement late = g.pose_measurements().front();
+  late.from = g.pose_ids()[2];
+  late.to = g.pose_ids()[15];
+  g.add_pose_measurement(late);
+  LandmarkMeasurement again = g.landmark_measurements().front();
+  again.pose = g.pose_ids()[11];
+  g.add_landmark_measurement(again);
+  const NodeOrder order = kept.node_order;
+  const std::size_t before = static_cast<std::size_t>(kept.augmented_upper.nonZeros());
+  EXPECT_TRUE(update_problem_matrices(g, &order, &kept));
+  EXPECT_GT(static_cast<std::size_t>(kept.augmented_upper.nonZeros()), before);
+  expect_same(kept, build_problem_matrices(g, &order));
+}
+
+TEST(ProblemMatrices, ReassemblesWhenTheOrderDoesNotExtendOrIsAmds) {
+  const auto s = testing::square_loops(10, 2, 0.05, 0.02, false);
+  ProblemMatrices kept = build_problem_matrices(online_prefix(s.graph, 10));
+  const MeasurementGraph g = online_prefix(s.graph, 15);
+  // Not an extension: the old nodes in another order.
+  NodeOrder reversed;
+  for (std::size_t k = g.num_poses(); k-- > 0;) reversed.push_back(static_cast<long>(k));
+  EXPECT_FALSE(update_problem_matrices(g, &reversed, &kept));
+  expect_same(kept, build_problem_matrices(g, &reversed));
+  EXPECT_FALSE(update_problem_matrices(g, nullptr, &kept));
+  expect_same(kept, build_problem_matrices(g));
+  // Nothing new: kept as is.
+  const NodeOrder same = kept.node_order;
+  EXPECT_TRUE(update_problem_matrices(g, &same, &kept));
+  expect_same(kept, build_problem_matrices(g, &same));
+}
+
+TEST(ProblemMatrices, AnOrderThatIsNotAPermutationLeavesTheKeptMatricesUnchanged) {
+  const auto s = testing::square_loops(10, 2, 0.05, 0.02, false);
+  ProblemMatrices kept = build_problem_matrices(online_prefix(s.graph, 10));
+  const ProblemMatrices copy = kept;
+  const MeasurementGraph g = online_prefix(s.graph, 12);
+  NodeOrder bad = extended(kept.node_order, kept, g);
+  bad.back() = bad.front();  // a node twice, another missing
+  EXPECT_THROW(update_problem_matrices(g, &bad, &kept), std::invalid_argument);
+  expect_same(kept, copy);
+}
+
+}  // namespace
+}  // namespace cplslam
