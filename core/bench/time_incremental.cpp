@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
   std::printf("%-16s %6s %6s %9s %8s %8s %8s %8s %7s %6s %14s %14s %8s\n", "dataset", "n", "n'", "total s",
               "p50 ms", "p90 ms", "p99 ms", "max ms", "trivial", "cert", "final F", "batch F", "rel dF");
   // CPLSLAM_DUMP=FILE: one line per non-trivial solve (step, ms, RTR and tCG
-  // iterations, escalations, build/optimize/certify/recover ms, rank).
+  // iterations, escalations, build/optimize/certify/recover ms, rank, AMD
+  // reordered, preconditioner updated).
   FILE* dump = std::getenv("CPLSLAM_DUMP") != nullptr ? std::fopen(std::getenv("CPLSLAM_DUMP"), "w") : nullptr;
   for (int a = 1; a < argc; ++a) {
     const cplslam::MeasurementGraph g = cplslam::read_graph_file(argv[a]);
@@ -77,10 +78,10 @@ int main(int argc, char** argv) {
       const cplslam::Solution& s = inc.solve();
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       if (dump != nullptr && !s.stats.trivial_extension)
-        std::fprintf(dump, "%zu %.3f %d %d %d %.3f %.3f %.3f %.3f %d\n", k, ms.back(), s.stats.rtr_iterations,
+        std::fprintf(dump, "%zu %.3f %d %d %d %.3f %.3f %.3f %.3f %d %d %d\n", k, ms.back(), s.stats.rtr_iterations,
                      s.stats.tcg_iterations, s.stats.rank_escalations, 1e3 * s.stats.time_build,
                      1e3 * s.stats.time_optimize, 1e3 * s.stats.time_certify, 1e3 * s.stats.time_recover,
-                     s.certificate.rank);
+                     s.certificate.rank, s.stats.reordered ? 1 : 0, s.stats.updated_preconditioner ? 1 : 0);
       trivial += s.stats.trivial_extension ? 1 : 0;
       t_build += s.stats.time_build;
       t_opt += s.stats.time_optimize;

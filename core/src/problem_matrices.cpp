@@ -108,13 +108,39 @@ class Terms {
   Triplets<Complex> theta_, q_, augmented_;
 };
 
-// Whether `p` was assembled for a prefix of `graph` in a prefix of `order`.
-bool extends(const ProblemMatrices& p, const MeasurementGraph& graph, const NodeOrder& order) {
-  const std::size_t nodes = p.num_poses + p.num_landmarks;
+// Whether `p` was assembled for a prefix of `graph` (as far as sizes tell).
+bool is_prefix(const ProblemMatrices& p, const MeasurementGraph& graph) {
   return p.num_poses >= 1 && p.num_poses <= graph.num_poses() && p.num_landmarks <= graph.num_landmarks() &&
          p.num_pose_measurements <= graph.pose_measurements().size() &&
-         p.num_landmark_measurements <= graph.landmark_measurements().size() && p.node_order.size() == nodes &&
-         order.size() >= nodes && std::equal(p.node_order.begin(), p.node_order.end(), order.begin());
+         p.num_landmark_measurements <= graph.landmark_measurements().size() &&
+         p.node_order.size() == p.num_poses + p.num_landmarks;
+}
+
+// Whether `order` lists p's nodes first, in p's order.
+bool extends(const ProblemMatrices& p, const NodeOrder& order) {
+  return order.size() >= p.node_order.size() && std::equal(p.node_order.begin(), p.node_order.end(), order.begin());
+}
+
+// Where the variables stored at old.orderings' rows go in `now`'s orderings
+// (beta and augmented), old.num_poses poses and old.num_landmarks landmarks
+// being the first of now's: natural rows [landmarks, poses] shift by the new
+// landmarks.
+void moved_rows(const ProblemMatrices& old, const ProblemMatrices& now, std::vector<SpIndex>* beta,
+                std::vector<SpIndex>* augmented) {
+  const SpIndex old_landmarks = static_cast<SpIndex>(old.num_landmarks);
+  const SpIndex old_beta = static_cast<SpIndex>(old.num_beta);
+  const SpIndex new_landmarks = static_cast<SpIndex>(now.num_landmarks - old.num_landmarks);
+  auto natural = [&](SpIndex v) {  // old natural row of K -> new natural row
+    if (v < old_landmarks) return v;
+    if (v < old_beta) return v + new_landmarks;
+    return v - old_beta + static_cast<SpIndex>(now.num_beta);
+  };
+  beta->resize(old.orderings.beta.size());
+  for (std::size_t k = 0; k < beta->size(); ++k)
+    (*beta)[k] = now.beta_pinv[static_cast<std::size_t>(natural(old.orderings.beta[k]))];
+  augmented->resize(old.orderings.augmented.size());
+  for (std::size_t k = 0; k < augmented->size(); ++k)
+    (*augmented)[k] = now.augmented_pinv[static_cast<std::size_t>(natural(old.orderings.augmented[k]))];
 }
 
 // (old + terms) into *out, where `old` (possibly smaller, or empty) holds
@@ -140,7 +166,8 @@ ProblemMatrices build_problem_matrices(const MeasurementGraph& graph, const Node
 }
 
 bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* node_order, ProblemMatrices* problem) {
-  const bool extend = node_order != nullptr && extends(*problem, graph, *node_order);
+  const bool reuse = is_prefix(*problem, graph);
+  const bool extend = reuse && node_order != nullptr && extends(*problem, *node_order);
   const auto& pm = graph.pose_measurements();
   const auto& lm = graph.landmark_measurements();
   if (extend && problem->num_poses == graph.num_poses() && problem->num_landmarks == graph.num_landmarks() &&
@@ -160,8 +187,39 @@ bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* nod
   p.beta_pinv = inverse_permutation(p.orderings.beta);
   p.augmented_pinv = inverse_permutation(p.orderings.augmented);
 
+  const SpIndex big_n = static_cast<SpIndex>(p.num_beta);
+  const SpIndex sn = static_cast<SpIndex>(n);
   const ProblemMatrices empty;
-  const ProblemMatrices& old = extend ? *problem : empty;
+  const ProblemMatrices& old = reuse ? *problem : empty;
+  // The kept entries, in the new order's rows: as they are if it extends
+  // the old one (old variables keep their rows), else moved (no arithmetic).
+  RealSparse moved_lambda;
+  ComplexSparse moved_theta, moved_augmented;
+  const RealSparse* lambda0 = &old.lambda_upper;
+  const ComplexSparse* theta0 = &old.theta;
+  const ComplexSparse* augmented0 = &old.augmented_upper;
+  if (reuse && !extend) {
+    std::vector<SpIndex> beta_rows, augmented_rows;
+    moved_rows(old, p, &beta_rows, &augmented_rows);
+    permute_symmetric(old.lambda_upper, beta_rows, big_n, &moved_lambda);
+    permute_symmetric(old.augmented_upper, augmented_rows, big_n + sn, &moved_augmented);
+    // Theta's columns (rotations) stay; its rows move and are sorted again.
+    const SpIndex nnz = old.theta.nonZeros();
+    moved_theta.resize(big_n, old.theta.cols());
+    moved_theta.resizeNonZeros(nnz);
+    std::copy(old.theta.outerIndexPtr(), old.theta.outerIndexPtr() + old.theta.cols() + 1,
+              moved_theta.outerIndexPtr());
+    std::copy(old.theta.valuePtr(), old.theta.valuePtr() + nnz, moved_theta.valuePtr());
+    SpIndex* rows = moved_theta.innerIndexPtr();
+    for (SpIndex k = 0; k < nnz; ++k) rows[k] = beta_rows[static_cast<std::size_t>(old.theta.innerIndexPtr()[k])];
+    for (SpIndex c = 0; c < moved_theta.outerSize(); ++c)
+      sort_column_rows(moved_theta.outerIndexPtr()[c], moved_theta.outerIndexPtr()[c + 1], rows,
+                       moved_theta.valuePtr());
+    lambda0 = &moved_lambda;
+    theta0 = &moved_theta;
+    augmented0 = &moved_augmented;
+  }
+
   Terms terms(p, pm.size() - old.num_pose_measurements, lm.size() - old.num_landmark_measurements);
   for (std::size_t k = old.num_poses; k < n; ++k) terms.add_rotation_diagonal(k);
   for (std::size_t e = old.num_pose_measurements; e < pm.size(); ++e)
@@ -169,12 +227,10 @@ bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* nod
   for (std::size_t e = old.num_landmark_measurements; e < lm.size(); ++e)
     terms.add(lm[e], *graph.pose_index(lm[e].pose), *graph.landmark_index(lm[e].landmark));
 
-  const SpIndex big_n = static_cast<SpIndex>(p.num_beta);
-  const SpIndex sn = static_cast<SpIndex>(n);
-  add_terms(old.lambda_upper, big_n, big_n, terms.lambda(), &p.lambda_upper);
-  add_terms(old.theta, big_n, sn, terms.theta(), &p.theta);
+  add_terms(*lambda0, big_n, big_n, terms.lambda(), &p.lambda_upper);
+  add_terms(*theta0, big_n, sn, terms.theta(), &p.theta);
   add_terms(old.q, sn, sn, terms.q(), &p.q);
-  add_terms(old.augmented_upper, big_n + sn, big_n + sn, terms.augmented(), &p.augmented_upper);
+  add_terms(*augmented0, big_n + sn, big_n + sn, terms.augmented(), &p.augmented_upper);
 
   double scale = 0;
   auto diagonal_max = [&scale](const auto& m) {
@@ -202,7 +258,7 @@ bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* nod
   problem->q.swap(p.q);
   problem->augmented_upper.swap(p.augmented_upper);
   problem->scale = p.scale;
-  return extend;
+  return reuse;
 }
 
 AugmentedMatrix::AugmentedMatrix(const ProblemMatrices& p)

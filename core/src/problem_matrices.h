@@ -26,7 +26,7 @@ using ComplexSparse = Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor,
 // in Lambda's fill-reducing order, K (below) permuted by its own. Both orders
 // list the variables node by node in ProblemMatrices::node_order, so when
 // the order only grows (new nodes last, the incremental solver) the old
-// variables keep their rows and update_problem_matrices() copies the old
+// variables keep their rows, and update_problem_matrices() copies the old
 // entries and assembles only the new measurements' terms.
 struct ProblemMatrices {
   std::size_t num_poses = 0;      // n
@@ -56,12 +56,14 @@ struct ProblemMatrices {
 // incremental solver's previous order, new nodes last), else in AMD order.
 ProblemMatrices build_problem_matrices(const MeasurementGraph& graph, const NodeOrder* node_order = nullptr);
 
-// Brings `problem` up to date with `graph`. If `problem` was assembled from
-// a prefix of this graph (its first measurements, as an incremental solver's
-// graph grows) and `node_order` extends problem->node_order, only the newer
-// measurements are assembled and added to the kept entries; otherwise
-// everything is assembled anew (AMD order if `node_order` is null). Returns
-// true iff it extended. On an exception `problem` is unchanged.
+// Brings `problem` up to date with `graph`, eliminating nodes in
+// `node_order` (AMD's if null). If `problem` was assembled from a prefix of
+// this graph (its first measurements, as an incremental solver's graph
+// grows), its entries are kept and only the newer measurements are
+// assembled: when `node_order` extends problem->node_order the old variables
+// keep their rows, else the kept entries move to the new rows first (cheaper
+// than assembling them again). Returns true iff the kept entries were used.
+// On an exception `problem` is unchanged.
 bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* node_order, ProblemMatrices* problem);
 
 // The augmented Hermitian matrix

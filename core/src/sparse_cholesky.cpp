@@ -192,27 +192,27 @@ double SparseCholesky<Scalar>::factor_flops() const {
 }
 
 template <typename Scalar>
-Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
-    const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long>& lower,
-    const std::vector<SuiteSparse_long>& perm) {
+void permute_symmetric(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long>& triangle,
+                       const std::vector<SuiteSparse_long>& pinv, SuiteSparse_long size,
+                       Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long>* out) {
   using Index = SuiteSparse_long;
-  const Index n = lower.cols();
-  if (!lower.isCompressed()) throw std::logic_error("permuted_upper: matrix must be compressed");
-  if (static_cast<Index>(perm.size()) != n) throw std::logic_error("permuted_upper: permutation size mismatch");
-  const std::vector<Index> pinv = inverse_permutation(perm);
-  const Index* outer = lower.outerIndexPtr();
-  const Index* inner = lower.innerIndexPtr();
-  const Scalar* value = lower.valuePtr();
-  Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index> out(n, n);
-  out.resizeNonZeros(lower.nonZeros());
-  Index* out_outer = out.outerIndexPtr();
-  std::fill(out_outer, out_outer + n + 1, Index{0});
+  const Index n = triangle.cols();
+  if (!triangle.isCompressed()) throw std::logic_error("permute_symmetric: matrix must be compressed");
+  if (static_cast<Index>(pinv.size()) != n || triangle.rows() != n)
+    throw std::logic_error("permute_symmetric: permutation size mismatch");
+  const Index* outer = triangle.outerIndexPtr();
+  const Index* inner = triangle.innerIndexPtr();
+  const Scalar* value = triangle.valuePtr();
+  out->resize(size, size);
+  out->resizeNonZeros(triangle.nonZeros());
+  Index* out_outer = out->outerIndexPtr();
+  std::fill(out_outer, out_outer + size + 1, Index{0});
   for (Index c = 0; c < n; ++c)
     for (Index p = outer[c]; p < outer[c + 1]; ++p) ++out_outer[std::max(pinv[inner[p]], pinv[c]) + 1];
-  for (Index c = 0; c < n; ++c) out_outer[c + 1] += out_outer[c];
-  std::vector<Index> next(out_outer, out_outer + n);
-  Index* out_inner = out.innerIndexPtr();
-  Scalar* out_value = out.valuePtr();
+  for (Index c = 0; c < size; ++c) out_outer[c + 1] += out_outer[c];
+  std::vector<Index> next(out_outer, out_outer + size);
+  Index* out_inner = out->innerIndexPtr();
+  Scalar* out_value = out->valuePtr();
   for (Index c = 0; c < n; ++c) {
     const Index pc = pinv[c];
     for (Index p = outer[c]; p < outer[c + 1]; ++p) {
@@ -222,7 +222,17 @@ Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
       out_value[k] = e.conjugate ? conjugate(value[p]) : value[p];
     }
   }
-  for (Index c = 0; c < n; ++c) sort_column_rows(out_outer[c], out_outer[c + 1], out_inner, out_value);
+  for (Index c = 0; c < size; ++c) sort_column_rows(out_outer[c], out_outer[c + 1], out_inner, out_value);
+}
+
+template <typename Scalar>
+Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
+    const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long>& lower,
+    const std::vector<SuiteSparse_long>& perm) {
+  if (static_cast<SuiteSparse_long>(perm.size()) != lower.cols())
+    throw std::logic_error("permuted_upper: permutation size mismatch");
+  Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long> out;
+  permute_symmetric(lower, inverse_permutation(perm), lower.cols(), &out);
   return out;
 }
 
@@ -248,6 +258,12 @@ std::vector<SuiteSparse_long> amd_ordering(
 
 template class SparseCholesky<double>;
 template class SparseCholesky<std::complex<double>>;
+template void permute_symmetric(const Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>&,
+                                const std::vector<SuiteSparse_long>&, SuiteSparse_long,
+                                Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>*);
+template void permute_symmetric(const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, SuiteSparse_long>&,
+                                const std::vector<SuiteSparse_long>&, SuiteSparse_long,
+                                Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, SuiteSparse_long>*);
 template Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
     const Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>&, const std::vector<SuiteSparse_long>&);
 template Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, SuiteSparse_long> permuted_upper(

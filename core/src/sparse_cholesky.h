@@ -89,32 +89,6 @@ inline UpperEntry upper_entry(SuiteSparse_long pr, SuiteSparse_long pc) {
 inline double conjugate(double v) { return v; }
 inline std::complex<double> conjugate(std::complex<double> v) { return std::conj(v); }
 
-// Collects the upper triangle of P A P^T from entries (r, c) of A's lower
-// triangle (A real symmetric or complex Hermitian; pinv[i] = the row of P A P^T
-// holding variable i): each lands at upper_entry(pinv r, pinv c). build() sums
-// duplicates and sorts (for assembly from many terms; permuted_upper() below
-// permutes an assembled matrix without triplets, 2.6% fewer instructions
-// streaming CSAIL).
-template <typename Scalar>
-class PermutedUpperTriplets {
- public:
-  using Index = SuiteSparse_long;
-  PermutedUpperTriplets(const std::vector<Index>& pinv, std::size_t reserve) : pinv_(pinv) { t_.reserve(reserve); }
-  void add(Index r, Index c, Scalar v) {
-    const UpperEntry e = upper_entry(pinv_[static_cast<std::size_t>(r)], pinv_[static_cast<std::size_t>(c)]);
-    t_.emplace_back(e.row, e.col, e.conjugate ? conjugate(v) : v);
-  }
-  // Into *out (Eigen 3.4's SparseMatrix has no move assignment: no temporary).
-  void build(Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>* out) const {
-    const Index n = static_cast<Index>(pinv_.size());
-    assemble_columns(n, n, t_, out);
-  }
-
- private:
-  const std::vector<Index>& pinv_;
-  std::vector<Eigen::Triplet<Scalar, Index>> t_;
-};
-
 // The upper triangle of P A P^T, where row k of P A P^T is row perm[k] of A and
 // A (real symmetric or complex Hermitian) is given by its lower triangle: an
 // entry that crosses the diagonal is conjugated. Rows sorted in each column.
@@ -122,6 +96,15 @@ template <typename Scalar>
 Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
     const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long>& lower,
     const std::vector<SuiteSparse_long>& perm);
+
+// The same into a possibly larger matrix: *out (size x size) is the upper
+// triangle of the matrix whose entry (pinv[r], pinv[c]) is A(r, c), A given
+// by either of its triangles (`triangle`); rows and columns no variable
+// lands on stay empty (how kept matrices move to a new elimination order).
+template <typename Scalar>
+void permute_symmetric(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long>& triangle,
+                       const std::vector<SuiteSparse_long>& pinv, SuiteSparse_long size,
+                       Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long>* out);
 
 // pinv[perm[k]] = k.
 std::vector<SuiteSparse_long> inverse_permutation(const std::vector<SuiteSparse_long>& perm);

@@ -97,21 +97,36 @@ TEST(ProblemMatrices, AMeasurementBetweenOldPosesIsAddedToTheKeptColumns) {
   expect_same(kept, build_problem_matrices(g, &order));
 }
 
-TEST(ProblemMatrices, ReassemblesWhenTheOrderDoesNotExtendOrIsAmds) {
-  const auto s = testing::square_loops(10, 2, 0.05, 0.02, false);
-  ProblemMatrices kept = build_problem_matrices(online_prefix(s.graph, 10));
-  const MeasurementGraph g = online_prefix(s.graph, 15);
-  // Not an extension: the old nodes in another order.
+TEST(ProblemMatrices, InAnotherOrderTheKeptEntriesMoveToTheNewRows) {
+  const auto s = testing::square_loops(10, 2, 0.05, 0.02, true);
+  ProblemMatrices kept = build_problem_matrices(online_prefix(s.graph, 3));
+  const MeasurementGraph g = online_prefix(s.graph, 16);
+  ASSERT_GT(g.num_landmarks(), kept.num_landmarks);  // natural rows shift too
+  // Not an extension: every node in reverse.
   NodeOrder reversed;
   for (std::size_t k = g.num_poses(); k-- > 0;) reversed.push_back(static_cast<long>(k));
-  EXPECT_FALSE(update_problem_matrices(g, &reversed, &kept));
+  for (std::size_t l = g.num_landmarks(); l-- > 0;) reversed.push_back(landmark_node(l));
+  EXPECT_TRUE(update_problem_matrices(g, &reversed, &kept));
   expect_same(kept, build_problem_matrices(g, &reversed));
-  EXPECT_FALSE(update_problem_matrices(g, nullptr, &kept));
-  expect_same(kept, build_problem_matrices(g));
+  // AMD's order for the grown graph.
+  const MeasurementGraph grown = online_prefix(s.graph, 19);
+  EXPECT_TRUE(update_problem_matrices(grown, nullptr, &kept));
+  expect_same(kept, build_problem_matrices(grown));
   // Nothing new: kept as is.
   const NodeOrder same = kept.node_order;
-  EXPECT_TRUE(update_problem_matrices(g, &same, &kept));
-  expect_same(kept, build_problem_matrices(g, &same));
+  EXPECT_TRUE(update_problem_matrices(grown, &same, &kept));
+  expect_same(kept, build_problem_matrices(grown, &same));
+}
+
+TEST(ProblemMatrices, AssemblesEverythingWhenTheKeptMatricesAreNotOfAPrefix) {
+  const auto s = testing::square_loops(10, 2, 0.05, 0.02, false);
+  ProblemMatrices kept = build_problem_matrices(online_prefix(s.graph, 15));
+  const MeasurementGraph smaller = online_prefix(s.graph, 10);
+  EXPECT_FALSE(update_problem_matrices(smaller, nullptr, &kept));
+  expect_same(kept, build_problem_matrices(smaller));
+  ProblemMatrices none;
+  EXPECT_FALSE(update_problem_matrices(smaller, nullptr, &none));
+  expect_same(none, build_problem_matrices(smaller));
 }
 
 TEST(ProblemMatrices, AnOrderThatIsNotAPermutationLeavesTheKeptMatricesUnchanged) {
