@@ -29,14 +29,12 @@ class AugmentedSystem {
   // Schur complement's inverse (M + diag(d))^-1 b.
   Eigen::MatrixXcd solve_rotation_block(const Eigen::MatrixXcd& b) const;
 
-  // The factor's own pieces, rows in P K P^T order (AugmentedMatrix::row):
-  // the full solve and its halves (K = L L^H), for UpdatedPreconditioner.
-  Eigen::MatrixXcd solve_permuted(const Eigen::MatrixXcd& b) const { return factor_.solve(b); }
-  void solve_lower_sparse(const std::vector<std::pair<SpIndex, std::complex<double>>>& b,
-                          std::complex<double>* x) const {
-    factor_.solve_lower_sparse(b, x);
-  }
+  // The halves of a solve by the factor K = L L^H, rows in P K P^T order
+  // (AugmentedMatrix::row), for UpdatedPreconditioner.
+  Eigen::MatrixXcd solve_lower(const Eigen::MatrixXcd& b) const { return factor_.solve_lower(b); }
   Eigen::MatrixXcd solve_lower_adjoint(const Eigen::MatrixXcd& b) const { return factor_.solve_lower_adjoint(b); }
+  using SparseVector = SparseCholesky<std::complex<double>>::SparseVector;
+  void solve_lower_sparse(const SparseVector& b, SparseVector* x) const { factor_.solve_lower_sparse(b, x); }
   const AugmentedMatrix& matrix() const { return matrix_; }
 
   std::size_t num_poses() const { return num_poses_; }

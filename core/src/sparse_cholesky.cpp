@@ -117,38 +117,26 @@ bool SparseCholesky<Scalar>::factorize(const SparseMatrix& lower) {
 }
 
 template <typename Scalar>
-typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve(const DenseMatrix& rhs) const {
-  if (!factorized_) throw std::logic_error("SparseCholesky::solve without a successful factorization");
+typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve_system(int system,
+                                                                                 const DenseMatrix& rhs) const {
   // CHOLMOD does not write B; the view only needs a non-const pointer.
   cholmod_dense bv = view_of(const_cast<DenseMatrix&>(rhs));
-  if (cholmod_l_solve2(CHOLMOD_A, factor_, &bv, nullptr, &x_, nullptr, &y_work_, &e_work_, &common_) == 0)
+  if (cholmod_l_solve2(system, factor_, &bv, nullptr, &x_, nullptr, &y_work_, &e_work_, &common_) == 0)
     throw std::runtime_error("CHOLMOD solve failed");
   return Eigen::Map<DenseMatrix>(static_cast<Scalar*>(x_->x), rhs.rows(), rhs.cols());
 }
 
 template <typename Scalar>
-void SparseCholesky<Scalar>::solve_lower_sparse(const std::vector<std::pair<Index, Scalar>>& b, Scalar* x) const {
-  if (!factorized_ || stype_ <= 0 || factor_->is_super || !factor_->is_ll)
-    throw std::logic_error("SparseCholesky::solve_lower_sparse needs a pre-permuted simplicial LL' factor");
-  const Index n = static_cast<Index>(factor_->n);
-  std::fill(x, x + n, Scalar(0));
-  Index first = n;
-  for (const auto& [row, value] : b) {
-    x[row] += value;
-    first = std::min(first, row);
-  }
-  const auto* p = static_cast<const Index*>(factor_->p);
-  const auto* nz = static_cast<const Index*>(factor_->nz);
-  const auto* i = static_cast<const Index*>(factor_->i);
-  const auto* l = static_cast<const Scalar*>(factor_->x);
-  // Column j's diagonal comes first (CHOLMOD's simplicial layout); x_j is
-  // final once the columns before it have been subtracted.
-  for (Index j = first; j < n; ++j) {
-    if (x[j] == Scalar(0)) continue;
-    x[j] /= l[p[j]];
-    const Scalar xj = x[j];
-    for (Index k = p[j] + 1; k < p[j] + nz[j]; ++k) x[i[k]] -= l[k] * xj;
-  }
+typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve(const DenseMatrix& rhs) const {
+  if (!factorized_) throw std::logic_error("SparseCholesky::solve without a successful factorization");
+  return solve_system(CHOLMOD_A, rhs);
+}
+
+template <typename Scalar>
+typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve_lower(const DenseMatrix& rhs) const {
+  if (!factorized_ || stype_ <= 0 || !factor_->is_ll)
+    throw std::logic_error("SparseCholesky::solve_lower needs a pre-permuted LL' factor");
+  return solve_system(CHOLMOD_L, rhs);
 }
 
 template <typename Scalar>
@@ -156,12 +144,45 @@ typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve_lower
     const DenseMatrix& rhs) const {
   if (!factorized_ || stype_ <= 0 || !factor_->is_ll)
     throw std::logic_error("SparseCholesky::solve_lower_adjoint needs a pre-permuted LL' factor");
-  cholmod_dense bv = view_of(const_cast<DenseMatrix&>(rhs));
-  cholmod_dense* x = cholmod_l_solve(CHOLMOD_Lt, factor_, &bv, &common_);
-  if (x == nullptr) throw std::runtime_error("CHOLMOD solve (L^H) failed");
-  DenseMatrix out = Eigen::Map<DenseMatrix>(static_cast<Scalar*>(x->x), rhs.rows(), rhs.cols());
-  cholmod_l_free_dense(&x, &common_);
-  return out;
+  return solve_system(CHOLMOD_Lt, rhs);
+}
+
+template <typename Scalar>
+void SparseCholesky<Scalar>::solve_lower_sparse(const SparseVector& b, SparseVector* x) const {
+  if (!factorized_ || stype_ <= 0 || factor_->is_super || !factor_->is_ll)
+    throw std::logic_error("SparseCholesky::solve_lower_sparse needs a pre-permuted simplicial LL' factor");
+  const std::size_t n = factor_->n;
+  const auto* p = static_cast<const Index*>(factor_->p);
+  const auto* nz = static_cast<const Index*>(factor_->nz);
+  const auto* i = static_cast<const Index*>(factor_->i);
+  const auto* l = static_cast<const Scalar*>(factor_->x);
+  if (sparse_work_.size() != n) {
+    sparse_work_.assign(n, Scalar(0));
+    on_path_.assign(n, 0);
+  }
+  // The pattern: from each row of b up the elimination tree (the parent of
+  // column j is its first row below the diagonal; CHOLMOD's simplicial
+  // layout stores the diagonal first and the rows sorted).
+  x->clear();
+  for (const auto& [row, value] : b) {
+    for (Index j = row; j >= 0 && on_path_[static_cast<std::size_t>(j)] == 0;
+         j = nz[j] > 1 ? i[p[j] + 1] : Index{-1}) {
+      on_path_[static_cast<std::size_t>(j)] = 1;
+      x->emplace_back(j, Scalar(0));
+    }
+    sparse_work_[static_cast<std::size_t>(row)] += value;
+  }
+  std::sort(x->begin(), x->end(), [](const auto& u, const auto& v) { return u.first < v.first; });
+  // A column's x_j is final once every column before it on the paths has
+  // been subtracted (children precede parents).
+  for (auto& [j, value] : *x) {
+    const std::size_t sj = static_cast<std::size_t>(j);
+    const Scalar xj = sparse_work_[sj] / l[p[j]];
+    for (Index k = p[j] + 1; k < p[j] + nz[j]; ++k) sparse_work_[static_cast<std::size_t>(i[k])] -= l[k] * xj;
+    value = xj;
+    sparse_work_[sj] = Scalar(0);
+    on_path_[sj] = 0;
+  }
 }
 
 template <typename Scalar>

@@ -54,13 +54,16 @@ class SparseCholesky {
   // X = A^-1 B for a complex right-hand side (real factors only split it).
   Eigen::MatrixXcd solve_complex(const Eigen::MatrixXcd& rhs) const;
 
-  // The two halves of solve() for a factor of a pre-permuted matrix
-  // (analyze_prepermuted: A = L L^H with no permutation). x = L^-1 b for a
-  // sparse b given as (row, value) pairs, into the dense x (size rows(),
-  // zeroed here): only columns on the elimination-tree paths from b's rows
-  // are visited. And X = L^-H B.
-  void solve_lower_sparse(const std::vector<std::pair<Index, Scalar>>& b, Scalar* x) const;
+  // The halves of solve() for a factor of a pre-permuted matrix
+  // (analyze_prepermuted: A = L L^H with no permutation): X = L^-1 B and
+  // X = L^-H B. And x = L^-1 b for a sparse b, both given as (row, value)
+  // pairs (x by increasing row): x's pattern is the union of the
+  // elimination-tree paths from b's rows to the root, and only those columns
+  // of L are visited.
+  using SparseVector = std::vector<std::pair<Index, Scalar>>;
+  DenseMatrix solve_lower(const DenseMatrix& rhs) const;
   DenseMatrix solve_lower_adjoint(const DenseMatrix& rhs) const;
+  void solve_lower_sparse(const SparseVector& b, SparseVector* x) const;
 
   // Non-zeros of the factor (for statistics and memory estimates).
   double factor_nonzeros() const;
@@ -75,6 +78,10 @@ class SparseCholesky {
   mutable cholmod_dense* x_ = nullptr;
   mutable cholmod_dense* y_work_ = nullptr;
   mutable cholmod_dense* e_work_ = nullptr;
+  // solve_lower_sparse's workspaces: zero / false between calls.
+  mutable std::vector<Scalar> sparse_work_;
+  mutable std::vector<char> on_path_;
+  DenseMatrix solve_system(int system, const DenseMatrix& rhs) const;  // cholmod_l_solve2(system, ...)
 };
 
 // Where entry (pr, pc) of a symmetric / Hermitian matrix is stored in its

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "sparse_assembly.h"
+
 namespace cplslam {
 namespace {
 
@@ -148,29 +150,22 @@ bool UpdatedPreconditioner::setup(const CertifiedFactor& base, const Measurement
   const Eigen::Index p = static_cast<Eigen::Index>(weights.size());
 
   // With K0 = L L^H: F = L^-1 U (sparse right-hand sides: only their
-  // elimination-tree paths), G = K0^-1 U = L^-H F, H = W^-1 + F^H F.
-  Eigen::MatrixXcd f(size0, p);
-  std::vector<std::pair<SpIndex, Complex>> column;
+  // elimination-tree paths) and H = W^-1 + U^H K0^-1 U = W^-1 + F^H F.
+  std::vector<Eigen::Triplet<Complex, SpIndex>> f;
+  AugmentedSystem::SparseVector column, path;
   for (Eigen::Index a = 0; a < p; ++a) {
     column.clear();
     for (const Term& t : old_terms_[static_cast<std::size_t>(a)]) column.emplace_back(t.row, t.coeff);
-    base_->solve_lower_sparse(column, f.col(a).data());
+    base_->solve_lower_sparse(column, &path);
+    for (const auto& [row, value] : path) f.emplace_back(row, a, value);
   }
-  const Eigen::MatrixXcd g = p > 0 ? base_->solve_lower_adjoint(f) : Eigen::MatrixXcd(size0, 0);
-  // H = W^-1 + U^H G from U's few rows (cheaper than F^H F).
-  Eigen::MatrixXcd h = Eigen::MatrixXcd::Zero(p, p);
-  for (Eigen::Index a = 0; a < p; ++a) {
-    h(a, a) += 1.0 / weights[static_cast<std::size_t>(a)];
-    for (const Term& t : old_terms_[static_cast<std::size_t>(a)]) h.row(a) += std::conj(t.coeff) * g.row(t.row);
-  }
-  h = 0.5 * (h + h.adjoint()).eval();  // Hermitian up to round-off
+  assemble_columns(size0, p, f, &f_);
   if (p > 0) {
+    Eigen::MatrixXcd h = Eigen::MatrixXcd(f_.adjoint() * f_);
+    for (Eigen::Index a = 0; a < p; ++a) h(a, a) += 1.0 / weights[static_cast<std::size_t>(a)];
     h_.compute(h);
     if (h_.info() != Eigen::Success) return false;
   }
-  gz_.resize(static_cast<Eigen::Index>(old_poses_), p);
-  if (p > 0)  // (rows of an empty matrix would offset a null pointer)
-    for (std::size_t k = 0; k < old_poses_; ++k) gz_.row(static_cast<Eigen::Index>(k)) = g.row(k0.rotation_row(k));
 
   // Schur complement onto the new variables: D + B2 W2 B2^H + B H^-1 B^H.
   bn_ = Eigen::MatrixXcd::Zero(q, p);
@@ -186,37 +181,38 @@ bool UpdatedPreconditioner::setup(const CertifiedFactor& base, const Measurement
 }
 
 Eigen::MatrixXcd UpdatedPreconditioner::apply(const Eigen::MatrixXcd& g) const {
-  // K+ [x; x'] = [r; r'] with r, r' the old and new rotation rows of [0; g]:
-  //   t = K0^-1 r, u = U^H t, x' = Schur^-1 (r' - B H^-1 u),
-  //   x = t - K0^-1 U H^-1 (u + B^H x').
+  // K+ [x; x'] = [r; r'] with r, r' the old and new rotation rows of [0; g].
+  // With w = L^-1 r, u = U^H K0^-1 r = F^H w:
+  //   x' = Schur^-1 (r' - B H^-1 u),  y = H^-1 (u + B^H x'),
+  //   x = K0^-1 (r - U y) = L^-H (w - F y).
   const Eigen::Index cols = g.cols();
   const AugmentedMatrix& k0 = base_->matrix();
   // Only the old rotation rows of the workspace are ever written: the others stay zero.
   if (rhs_.rows() != static_cast<Eigen::Index>(base_->size()) || rhs_.cols() != cols)
     rhs_ = Eigen::MatrixXcd::Zero(static_cast<Eigen::Index>(base_->size()), cols);
   for (std::size_t k = 0; k < old_poses_; ++k) rhs_.row(k0.rotation_row(k)) = g.row(static_cast<Eigen::Index>(k));
-  const Eigen::MatrixXcd t = base_->solve_permuted(rhs_);
-  Eigen::MatrixXcd out(g.rows(), cols);
-  for (std::size_t k = 0; k < old_poses_; ++k) out.row(static_cast<Eigen::Index>(k)) = t.row(k0.rotation_row(k));
-  const Eigen::Index p = gz_.cols();
+  Eigen::MatrixXcd w = base_->solve_lower(rhs_);
+  const Eigen::Index p = f_.cols();
   const Eigen::Index q = bn_.rows();
-  if (p == 0 && q == 0) return out;
-  Eigen::MatrixXcd u = Eigen::MatrixXcd::Zero(p, cols);
-  for (Eigen::Index a = 0; a < p; ++a)
-    for (const Term& term : old_terms_[static_cast<std::size_t>(a)]) u.row(a) += std::conj(term.coeff) * t.row(term.row);
-  Eigen::MatrixXcd x_new = Eigen::MatrixXcd::Zero(q, cols);
+  Eigen::MatrixXcd out(g.rows(), cols);
   if (q > 0) {
+    Eigen::MatrixXcd x_new = Eigen::MatrixXcd::Zero(q, cols);
     for (std::size_t k = 0; k < new_poses_; ++k)
       x_new.row(static_cast<Eigen::Index>(2 * k + 1)) = g.row(static_cast<Eigen::Index>(old_poses_ + k));
-    if (p > 0) x_new -= bn_ * h_.solve(u);
+    Eigen::MatrixXcd u;
+    if (p > 0) {
+      u = f_.adjoint() * w;
+      x_new -= bn_ * h_.solve(u);
+    }
     x_new = schur_.solve(x_new);
     for (std::size_t k = 0; k < new_poses_; ++k)
       out.row(static_cast<Eigen::Index>(old_poses_ + k)) = x_new.row(static_cast<Eigen::Index>(2 * k + 1));
+    if (p > 0) w -= f_ * h_.solve(u + bn_.adjoint() * x_new);
+  } else if (p > 0) {
+    w -= f_ * h_.solve(f_.adjoint() * w);
   }
-  if (p > 0) {
-    if (q > 0) u += bn_.adjoint() * x_new;
-    out.topRows(static_cast<Eigen::Index>(old_poses_)) -= gz_ * h_.solve(u);
-  }
+  const Eigen::MatrixXcd x = base_->solve_lower_adjoint(w);
+  for (std::size_t k = 0; k < old_poses_; ++k) out.row(static_cast<Eigen::Index>(k)) = x.row(k0.rotation_row(k));
   return out;
 }
 

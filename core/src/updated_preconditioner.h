@@ -12,16 +12,17 @@
 //   K+ = [[K0 + U W U^H, U W B^H], [B W U^H, B W B^H + D]],   D = delta on new z,
 //
 // and K+ [x; x'] = [r; r'] is solved exactly with one solve by K0, the
-// Woodbury identity (H = W^-1 + U^H K0^-1 U, p x p) and the Schur complement
-// onto the new variables (D + residuals among new variables only +
-// B H^-1 B^H, q x q). Its rotation block inverts M+ + diag(d), d = eta - lambda
+// Woodbury identity (H = W^-1 + U^H K0^-1 U = W^-1 + F^H F, p x p, with
+// K0 = L L^H and F = L^-1 U) and the Schur complement onto the new
+// variables (D + residuals among new variables only + B H^-1 B^H, q x q). Its rotation block inverts M+ + diag(d), d = eta - lambda
 // on the old poses: the operator of AugmentedPreconditioner with the previous
 // solve's shift (preconditioner.h), positive definite because K0 is and the
 // new terms are PSD. Setting up costs, per residual touching an old
-// variable, a forward solve by L (K0 = L L^H) that visits only the
-// elimination-tree paths of its few rows and one dense backward solve,
-// instead of a factorization (measured: streamed instructions M3500 -12.9%,
-// intel -4.6%; see UpdateLimits for when a factorization is cheaper).
+// variable, a forward solve by L that visits only the elimination-tree paths
+// of its few rows, instead of a factorization (measured: streamed
+// instructions M3500 -12.9%, intel -4.6%; see UpdateLimits for when a
+// factorization is cheaper). Each application is a forward and a backward
+// solve by L with the correction in between (so K0^-1 U is never formed).
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -47,9 +48,10 @@ struct CertifiedFactor {
 };
 
 // When updating is cheaper than factoring. Each residual touching an old
-// variable costs about one backward solve by K0 (measured on intel: ~12
-// instructions per nonzero of L, against ~8.6 per flop of a factorization),
-// and the dense Schur complement grows as the new variables squared.
+// variable costs up to a forward solve by L and a dense column of F in every
+// application (about 12 instructions per nonzero of L when it cost a
+// backward solve, against ~8.6 per flop of a factorization), and the dense
+// Schur complement grows as the new variables squared.
 struct UpdateLimits {
   std::size_t max_residuals = 8;
   std::size_t max_new_variables = 64;
@@ -68,7 +70,7 @@ class UpdatedPreconditioner : public Preconditioner {
   Eigen::MatrixXcd apply(const Eigen::MatrixXcd& g) const override;
   bool shifted() const override { return true; }
 
-  std::size_t num_residuals() const { return static_cast<std::size_t>(gz_.cols()); }
+  std::size_t num_residuals() const { return static_cast<std::size_t>(f_.cols()); }
   std::size_t num_new_variables() const { return static_cast<std::size_t>(bn_.rows()); }
 
  private:
@@ -82,7 +84,7 @@ class UpdatedPreconditioner : public Preconditioner {
   std::shared_ptr<const AugmentedSystem> base_;
   std::size_t old_poses_ = 0, new_poses_ = 0;
   std::vector<std::vector<Term>> old_terms_;  // per residual of U: its terms on K0's rows
-  Eigen::MatrixXcd gz_;                       // rows of K0^-1 U at the old rotations (n0 x p)
+  ComplexSparse f_;                           // F = L^-1 U (rows of K0, p columns; etree paths)
   Eigen::MatrixXcd bn_;                       // B (q x p)
   Eigen::LLT<Eigen::MatrixXcd> h_, schur_;
   mutable Eigen::MatrixXcd rhs_;  // right-hand side in K0's rows, zero off the old rotations
