@@ -57,7 +57,7 @@ struct UpdateLimits {
   std::size_t max_new_variables = 64;
   // p nnz(L) must stay below this times the factorization's flops
   // (SolverOptions::preconditioner_update_ratio).
-  double max_residual_nonzeros_per_flop = 0.5;
+  double max_residual_nonzeros_per_flop = 2;
 };
 
 class UpdatedPreconditioner : public Preconditioner {

@@ -57,9 +57,9 @@ struct SolverOptions {
   // factorization with the measurements added since (Woodbury identity, see
   // updated_preconditioner.h) instead of factoring, when that is cheaper:
   // (residuals touching old variables) x nnz(L) < this x the factorization's
-  // flops (measured: 0.5 wins on intel and M3500 and costs nothing on the
-  // sparser MITb, FR079, CSAIL; 1/1.4 cost MITb 3%). 0 never updates.
-  double preconditioner_update_ratio = 0.5;
+  // flops (measured against 0.5, streamed instructions: CSAIL -9.4%, FR079
+  // -5.3%, M3500 -0.7%, intel -0.5%, MITb +2.5%). 0 never updates.
+  double preconditioner_update_ratio = 2;
   int max_rtr_iterations = 500;
   int max_tcg_iterations = 1000;
   // tCG preconditioner: false uses the exact M^-1 through the sparse
