@@ -48,10 +48,10 @@ struct CertifiedFactor {
 };
 
 // When updating is cheaper than factoring. Each residual touching an old
-// variable costs up to a forward solve by L and a dense column of F in every
-// application (about 12 instructions per nonzero of L when it cost a
-// backward solve, against ~8.6 per flop of a factorization), and the dense
-// Schur complement grows as the new variables squared.
+// variable costs a forward solve along its elimination-tree paths (at most
+// nnz(L)) and a sparse column of F in every application, against ~8.6
+// instructions per flop of a factorization; the dense Schur complement grows
+// as the new variables squared.
 struct UpdateLimits {
   std::size_t max_residuals = 8;
   std::size_t max_new_variables = 64;
