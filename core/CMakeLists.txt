@@ -3,6 +3,7 @@ add_library(cplslam_core
   src/measurement.cpp
   src/measurement_graph.cpp
   src/graph_reader.cpp
+  src/cholesky_symbolic.cpp
   src/sparse_cholesky.cpp
   src/fill_ordering.cpp
   src/problem_matrices.cpp

@@ -4,7 +4,7 @@ namespace cplslam {
 
 AugmentedSystem::AugmentedSystem(const ProblemMatrices& problem)
     : num_beta_(problem.num_beta), num_poses_(problem.num_poses), matrix_(problem) {
-  factor_.analyze_prepermuted(matrix_.permuted_upper());
+  factor_.analyze_prepermuted(matrix_.permuted_upper(), problem.augmented_symbolic);
 }
 
 bool AugmentedSystem::factorize(const Eigen::VectorXd& d, const void* owner) {

@@ -43,6 +43,7 @@ class AugmentedSystem {
   int num_factorizations() const { return factorizations_; }
   double factor_flops() const { return factor_.factor_flops(); }
   double factor_nonzeros() const { return factor_.factor_nonzeros(); }
+  bool is_simplicial() const { return factor_.is_simplicial(); }
 
  private:
   std::size_t num_beta_, num_poses_;

@@ -42,7 +42,7 @@ void subtract_adjoint_product(const ComplexSparse& a, const Eigen::MatrixXcd& x,
 
 DataMatrix::DataMatrix(const ProblemMatrices& problem) : problem_(problem) {
   if (problem.num_beta == 0) return;
-  lambda_factor_.analyze_prepermuted(problem.lambda_upper);
+  lambda_factor_.analyze_prepermuted(problem.lambda_upper, problem.lambda_symbolic);
   if (!lambda_factor_.factorize(problem.lambda_upper))
     throw std::runtime_error("translation block Lambda is not positive definite (graph not connected?)");
 }

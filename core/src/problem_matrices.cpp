@@ -144,17 +144,29 @@ void moved_rows(const ProblemMatrices& old, const ProblemMatrices& now, std::vec
 }
 
 // (old + terms) into *out, where `old` (possibly smaller, or empty) holds
-// the leading rows and columns.
+// the leading rows and columns; returns the first column of `old` whose
+// pattern grew (see add_compressed).
 template <typename Scalar>
-void add_terms(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& old, SpIndex rows, SpIndex cols,
-               const Triplets<Scalar>& terms, Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>* out) {
+SpIndex add_terms(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& old, SpIndex rows, SpIndex cols,
+                  const Triplets<Scalar>& terms, Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>* out) {
   if (old.nonZeros() == 0) {
     assemble_columns(rows, cols, terms, out);
-    return;
+    return 0;
   }
   Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex> added;
   assemble_columns(rows, cols, terms, &added);
-  add_compressed(old, added, out);
+  return add_compressed(old, added, out);
+}
+
+// The symbolic analysis of `upper`: `kept` extended if upper's leading
+// `unchanged` columns have kept's pattern and kept covers no more, else anew.
+template <typename Scalar>
+CholeskySymbolic analysis_of(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& upper,
+                             const CholeskySymbolic& kept, SpIndex unchanged) {
+  CholeskySymbolic s;
+  if (kept.size() > 0 && static_cast<SpIndex>(kept.size()) <= unchanged) s = kept;
+  extend_symbolic(upper, &s);
+  return s;
 }
 
 }  // namespace
@@ -227,10 +239,18 @@ bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* nod
   for (std::size_t e = old.num_landmark_measurements; e < lm.size(); ++e)
     terms.add(lm[e], *graph.pose_index(lm[e].pose), *graph.landmark_index(lm[e].landmark));
 
-  add_terms(*lambda0, big_n, big_n, terms.lambda(), &p.lambda_upper);
+  const SpIndex lambda_unchanged = add_terms(*lambda0, big_n, big_n, terms.lambda(), &p.lambda_upper);
   add_terms(*theta0, big_n, sn, terms.theta(), &p.theta);
   add_terms(old.q, sn, sn, terms.q(), &p.q);
-  add_terms(*augmented0, big_n + sn, big_n + sn, terms.augmented(), &p.augmented_upper);
+  const SpIndex augmented_unchanged =
+      add_terms(*augmented0, big_n + sn, big_n + sn, terms.augmented(), &p.augmented_upper);
+  // Only rows of L for the new variables are traced if the old ones keep
+  // their rows and pattern (a new pose's measurements to old ones, not a
+  // late loop closure between two old poses).
+  const CholeskySymbolic none;
+  p.lambda_symbolic = analysis_of(p.lambda_upper, extend ? old.lambda_symbolic : none, lambda_unchanged);
+  p.augmented_symbolic =
+      analysis_of(p.augmented_upper, extend ? old.augmented_symbolic : none, augmented_unchanged);
 
   double scale = 0;
   auto diagonal_max = [&scale](const auto& m) {
@@ -257,6 +277,8 @@ bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* nod
   problem->theta.swap(p.theta);
   problem->q.swap(p.q);
   problem->augmented_upper.swap(p.augmented_upper);
+  std::swap(problem->lambda_symbolic, p.lambda_symbolic);
+  std::swap(problem->augmented_symbolic, p.augmented_symbolic);
   problem->scale = p.scale;
   return reuse;
 }

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "cholesky_symbolic.h"
 #include "cplslam/measurement_graph.h"
 #include "fill_ordering.h"
 
@@ -44,6 +45,9 @@ struct ProblemMatrices {
   ComplexSparse theta;            // N x n, P Theta
   ComplexSparse q;                // n x n, full Hermitian Q = L(G~z) + Sigma~z (rotations unpermuted)
   ComplexSparse augmented_upper;  // upper triangle of P K P^T, K = [[Lambda, Theta], [Theta^H, Q]]
+  // Symbolic analyses of lambda_upper and augmented_upper (their factors'
+  // column counts), extended rather than redone as the graph grows.
+  CholeskySymbolic lambda_symbolic, augmented_symbolic;
   double scale = 1;               // largest diagonal entry of Gamma~, for tolerances
 
   // Row of beta (before P) holding landmark l / pose k's translation (k >= 1).

@@ -69,9 +69,11 @@ void assemble_columns(Index rows, Index cols, const std::vector<Eigen::Triplet<S
 // *out = a + b for compressed matrices with sorted rows, where a (at most
 // b's size) holds the leading rows and columns: one merge per column, no
 // sorting (how the incremental solver adds new measurements' terms to the
-// kept matrices). `out` must be neither `a` nor `b`.
+// kept matrices). `out` must be neither `a` nor `b`. Returns the first of a's
+// columns whose pattern b extends (a.cols() if b only adds to a's entries
+// there): the leading columns before it keep their pattern.
 template <typename Scalar, typename Index>
-void add_compressed(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& a,
+Index add_compressed(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& a,
                     const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& b,
                     Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>* out) {
   if (a.rows() > b.rows() || a.cols() > b.cols() || !a.isCompressed() || !b.isCompressed())
@@ -85,8 +87,10 @@ void add_compressed(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& a
   Index* inner = out->innerIndexPtr();
   Scalar* value = out->valuePtr();
   Index w = 0;
+  Index first_grown = a.cols();
   for (Index c = 0; c < cols; ++c) {
     outer[c] = w;
+    const Index before = w;
     Index p = c < a.cols() ? ao[c] : 0, pe = c < a.cols() ? ao[c + 1] : 0;
     Index q = bo[c];
     const Index qe = bo[c + 1];
@@ -110,9 +114,11 @@ void add_compressed(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& a
       inner[w] = bi[q];
       value[w] = bv[q];
     }
+    if (c < first_grown && w - before > (c < a.cols() ? ao[c + 1] - ao[c] : 0)) first_grown = c;
   }
   outer[cols] = w;
   out->resizeNonZeros(w);
+  return first_grown;
 }
 
 }  // namespace cplslam

@@ -84,6 +84,8 @@ void SparseCholesky<Scalar>::analyze(const SparseMatrix& lower) {
   factor_ = cholmod_l_analyze(&a, &common_);
   if (factor_ == nullptr)
     throw std::runtime_error("CHOLMOD analyze failed (status " + std::to_string(common_.status) + ")");
+  flops_ = common_.fl;
+  nonzeros_ = common_.lnz;
 }
 
 template <typename Scalar>
@@ -100,6 +102,30 @@ void SparseCholesky<Scalar>::analyze_prepermuted(const SparseMatrix& upper) {
   if (factor_ == nullptr)
     throw std::runtime_error("CHOLMOD analyze (natural ordering) failed (status " + std::to_string(common_.status) +
                              ")");
+  flops_ = common_.fl;
+  nonzeros_ = common_.lnz;
+}
+
+template <typename Scalar>
+void SparseCholesky<Scalar>::analyze_prepermuted(const SparseMatrix& upper, const CholeskySymbolic& symbolic) {
+  const std::size_t n = static_cast<std::size_t>(upper.cols());
+  if (symbolic.size() != n || upper.rows() != upper.cols())
+    throw std::logic_error("SparseCholesky: the symbolic analysis is of another size");
+  if (symbolic.flops >= common_.supernodal_switch * symbolic.nonzeros) {
+    analyze_prepermuted(upper);
+    return;
+  }
+  if (factor_ != nullptr) cholmod_l_free_factor(&factor_, &common_);
+  factorized_ = false;
+  stype_ = 1;
+  // A simplicial symbolic factor in the natural order (identity Perm); the
+  // numeric factorization allocates its columns from ColCount.
+  factor_ = cholmod_l_allocate_factor(n, &common_);
+  if (factor_ == nullptr)
+    throw std::runtime_error("CHOLMOD allocate_factor failed (status " + std::to_string(common_.status) + ")");
+  std::copy(symbolic.column_counts.begin(), symbolic.column_counts.end(), static_cast<Index*>(factor_->ColCount));
+  flops_ = symbolic.flops;
+  nonzeros_ = symbolic.nonzeros;
 }
 
 template <typename Scalar>
@@ -204,12 +230,19 @@ Eigen::MatrixXcd SparseCholesky<Scalar>::solve_complex(const Eigen::MatrixXcd& r
 
 template <typename Scalar>
 double SparseCholesky<Scalar>::factor_nonzeros() const {
-  return common_.lnz;
+  return nonzeros_;
 }
 
 template <typename Scalar>
 double SparseCholesky<Scalar>::factor_flops() const {
-  return common_.fl;
+  return flops_;
+}
+
+template <typename Scalar>
+std::vector<typename SparseCholesky<Scalar>::Index> SparseCholesky<Scalar>::column_counts() const {
+  if (factor_ == nullptr || factor_->is_super) return {};
+  const auto* c = static_cast<const Index*>(factor_->ColCount);
+  return std::vector<Index>(c, c + factor_->n);
 }
 
 template <typename Scalar>

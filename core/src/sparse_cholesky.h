@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "cholesky_symbolic.h"
 #include "sparse_assembly.h"
 
 namespace cplslam {
@@ -42,6 +43,12 @@ class SparseCholesky {
   // solve() permutes or transposes it (CHOLMOD's ptranspose was 6% of a
   // streamed solve's instructions). factorize() then expects such a matrix.
   void analyze_prepermuted(const SparseMatrix& upper);
+  // The same from a symbolic analysis computed elsewhere (cholesky_symbolic.h,
+  // kept across the incremental solver's updates) instead of CHOLMOD's: no
+  // work beyond allocating. If CHOLMOD would factor supernodally (flops per
+  // nonzero of L at least its supernodal_switch), it analyzes as above.
+  void analyze_prepermuted(const SparseMatrix& upper, const CholeskySymbolic& symbolic);
+  bool is_simplicial() const { return factor_ != nullptr && !factor_->is_super; }
   // Numeric factorization of `lower` (same pattern as analyzed). Returns true
   // iff the matrix is numerically positive definite (CHOLMOD reached the last
   // column). Analyzes first if needed.
@@ -68,11 +75,13 @@ class SparseCholesky {
   // Non-zeros of the factor (for statistics and memory estimates).
   double factor_nonzeros() const;
   double factor_flops() const;  // of the numeric factorization, from the analysis
+  std::vector<Index> column_counts() const;  // of L, from the analysis (diagonal included)
 
  private:
   mutable cholmod_common common_;
   cholmod_factor* factor_ = nullptr;
-  int stype_ = -1;  // CHOLMOD's stype of the matrices analyzed: -1 lower, +1 upper (prepermuted)
+  int stype_ = -1;
+  double flops_ = 0, nonzeros_ = 0;  // of the last analysis  // CHOLMOD's stype of the matrices analyzed: -1 lower, +1 upper (prepermuted)
   bool factorized_ = false;
   // cholmod_l_solve2 workspaces, reused across solves (no allocation per solve).
   mutable cholmod_dense* x_ = nullptr;

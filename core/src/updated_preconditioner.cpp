@@ -83,7 +83,8 @@ std::vector<Residual> new_residuals(const CertifiedFactor& base, const Measureme
 }
 
 bool is_prefix(const CertifiedFactor& base, const MeasurementGraph& graph) {
-  return base.system != nullptr && base.num_poses >= 1 && base.num_poses <= graph.num_poses() &&
+  // (the sparse forward solves need a simplicial factor)
+  return base.system != nullptr && base.system->is_simplicial() && base.num_poses >= 1 && base.num_poses <= graph.num_poses() &&
          base.num_landmarks <= graph.num_landmarks() &&
          base.num_pose_measurements <= graph.pose_measurements().size() &&
          base.num_landmark_measurements <= graph.landmark_measurements().size() &&

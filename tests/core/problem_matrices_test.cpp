@@ -40,6 +40,11 @@ void expect_same(const ProblemMatrices& a, const ProblemMatrices& b) {
   expect_same_matrix(a.q, b.q, "Q");
   expect_same_matrix(a.augmented_upper, b.augmented_upper, "K");
   EXPECT_DOUBLE_EQ(a.scale, b.scale);
+  EXPECT_EQ(a.lambda_symbolic.parent, b.lambda_symbolic.parent);
+  EXPECT_EQ(a.lambda_symbolic.column_counts, b.lambda_symbolic.column_counts);
+  EXPECT_EQ(a.augmented_symbolic.parent, b.augmented_symbolic.parent);
+  EXPECT_EQ(a.augmented_symbolic.column_counts, b.augmented_symbolic.column_counts);
+  EXPECT_DOUBLE_EQ(a.augmented_symbolic.flops, b.augmented_symbolic.flops);
 }
 
 // The graph of `s` as an online front-end sends it: pose by pose, each step

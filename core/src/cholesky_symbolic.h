@@ -1,0 +1,36 @@
+// Symbolic Cholesky factorization of a matrix given by the pattern of its
+// upper triangle, eliminated in its natural order (the matrices here are
+// stored already permuted: ProblemMatrices). What CHOLMOD's analysis would
+// compute (the column counts of L, its flops and nonzeros), but kept: when a
+// matrix only grows by trailing rows and columns, the counts of the old ones
+// stay valid and only the new rows of L are traced, so the incremental solver
+// analyzes each update in time proportional to what it adds.
+#pragma once
+
+#include <Eigen/SparseCore>
+#include <complex>
+#include <vector>
+
+namespace cplslam {
+
+struct CholeskySymbolic {
+  std::vector<long> parent;         // elimination tree, -1 at roots
+  std::vector<long> column_counts;  // nonzeros of each column of L, diagonal included
+  double flops = 0;                 // sum of column_counts^2, as CHOLMOD's analysis reports it
+  double nonzeros = 0;              // sum of column_counts
+  std::size_t size() const { return parent.size(); }
+};
+
+// Extends `symbolic`, valid for the leading symbolic->size() rows and columns
+// of `upper` (whose pattern there must not have changed since), to all of
+// `upper`: row k of L is the part of the elimination tree reached from the
+// rows of column k of `upper` (its row subtree). An empty `symbolic` gives the
+// whole analysis. Throws std::invalid_argument if `upper` is smaller.
+template <typename Scalar>
+void extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper, CholeskySymbolic* symbolic);
+
+extern template void extend_symbolic(const Eigen::SparseMatrix<double, Eigen::ColMajor, long>&, CholeskySymbolic*);
+extern template void extend_symbolic(const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, long>&,
+                                     CholeskySymbolic*);
+
+}  // namespace cplslam
