@@ -104,7 +104,7 @@ void IncrementalSolver::drain_pending() {
 }
 
 bool IncrementalSolver::update_is_trivial() const {
-  if (!solution_ || !solution_->certificate.certified) return false;
+  if (!solution_) return false;
   // Every new pose came with the one measurement that introduced it (a
   // forest hanging off the solved graph) and every new landmark measurement
   // is the only sighting of a new landmark.
@@ -133,20 +133,31 @@ void IncrementalSolver::extend_trivially() {
   sol.landmark_ids = graph_.landmark_ids();
   // F is unchanged; each new pose adds a zero multiplier, so the bound drops
   // by eta per new pose (S' + eta I = (S + eta I) (+) eta I + Laplacians > 0).
+  // Without a previous proof there is none now either: the leaves add terms
+  // both (QP) and its relaxation can zero, so neither optimum moves and the
+  // relaxation is no tighter than before; the map says "not certified".
   Certificate& c = sol.certificate;
   c.lower_bound = std::max(0.0, c.lower_bound - static_cast<double>(graph_.num_poses() - n_old) * c.eta);
   c.relative_gap = relative_gap(c.objective, c.lower_bound, warm_->gap_resolution);
   sol.stats = SolveStatistics{};
   sol.stats.trivial_extension = true;
-  c.certified = c.relative_gap <= options_.max_relative_gap;
+  c.certified = c.certified && c.relative_gap <= options_.max_relative_gap;
 }
 
 const Solution& IncrementalSolver::solve() {
   if (graph_.num_poses() == 0) throw EmptyGraphError("no measurement connected to the graph yet");
   if (update_is_trivial()) {
+    const bool was_certified = solution_->certificate.certified;
     extend_trivially();
     record_solved_sizes();
     if (solution_->certificate.certified) return *solution_;
+    // An uncertified map extends as it is (a solve could not prove more, see
+    // extend_trivially) until a measurement closes a loop; refine() solves it
+    // properly once the stream pauses.
+    if (!was_certified) {
+      refined_ = false;
+      return *solution_;
+    }
   }
   // The looser tolerance only after a certified solution: a warm start near
   // a proved optimum is where the certificate passes at once. After an

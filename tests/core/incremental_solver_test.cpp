@@ -226,6 +226,36 @@ TEST(IncrementalSolver, RefineNeedsASolveAndSkipsUnsolvedMeasurements) {
   EXPECT_EQ(inc.solution().poses.size(), s.graph.num_poses());
 }
 
+TEST(IncrementalSolver, AnUncertifiedMapExtendsByLeavesStaysUncertifiedAndIsRefinedLater) {
+  // A gap no certificate meets stands in for a relaxation that is not tight.
+  SolverOptions unprovable;
+  unprovable.max_relative_gap = -1;
+  IncrementalSolver inc(unprovable);
+  const auto s = testing::square_loops(8, 2, 0.05, 0.02, false);
+  const auto& all = s.graph.pose_measurements();
+  // Odometry up to pose 1011 and the loop closures among those poses.
+  std::vector<PoseMeasurement> first, leaves;
+  for (const PoseMeasurement& m : all) (std::max(m.from, m.to) <= 1011 ? first : leaves).push_back(m);
+  for (const PoseMeasurement& m : first) inc.add(m);
+  const Solution& solved = inc.solve();
+  ASSERT_FALSE(solved.stats.trivial_extension);
+  ASSERT_FALSE(solved.certificate.certified);
+  const double f = solved.certificate.objective;
+  inc.add(leaves.front());  // 1011 -> 1012: a leaf
+  ASSERT_EQ(leaves.front().to, 1012);
+  const Solution& extended = inc.solve();
+  EXPECT_TRUE(extended.stats.trivial_extension);
+  EXPECT_FALSE(extended.certificate.certified);
+  EXPECT_DOUBLE_EQ(extended.certificate.objective, f);  // zero residual on the leaf
+  EXPECT_EQ(extended.poses.size(), inc.graph().num_poses());
+  EXPECT_FALSE(inc.is_refined());
+  const Solution& refined = inc.refine();
+  EXPECT_FALSE(refined.stats.trivial_extension);  // solved again
+  EXPECT_FALSE(refined.certificate.certified);
+  EXPECT_TRUE(inc.is_refined());
+  EXPECT_NEAR(refined.certificate.objective, solve(inc.graph()).certificate.objective, 1e-8 * f);
+}
+
 TEST(IncrementalSolver, InvalidMeasurementIsRejectedAndChangesNothing) {
   IncrementalSolver inc;
   inc.add(make_pose_measurement(0, 1, 1, 0, 0, {1, 0, 0, 1, 0, 1}));

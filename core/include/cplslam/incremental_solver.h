@@ -39,7 +39,10 @@ class IncrementalSolver {
   // of new landmarks, the previous optimum extends by composition with zero
   // new residual and the previous certificate stays a proof: the new dual
   // matrix is S (+) 0 plus the new edges' connection Laplacians, which are
-  // PSD. Then no solve is run (stats.trivial_extension).
+  // PSD. Then no solve is run (stats.trivial_extension). An uncertified
+  // solution extends the same way and stays uncertified (the leaves cannot
+  // make the relaxation tighter): only an update that closes a loop or
+  // re-observes a landmark is solved again.
   // Throws EmptyGraphError when nothing has been applied yet.
   const Solution& solve();
   // solve() stops the trust region at SolverOptions::streaming_grad_tol_rel;
@@ -49,8 +52,8 @@ class IncrementalSolver {
   // (about one solve's cost), so that F equals the batch solver's: call it
   // when no measurement is waiting. A no-op (returning the current solution)
   // if the graph has measurements solve() has not seen yet, or the solution is
-  // refined already (trivial extensions keep it refined). Throws
-  // EmptyGraphError before the first solve().
+  // refined already (trivial extensions of a certified map keep it refined,
+  // of an uncertified one not). Throws EmptyGraphError before the first solve().
   const Solution& refine();
   bool is_refined() const { return refined_; }
   const Solution& solution() const { return *solution_; }
