@@ -143,6 +143,27 @@ void moved_rows(const ProblemMatrices& old, const ProblemMatrices& now, std::vec
     (*augmented)[k] = now.augmented_pinv[static_cast<std::size_t>(natural(old.orderings.augmented[k]))];
 }
 
+// old's Lambda, Theta and K with their variables in now's rows (a new
+// elimination order): entries move, none is summed or recomputed.
+void move_kept_entries(const ProblemMatrices& old, const ProblemMatrices& now, RealSparse* lambda,
+                       ComplexSparse* theta, ComplexSparse* augmented) {
+  const SpIndex big_n = static_cast<SpIndex>(now.num_beta);
+  std::vector<SpIndex> beta_rows, augmented_rows;
+  moved_rows(old, now, &beta_rows, &augmented_rows);
+  permute_symmetric(old.lambda_upper, beta_rows, big_n, lambda);
+  permute_symmetric(old.augmented_upper, augmented_rows, big_n + static_cast<SpIndex>(now.num_poses), augmented);
+  // Theta's columns (rotations) stay; its rows move and are sorted again.
+  const SpIndex nnz = old.theta.nonZeros();
+  theta->resize(big_n, old.theta.cols());
+  theta->resizeNonZeros(nnz);
+  std::copy(old.theta.outerIndexPtr(), old.theta.outerIndexPtr() + old.theta.cols() + 1, theta->outerIndexPtr());
+  std::copy(old.theta.valuePtr(), old.theta.valuePtr() + nnz, theta->valuePtr());
+  SpIndex* rows = theta->innerIndexPtr();
+  for (SpIndex k = 0; k < nnz; ++k) rows[k] = beta_rows[static_cast<std::size_t>(old.theta.innerIndexPtr()[k])];
+  for (SpIndex c = 0; c < theta->outerSize(); ++c)
+    sort_column_rows(theta->outerIndexPtr()[c], theta->outerIndexPtr()[c + 1], rows, theta->valuePtr());
+}
+
 // (old + terms) into *out, where `old` (possibly smaller, or empty) holds
 // the leading rows and columns; returns the first column of `old` whose
 // pattern grew (see add_compressed).
@@ -211,22 +232,7 @@ bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* nod
   const ComplexSparse* theta0 = &old.theta;
   const ComplexSparse* augmented0 = &old.augmented_upper;
   if (reuse && !extend) {
-    std::vector<SpIndex> beta_rows, augmented_rows;
-    moved_rows(old, p, &beta_rows, &augmented_rows);
-    permute_symmetric(old.lambda_upper, beta_rows, big_n, &moved_lambda);
-    permute_symmetric(old.augmented_upper, augmented_rows, big_n + sn, &moved_augmented);
-    // Theta's columns (rotations) stay; its rows move and are sorted again.
-    const SpIndex nnz = old.theta.nonZeros();
-    moved_theta.resize(big_n, old.theta.cols());
-    moved_theta.resizeNonZeros(nnz);
-    std::copy(old.theta.outerIndexPtr(), old.theta.outerIndexPtr() + old.theta.cols() + 1,
-              moved_theta.outerIndexPtr());
-    std::copy(old.theta.valuePtr(), old.theta.valuePtr() + nnz, moved_theta.valuePtr());
-    SpIndex* rows = moved_theta.innerIndexPtr();
-    for (SpIndex k = 0; k < nnz; ++k) rows[k] = beta_rows[static_cast<std::size_t>(old.theta.innerIndexPtr()[k])];
-    for (SpIndex c = 0; c < moved_theta.outerSize(); ++c)
-      sort_column_rows(moved_theta.outerIndexPtr()[c], moved_theta.outerIndexPtr()[c + 1], rows,
-                       moved_theta.valuePtr());
+    move_kept_entries(old, p, &moved_lambda, &moved_theta, &moved_augmented);
     lambda0 = &moved_lambda;
     theta0 = &moved_theta;
     augmented0 = &moved_augmented;
