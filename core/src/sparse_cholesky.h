@@ -80,8 +80,8 @@ class SparseCholesky {
  private:
   mutable cholmod_common common_;
   cholmod_factor* factor_ = nullptr;
-  int stype_ = -1;
-  double flops_ = 0, nonzeros_ = 0;  // of the last analysis  // CHOLMOD's stype of the matrices analyzed: -1 lower, +1 upper (prepermuted)
+  int stype_ = -1;  // CHOLMOD's stype of the matrices analyzed: -1 lower, +1 upper (prepermuted)
+  double flops_ = 0, nonzeros_ = 0;  // of the last analysis (for factor_flops / factor_nonzeros)
   bool factorized_ = false;
   // cholmod_l_solve2 workspaces, reused across solves (no allocation per solve).
   mutable cholmod_dense* x_ = nullptr;
