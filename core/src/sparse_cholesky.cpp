@@ -279,17 +279,6 @@ void permute_symmetric(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteS
   for (Index c = 0; c < size; ++c) sort_column_rows(out_outer[c], out_outer[c + 1], out_inner, out_value);
 }
 
-template <typename Scalar>
-Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
-    const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long>& lower,
-    const std::vector<SuiteSparse_long>& perm) {
-  if (static_cast<SuiteSparse_long>(perm.size()) != lower.cols())
-    throw std::logic_error("permuted_upper: permutation size mismatch");
-  Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long> out;
-  permute_symmetric(lower, inverse_permutation(perm), lower.cols(), &out);
-  return out;
-}
-
 std::vector<SuiteSparse_long> inverse_permutation(const std::vector<SuiteSparse_long>& perm) {
   std::vector<SuiteSparse_long> pinv(perm.size());
   for (std::size_t k = 0; k < perm.size(); ++k) pinv[static_cast<std::size_t>(perm[k])] = static_cast<SuiteSparse_long>(k);
@@ -318,10 +307,5 @@ template void permute_symmetric(const Eigen::SparseMatrix<double, Eigen::ColMajo
 template void permute_symmetric(const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, SuiteSparse_long>&,
                                 const std::vector<SuiteSparse_long>&, SuiteSparse_long,
                                 Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, SuiteSparse_long>*);
-template Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
-    const Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>&, const std::vector<SuiteSparse_long>&);
-template Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
-    const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, SuiteSparse_long>&,
-    const std::vector<SuiteSparse_long>&);
 
 }  // namespace cplslam

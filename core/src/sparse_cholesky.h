@@ -38,7 +38,7 @@ class SparseCholesky {
   void analyze(const SparseMatrix& lower);
   // Symbolic factorization of a matrix that is already permuted by its
   // fill-reducing ordering and given by its UPPER triangle (compressed, rows
-  // sorted; see permuted_upper). CHOLMOD then takes it as is (natural
+  // sorted; see permute_symmetric). CHOLMOD then takes it as is (natural
   // ordering, no postorder): neither this analysis nor any factorize() or
   // solve() permutes or transposes it (CHOLMOD's ptranspose was 6% of a
   // streamed solve's instructions). factorize() then expects such a matrix.
@@ -105,18 +105,13 @@ inline UpperEntry upper_entry(SuiteSparse_long pr, SuiteSparse_long pc) {
 inline double conjugate(double v) { return v; }
 inline std::complex<double> conjugate(std::complex<double> v) { return std::conj(v); }
 
-// The upper triangle of P A P^T, where row k of P A P^T is row perm[k] of A and
-// A (real symmetric or complex Hermitian) is given by its lower triangle: an
-// entry that crosses the diagonal is conjugated. Rows sorted in each column.
-template <typename Scalar>
-Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long> permuted_upper(
-    const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long>& lower,
-    const std::vector<SuiteSparse_long>& perm);
-
-// The same into a possibly larger matrix: *out (size x size) is the upper
-// triangle of the matrix whose entry (pinv[r], pinv[c]) is A(r, c), A given
-// by either of its triangles (`triangle`); rows and columns no variable
-// lands on stay empty (how kept matrices move to a new elimination order).
+// The upper triangle of a symmetric / Hermitian matrix with its variables
+// moved: *out (size x size, size >= A's) holds at (pinv[r], pinv[c]) the entry
+// A(r, c), A given by either of its triangles (`triangle`), conjugated where
+// it crosses the diagonal, rows sorted in each column; rows and columns no
+// variable lands on stay empty. With size = A's and pinv a permutation it is
+// the upper triangle of P A P^T, pinv = inverse_permutation(P's order); with a
+// larger size, how kept matrices move to a new elimination order.
 template <typename Scalar>
 void permute_symmetric(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteSparse_long>& triangle,
                        const std::vector<SuiteSparse_long>& pinv, SuiteSparse_long size,

@@ -1,4 +1,4 @@
-// SparseCholesky's prepermuted path: permuted_upper() is the upper triangle of
+// SparseCholesky's prepermuted path: permute_symmetric() gives the upper triangle of
 // P A P^T (Hermitian entries conjugated across the diagonal), and a factor of
 // it solves A's systems once the right-hand side is permuted the same way.
 #include "sparse_cholesky.h"
@@ -29,6 +29,13 @@ Eigen::MatrixXcd random_hermitian(int n, std::mt19937& rng) {
   }
   for (int i = 0; i < n; ++i) a(i, i) = a.row(i).cwiseAbs().sum() + 1.0;
   return a;
+}
+
+// The upper triangle of P A P^T, row k of it being row perm[k] of A.
+ComplexSparse permuted_upper(const ComplexSparse& lower, const std::vector<SuiteSparse_long>& perm) {
+  ComplexSparse out;
+  permute_symmetric(lower, inverse_permutation(perm), lower.cols(), &out);
+  return out;
 }
 
 ComplexSparse lower_of(const Eigen::MatrixXcd& a) {
