@@ -58,6 +58,8 @@ int main(int argc, char** argv) {
     if (const char* g = std::getenv("CPLSLAM_REORDER")) options.reorder_fill_growth = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_SHIFTED_PRECON")) options.shifted_preconditioner = std::atoi(g) != 0;
     if (const char* g = std::getenv("CPLSLAM_UPDATE_RATIO")) options.preconditioner_update_ratio = std::atof(g);
+    if (const char* g = std::getenv("CPLSLAM_ETA_REL")) options.eta_rel = std::atof(g);
+    if (const char* g = std::getenv("CPLSLAM_STREAM_POLISH_TOL")) options.streaming_polish_grad_tol_rel = std::atof(g);
     cplslam::IncrementalSolver inc(options);
     std::vector<double> ms;
     int trivial = 0, certified = 0, shifted = 0, reordered = 0, updated = 0;

@@ -17,6 +17,7 @@ namespace cplslam {
 
 struct IncrementalSolver::WarmStart {
   Eigen::MatrixXcd y;  // rows for poses 0 .. y.rows()-1 (compact indices)
+  Eigen::VectorXcd rotations;  // z of the last map's poses (all of them)
   // For every pose: the pose it was introduced from and the rotation taking
   // that pose's frame to its own (z_k = z_parent * rel). Pose 0 has none.
   std::vector<std::size_t> parent;
@@ -131,6 +132,7 @@ void IncrementalSolver::extend_trivially() {
     sol.landmarks[l] = sol.poses[*graph_.pose_index(lm[e].pose)].transform({lm[e].dx, lm[e].dy});
   }
   sol.landmark_ids = graph_.landmark_ids();
+  extend_rotations();
   // F is unchanged; each new pose adds a zero multiplier, so the bound drops
   // by eta per new pose (S' + eta I = (S + eta I) (+) eta I + Laplacians > 0).
   // Without a previous proof there is none now either: the leaves add terms
@@ -165,10 +167,12 @@ const Solution& IncrementalSolver::solve() {
   // needs accurate multipliers anyway (measured on M3500c's non-tight first
   // half: 9 rank escalations and 1.8x the certification time otherwise).
   SolverOptions streaming = options_;
+  streaming.polish_grad_tol_rel = std::max(options_.polish_grad_tol_rel, options_.streaming_polish_grad_tol_rel);
   if (solution_ && solution_->certificate.certified)
     streaming.grad_tol_rel = std::max(options_.grad_tol_rel, options_.streaming_grad_tol_rel);
   const Solution& sol = solve_warm(streaming);
-  refined_ = streaming.grad_tol_rel <= options_.grad_tol_rel;
+  refined_ = streaming.grad_tol_rel <= options_.grad_tol_rel &&
+             (!sol.stats.polished || streaming.polish_grad_tol_rel <= options_.polish_grad_tol_rel);
   return sol;
 }
 
@@ -211,6 +215,11 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
       y.row(k) = y.row(static_cast<Eigen::Index>(warm_->parent[k])) * warm_->rel[k];
     hints.warm_start = &y;
   }
+  // The previous map's rotations, extended like Y, to polish from.
+  if (warm_->rotations.size() > 0) {
+    extend_rotations();
+    hints.rotations = &warm_->rotations;
+  }
   sol = solve_from(graph_, options, hints, &internals);
   sol.stats.shifted_preconditioner = internals.used_shifted_preconditioner;
   sol.stats.updated_preconditioner = internals.used_updated_preconditioner;
@@ -235,9 +244,19 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
     final_y.rowwise().normalize();
   }
   warm_->y = std::move(final_y);
+  warm_->rotations = std::move(internals.rotations);
   solution_ = std::make_unique<Solution>(std::move(sol));
   record_solved_sizes();
   return *solution_;
+}
+
+void IncrementalSolver::extend_rotations() {
+  // A pose's parent always comes before it (compact indices grow in order of
+  // appearance): compose its rotation like its row of Y.
+  const Eigen::Index n_old = warm_->rotations.size(), n = static_cast<Eigen::Index>(graph_.num_poses());
+  warm_->rotations.conservativeResize(n);
+  for (Eigen::Index k = n_old; k < n; ++k)
+    warm_->rotations(k) = warm_->rotations(static_cast<Eigen::Index>(warm_->parent[k])) * warm_->rel[k];
 }
 
 void IncrementalSolver::record_solved_sizes() {

@@ -16,6 +16,7 @@ namespace cplslam {
 // What the incremental solver keeps from a solve besides the Solution.
 struct SolveInternals {
   Eigen::MatrixXcd y;       // the staircase's final Y (n x rank)
+  Eigen::VectorXcd rotations;  // z of the poses in the Solution
   double gap_resolution = 0;  // floor of the relative gap's denominator
   // The matrices it assembled (their node_order is the elimination order
   // used), for SolveHints::problem of the next solve.
@@ -41,6 +42,10 @@ struct SolveHints {
   // is small the preconditioner updates that solve's factorization
   // (UpdatedPreconditioner, the same operator) instead of factoring anew.
   const CertifiedFactor* previous = nullptr;
+  // Unit-modulus rotations z for all n poses (e.g. the previous map's,
+  // extended): where rounding does not reach the bound, the polish on (QP)
+  // starts from them if their F is lower than the rounded solution's.
+  const Eigen::VectorXcd* rotations = nullptr;
 };
 
 // Relative gap as reported everywhere: (F - bound) / max(F, resolution).

@@ -127,12 +127,22 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
     return evaluate_objective(graph, c, z, s);  // from (c, z) directly: no trigonometry
   };
   double f_rounded = recover(z);
+  Eigen::VectorXcd map_rotations;  // of the poses reported (for SolveInternals)
   if (f_rounded - lower_bound > options.max_relative_gap * std::max(std::abs(f_rounded), resolution)) {
     // Rounding did not reach the bound (the relaxation may not be tight, or Y
     // is far from rank one): polish locally on (QP) itself, keep the better.
+    // Start from the hinted rotations instead when they are better (the
+    // previous map's, extended: already a local minimum of a prefix, where
+    // the rounded Y of a relaxation that is not tight is far from one).
     TrustRegionOptions polish = so.trust_region;
-    polish.grad_tol = 1e-9 * std::abs(st.relaxed_objective) / std::sqrt(static_cast<double>(n));
-    const TrustRegionResult local = minimize_trust_region(m, *precon, z, polish);
+    polish.grad_tol = options.polish_grad_tol_rel * std::abs(st.relaxed_objective) / std::sqrt(static_cast<double>(n));
+    const bool hinted = hints.rotations != nullptr && hints.rotations->size() == n;
+    Eigen::MatrixXcd hint_mz;
+    if (hinted) hint_mz = m.apply(*hints.rotations);
+    const bool from_hint = hinted && oblique::inner(*hints.rotations, hint_mz) < f_rounded;
+    sol.stats.polished = true;
+    const TrustRegionResult local = from_hint ? minimize_trust_region(m, *precon, *hints.rotations, polish, &hint_mz)
+                                              : minimize_trust_region(m, *precon, z, polish);
     if (local.f < f_rounded) {
       const Eigen::VectorXcd polished = round_solution(local.y);
       const std::vector<Pose2> poses = sol.poses;
@@ -140,6 +150,7 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
       const double f_polished = recover(polished);
       if (f_polished < f_rounded) {
         f_rounded = f_polished;
+        map_rotations = polished;
       } else {  // rounding the polished iterate lost what polishing gained
         sol.poses = poses;
         sol.landmarks = landmarks;
@@ -159,6 +170,7 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   sol.stats.data_matrix_products = static_cast<int>(m.num_products());
   if (internals != nullptr) {
     internals->y = st.y;
+    internals->rotations = map_rotations.size() > 0 ? std::move(map_rotations) : std::move(z);
     internals->gap_resolution = resolution;
     internals->problem = std::move(kept);
     internals->augmented_factor_flops = augmented->factor_flops();

@@ -256,6 +256,36 @@ TEST(IncrementalSolver, AnUncertifiedMapExtendsByLeavesStaysUncertifiedAndIsRefi
   EXPECT_NEAR(refined.certificate.objective, solve(inc.graph()).certificate.objective, 1e-8 * f);
 }
 
+TEST(IncrementalSolver, StreamedMapsArePolishedLooselyAndRefineRePolishesThem) {
+  // With no gap provable, every solve polishes the rounded map on (QP):
+  // streamed maps to streaming_polish_grad_tol_rel (from the previous map's
+  // rotations), so they are not refined until refine() polishes again.
+  SolverOptions unprovable;
+  unprovable.max_relative_gap = -1;
+  const auto s = testing::square_loops(8, 2, 0.05, 0.02, false);
+  const Solution batch = solve(s.graph, unprovable);
+  ASSERT_TRUE(batch.stats.polished);
+  IncrementalSolver inc(unprovable);
+  int polished = 0, solves = 0;
+  for (const Step& step : online_steps(s.graph)) {
+    for (const auto& m : step.poses) inc.add(m);
+    if (inc.num_unsolved() == 0) continue;
+    const Solution& sol = inc.solve();
+    if (sol.stats.trivial_extension) continue;
+    ++solves;
+    polished += sol.stats.polished ? 1 : 0;
+    EXPECT_FALSE(inc.is_refined()) << "after solve " << solves;
+  }
+  ASSERT_GT(solves, 0);
+  EXPECT_EQ(polished, solves);
+  const double streamed = inc.solution().certificate.objective;
+  const Solution& refined = inc.refine();
+  EXPECT_TRUE(refined.stats.polished);
+  EXPECT_TRUE(inc.is_refined());
+  EXPECT_NEAR(refined.certificate.objective, batch.certificate.objective, 1e-8 * batch.certificate.objective);
+  EXPECT_NEAR(streamed, batch.certificate.objective, 1e-6 * batch.certificate.objective);
+}
+
 TEST(IncrementalSolver, InvalidMeasurementIsRejectedAndChangesNothing) {
   IncrementalSolver inc;
   inc.add(make_pose_measurement(0, 1, 1, 0, 0, {1, 0, 0, 1, 0, 1}));

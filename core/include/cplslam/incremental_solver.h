@@ -65,6 +65,7 @@ class IncrementalSolver {
   void drain_pending();
   bool update_is_trivial() const;
   void extend_trivially();
+  void extend_rotations();  // WarmStart::rotations to every pose of the graph
   void record_solved_sizes();
   // Runs the staircase on the whole graph from the previous Y (extended to new
   // poses) with `options`, and keeps its solution and final Y.

@@ -41,6 +41,15 @@ struct SolverOptions {
   // benchmark stream while the trust region needs a third fewer iterations.
   // IncrementalSolver::refine() re-solves at grad_tol_rel (call it when idle).
   double streaming_grad_tol_rel = 1e-2;
+  // Where rounding Y does not reach the lower bound (a relaxation that is not
+  // tight), the rounded map is polished locally on (QP) until ||grad F(z)|| <=
+  // polish_grad_tol_rel * F / sqrt(n). IncrementalSolver::solve() polishes
+  // to streaming_polish_grad_tol_rel instead (the staircase's own accuracy),
+  // starting from the previous map's rotations when they are better than the
+  // rounded Y (measured on M3500c's first 1500 poses, mostly not tight: 24%
+  // fewer streamed instructions, 1e-6 saves 17%); refine() to the former.
+  double polish_grad_tol_rel = 1e-9;
+  double streaming_polish_grad_tol_rel = 1e-4;
   // IncrementalSolver: keep the previous solve's fill-reducing elimination
   // order, with the nodes added since eliminated last (the old part of the
   // factor keeps its pattern), until the factorization's flops per graph
@@ -95,6 +104,9 @@ struct SolveStatistics {
   // The factorizations used a fresh AMD order (always in batch; incrementally
   // only when the reused order's fill grew, see reorder_fill_growth).
   bool reordered = false;
+  // Rounding Y did not reach the lower bound, so the map was polished
+  // locally on (QP) (to polish_grad_tol_rel, or its streaming value).
+  bool polished = false;
   double time_build = 0, time_init = 0, time_optimize = 0, time_certify = 0,
          time_recover = 0;  // seconds
 };
