@@ -55,6 +55,8 @@ bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journa
   const auto taken = Clock::now();
   UpdateRecord u;
   u.measurements = static_cast<std::int64_t>(records.size());
+  u.prepare_ms = prepare_ms_;
+  prepare_ms_ = 0;
 
   const bool collect = journal != nullptr || kept != nullptr;
   std::vector<std::string> durable;  // journal payloads of what the solver took
@@ -201,6 +203,19 @@ bool SolverWorker::refine() {
   return true;
 }
 
+bool SolverWorker::prepare() {
+  const auto t0 = Clock::now();
+  try {
+    const bool worked = solver_.prepare();
+    prepare_ms_ += ms_between(t0, Clock::now());
+    return worked;
+  } catch (const std::exception& e) {
+    prepare_ms_ += ms_between(t0, Clock::now());
+    log_.log_event("prepare_error", e.what());
+    return false;
+  }
+}
+
 void SolverWorker::run() {
   bool published_after_close = false;
   const auto idle = std::chrono::milliseconds(
@@ -227,6 +242,8 @@ void SolverWorker::run() {
         return;
       }
       if (closed && published) published_after_close = true;
+      // Idle after a map (nothing queued): the next solve's re-ordering now.
+      if (published && !closed && queue_.size() == 0 && !abandon_) prepare();
       continue;
     }
     if (closed) break;

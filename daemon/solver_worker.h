@@ -44,6 +44,12 @@ class SolverWorker {
   // is not refined yet and the graph has nothing unsolved. Returns true if a
   // map was published. Exposed for tests; run() calls it.
   bool refine();
+  // Does the next solve's start-up work now (IncrementalSolver::prepare: a
+  // due re-ordering) and reports its time in the next update's prepare_ms.
+  // run() calls it when the queue is empty after a map. A failure is logged
+  // (event "prepare_error") and leaves the work to the next solve. Returns
+  // true if there was work.
+  bool prepare();
   // Requests the loop to stop after the current solve (which always runs to
   // its end: a half-finished solve is never published), skipping what is
   // still queued. Thread-safe.
@@ -94,6 +100,7 @@ class SolverWorker {
   Journal* journal_ = nullptr;
   double refine_idle_s_ = -1;
   std::chrono::microseconds spin_after_update_{0};
+  double prepare_ms_ = 0;  // prepare() time not yet reported in an update record
   std::function<void(const std::string&)> on_fatal_;
 
   // Added to the solver but not yet connected to the graph, in arrival order

@@ -107,6 +107,7 @@ void UpdateLog::log_update(const UpdateRecord& u) {
       .num("wait_ms", u.wait_ms < 0 ? NAN : u.wait_ms)
       .num("apply_ms", u.apply_ms < 0 ? NAN : u.apply_ms)
       .num("solve_ms", u.solve_ms)
+      .num("prepare_ms", u.prepare_ms)
       .num("publish_ms", u.publish_ms < 0 ? NAN : u.publish_ms)
       .num("certify_ms", u.certify_ms)
       .integer("rank", u.rank)

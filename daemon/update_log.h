@@ -32,6 +32,10 @@ struct UpdateRecord {
   double apply_ms = -1;
   double publish_ms = -1;
   double solve_ms = 0;             // wall time of the solve
+  // Idle work since the previous update (IncrementalSolver::prepare: the
+  // re-ordering this solve would otherwise have started with); not in any
+  // latency unless a measurement arrived meanwhile (then in wait_ms).
+  double prepare_ms = 0;
   double certify_ms = 0;
   int rank = 0;
   int escalations = 0;

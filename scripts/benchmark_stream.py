@@ -44,7 +44,8 @@ def run_ours(build_dir, path):
     """One lock-step run: (per-step latencies ms, daemon update lines)."""
     with tempfile.TemporaryDirectory() as tmp:
         try:
-            paths = lcm_netns.run_lockstep(build_dir, path, tmp, timeout_s=60)
+            # No map recorder: the replayer is the map's only listener, as iSAM2 runs alone.
+            paths = lcm_netns.run_lockstep(build_dir, path, tmp, timeout_s=60, record_map=False)
         except lcm_netns.NetnsUnavailable as e:
             sys.exit(f"benchmark_stream: {e}")
         return [v for _, v in logs.step_latencies_ms(paths["latency"])], logs.daemon_updates(paths["log"])

@@ -3,7 +3,9 @@ namespace created and deleted here (DEVELOPERS.md, "Networking"): loopback only,
 multicast route on lo, ttl=0. Needs root and `ip netns`; NetnsUnavailable otherwise.
 
 run_lockstep() also starts record_last_map.py (with this Python) in the namespace, so the
-final map is the certified_map_t message itself, decoded later with the lcm-gen types.
+final map is the certified_map_t message itself, decoded later with the lcm-gen types
+(record_map=False leaves it out: benchmarks, where a second listener decoding every map
+in Python would compete with the daemon and the replayer for the two cores).
 """
 import os
 import shutil
@@ -80,16 +82,17 @@ def _stop(proc, what, timeout=30):
         raise RuntimeError(f"{what} did not exit within {timeout} s of SIGINT") from None
 
 
-def run_lockstep(build_dir, dataset, outdir, timeout_s=30, quiet=True):
+def run_lockstep(build_dir, dataset, outdir, timeout_s=30, quiet=True, record_map=True):
     """Streams `dataset` to a fresh cplslamd in lock-step, one measurement_batch_t per
     step (so the daemon solves once per pose, as iSAM2 updates once). Writes into outdir:
     cplslamd.jsonl (daemon log), latency.jsonl (replayer), map.g2o (--final-map),
-    map.lcmlog (the last certified_map_t), *.stderr. Returns outdir's paths as a dict."""
+    map.lcmlog (the last certified_map_t, if record_map), *.stderr. Returns outdir's paths
+    as a dict."""
     return run_stream(build_dir, dataset, outdir, ["--lockstep", "--batch", "1", "--timeout", str(timeout_s)],
-                      quiet=quiet)
+                      quiet=quiet, record_map=record_map)
 
 
-def run_stream(build_dir, dataset, outdir, replay_args, quiet=True):
+def run_stream(build_dir, dataset, outdir, replay_args, quiet=True, record_map=True):
     """As run_lockstep, with the replayer's pacing given by `replay_args` (e.g.
     ["--rate", "100"], or [] for as fast as possible). Also samples the daemon's
     peak resident memory (paths["daemon_peak_rss_mb"]) and counts the datagrams the
@@ -108,12 +111,14 @@ def run_stream(build_dir, dataset, outdir, replay_args, quiet=True):
             os.remove(p)
     with PrivateNetns() as ns, open(os.path.join(outdir, "cplslamd.stderr"), "w") as derr, \
             open(os.path.join(outdir, "recorder.stderr"), "w") as rerr:
-        recorder = subprocess.Popen(ns.exec_prefix() + [sys.executable, os.path.join(SCRIPTS, "record_last_map.py"),
-                                    "--lcm-url", URL, "--output", paths["map_log"]],
-                                    stdout=subprocess.PIPE, stderr=rerr, text=True)
+        recorder = None
+        if record_map:
+            recorder = subprocess.Popen(ns.exec_prefix() + [sys.executable, os.path.join(SCRIPTS, "record_last_map.py"),
+                                        "--lcm-url", URL, "--output", paths["map_log"]],
+                                        stdout=subprocess.PIPE, stderr=rerr, text=True)
         daemon_proc = None
         try:
-            if recorder.stdout.readline().strip() != "ready":
+            if recorder is not None and recorder.stdout.readline().strip() != "ready":
                 raise RuntimeError(f"record_last_map.py did not start, see {rerr.name}")
             daemon_proc = subprocess.Popen(ns.exec_prefix() + [daemon, "--lcm-url", URL, "--log", paths["log"],
                                            "--status-period", "0.5"], stderr=derr)
@@ -138,9 +143,10 @@ def run_stream(build_dir, dataset, outdir, replay_args, quiet=True):
                 raise RuntimeError(f"cplslam-replay exited with {r.returncode}:\n{r.stdout}")
             if _stop(daemon_proc, "cplslamd") != 0:
                 raise RuntimeError(f"cplslamd exited with an error, see {derr.name}")
-            time.sleep(0.2)  # the daemon's final map is in flight
-            if _stop(recorder, "record_last_map.py") != 0:
-                raise RuntimeError(f"no map recorded, see {rerr.name}")
+            if recorder is not None:
+                time.sleep(0.2)  # the daemon's final map is in flight
+                if _stop(recorder, "record_last_map.py") != 0:
+                    raise RuntimeError(f"no map recorded, see {rerr.name}")
         finally:
             for p in (daemon_proc, recorder):
                 if p is not None and p.poll() is None:

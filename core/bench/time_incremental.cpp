@@ -7,7 +7,9 @@
 //        CPLSLAM_STREAM_TOL=x for streaming_grad_tol_rel, CPLSLAM_REORDER=x for
 //        reorder_fill_growth, CPLSLAM_SHIFTED_PRECON=0|1, CPLSLAM_UPDATE_RATIO=x, CPLSLAM_SLEEP_US=us idle
 //        before each step, as between lock-step updates, CPLSLAM_SPIN_US=us polling
-//        before each step, as cplslamd --spin-us; final F is after refine())
+//        before each step, as cplslamd --spin-us, CPLSLAM_ETA_REL=x, CPLSLAM_STREAM_POLISH_TOL=x,
+//        CPLSLAM_PREPARE=0 not to call prepare() after each step as cplslamd does when
+//        idle; final F is after refine())
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -66,6 +68,9 @@ int main(int argc, char** argv) {
     double t_build = 0, t_opt = 0, t_cert = 0, t_rec = 0, rtr = 0;
     const auto t_start = std::chrono::steady_clock::now();
     const int spin_us = std::getenv("CPLSLAM_SPIN_US") != nullptr ? std::atoi(std::getenv("CPLSLAM_SPIN_US")) : 0;
+    const bool prepare = std::getenv("CPLSLAM_PREPARE") == nullptr || std::atoi(std::getenv("CPLSLAM_PREPARE")) != 0;
+    int prepared = 0;
+    double t_prepare = 0;
     const int sleep_us = std::getenv("CPLSLAM_SLEEP_US") != nullptr ? std::atoi(std::getenv("CPLSLAM_SLEEP_US")) : 0;
     for (std::size_t k = 0; k < g.num_poses(); ++k) {
       if (sleep_us > 0) std::this_thread::sleep_for(std::chrono::microseconds(sleep_us));
@@ -79,6 +84,13 @@ int main(int argc, char** argv) {
       if (inc.num_unsolved() == 0) continue;
       const cplslam::Solution& s = inc.solve();
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      if (prepare) {  // as cplslamd does once its queue is empty: timed apart from the step
+        const auto tp = std::chrono::steady_clock::now();
+        if (inc.prepare()) {
+          ++prepared;
+          t_prepare += std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+        }
+      }
       if (dump != nullptr && !s.stats.trivial_extension)
         std::fprintf(dump, "%zu %.3f %d %d %d %.3f %.3f %.3f %.3f %d %d %d\n", k, ms.back(), s.stats.rtr_iterations,
                      s.stats.tcg_iterations, s.stats.rank_escalations, 1e3 * s.stats.time_build,
@@ -119,6 +131,9 @@ int main(int argc, char** argv) {
                 1e3 * t_build / solves, 1e3 * t_opt / solves, rtr / solves, 1e3 * t_cert / solves,
                 1e3 * t_rec / solves, 100.0 * reordered / solves, 100.0 * shifted / solves, 100.0 * updated / solves, std::abs(streamed_f - batch) / std::abs(batch),
                 refine_ms);
+    if (prepared > 0)
+      std::printf("    prepare() between steps (not in the step times): %d times, %.2f ms each\n", prepared,
+                  1e3 * t_prepare / prepared);
     std::fflush(stdout);
   }
   return 0;

@@ -184,6 +184,20 @@ const Solution& IncrementalSolver::refine() {
   return sol;
 }
 
+bool IncrementalSolver::prepare() {
+  if (!warm_->reorder || warm_->problem == nullptr || options_.reorder_fill_growth <= 0) return false;
+  const NodeOrder order = amd_node_order(graph_);
+  update_problem_matrices(graph_, &order, warm_->problem.get());
+  warm_->fill_at_amd = warm_->problem->augmented_symbolic.flops / graph_entries();
+  warm_->reorder = false;
+  return true;
+}
+
+double IncrementalSolver::graph_entries() const {
+  return static_cast<double>(graph_.num_poses() + graph_.num_landmarks() + graph_.pose_measurements().size() +
+                             graph_.landmark_measurements().size());
+}
+
 const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   const Eigen::Index n = static_cast<Eigen::Index>(graph_.num_poses());
   SolveInternals internals;
@@ -225,10 +239,7 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   sol.stats.updated_preconditioner = internals.used_updated_preconditioner;
   warm_->certified = std::move(internals.certified);
   // Factorization cost per graph entry: re-order with AMD once it has grown.
-  const double entries = static_cast<double>(graph_.num_poses() + graph_.num_landmarks() +
-                                             graph_.pose_measurements().size() +
-                                             graph_.landmark_measurements().size());
-  const double fill = internals.augmented_factor_flops / entries;
+  const double fill = internals.augmented_factor_flops / graph_entries();
   if (hints.node_order == nullptr) warm_->fill_at_amd = fill;
   warm_->reorder = fill > (1 + options.reorder_fill_growth) * warm_->fill_at_amd;
   warm_->problem = std::move(internals.problem);

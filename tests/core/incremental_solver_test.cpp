@@ -113,10 +113,13 @@ TEST(IncrementalSolver, LeafPosesAndFirstSightingsExtendTheCertifiedOptimumWitho
 // Non-trivial solves of a pose-by-pose stream, and how they were set up.
 struct StreamCounts {
   int solves = 0, reordered = 0, shifted = 0, certified = 0;
+  int prepared = 0;  // prepare() calls that re-ordered
   double refined_objective = 0;
 };
-StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& options) {
+// With `prepare`, prepare() runs after every solve, as cplslamd does when idle.
+StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& options, bool prepare = false) {
   IncrementalSolver inc(options);
+  EXPECT_FALSE(inc.prepare());  // nothing solved, nothing to re-order
   StreamCounts c;
   for (const Step& step : online_steps(g)) {
     for (const auto& m : step.poses) inc.add(m);
@@ -128,6 +131,15 @@ StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& optio
     c.reordered += s.stats.reordered ? 1 : 0;
     c.shifted += s.stats.shifted_preconditioner ? 1 : 0;
     c.certified += s.certificate.certified ? 1 : 0;
+    if (prepare) {
+      const double f = s.certificate.objective;
+      if (inc.prepare()) {
+        ++c.prepared;
+        EXPECT_FALSE(inc.prepare());  // done: until the next solve's fill grows
+      }
+      EXPECT_EQ(&inc.solution(), &s);
+      EXPECT_EQ(inc.solution().certificate.objective, f);
+    }
   }
   c.refined_objective = inc.refine().certificate.objective;
   return c;
@@ -146,6 +158,18 @@ TEST(IncrementalSolver, ReusesTheEliminationOrderUntilItsFillGrows) {
   const StreamCounts fresh = stream_counts(s.graph, always);
   EXPECT_EQ(fresh.reordered, fresh.solves);
   EXPECT_NEAR(fresh.refined_objective, batch, 1e-8 * batch);
+}
+
+TEST(IncrementalSolver, PrepareReordersWhileIdleSoThatNoLaterSolveHasTo) {
+  const auto s = testing::square_loops(20, 4, 0.05, 0.02, true);
+  const double batch = solve(s.graph).certificate.objective;
+  const StreamCounts inline_amd = stream_counts(s.graph, SolverOptions{});
+  ASSERT_GE(inline_amd.reordered, 2) << "the stream never re-orders after its first solve";
+  const StreamCounts idle_amd = stream_counts(s.graph, SolverOptions{}, true);
+  EXPECT_GE(idle_amd.prepared, 1);
+  EXPECT_EQ(idle_amd.reordered, 1);  // the first solve orders; prepare() all the later ones
+  EXPECT_EQ(idle_amd.certified, idle_amd.solves);
+  EXPECT_NEAR(idle_amd.refined_objective, batch, 1e-8 * batch);
 }
 
 TEST(IncrementalSolver, PreconditionsWithThePreviousCertifiedShiftAndEndsAtTheSameOptimum) {

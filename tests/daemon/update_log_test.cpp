@@ -41,6 +41,7 @@ TEST(UpdateLog, UpdateLineHasEveryField) {
   u.apply_ms = 0.0625;
   u.solve_ms = 0.75;
   u.publish_ms = 0.3125;
+  u.prepare_ms = 0.5;
   u.certify_ms = 0.25;
   u.rank = 2;
   u.escalations = 1;
@@ -56,7 +57,7 @@ TEST(UpdateLog, UpdateLineHasEveryField) {
        {"\"event\":\"update\"", "\"map_seq\":3", "\"n_poses\":10", "\"n_landmarks\":2", "\"m\":14",
         "\"measurements\":4", "\"queue_depth\":1", "\"latency_newest_ms\":1.25",
         "\"latency_oldest_ms\":2.5", "\"wait_ms\":0.125", "\"apply_ms\":0.0625",
-        "\"solve_ms\":0.75", "\"publish_ms\":0.3125", "\"certify_ms\":0.25", "\"rank\":2",
+        "\"solve_ms\":0.75", "\"publish_ms\":0.3125", "\"prepare_ms\":0.5", "\"certify_ms\":0.25", "\"rank\":2",
         "\"escalations\":1", "\"certified\":true", "\"trivial\":false", "\"objective\":12.5",
         "\"relative_gap\":1.0000000000000001e-09", "\"utime\":"}) {
     EXPECT_NE(line.find(field), std::string::npos) << field << " missing in " << line;

@@ -56,6 +56,13 @@ class IncrementalSolver {
   // of an uncertified one not). Throws EmptyGraphError before the first solve().
   const Solution& refine();
   bool is_refined() const { return refined_; }
+  // Does now the work the next solve() would otherwise start with: once the
+  // kept elimination order's fill has grown (SolverOptions::
+  // reorder_fill_growth), a fresh AMD order, the kept matrices moved into it
+  // and their symbolic analyses. Call it when idle (cplslamd does once the
+  // queue is empty after a map); returns whether there was such work. The
+  // solution, and what the next solve() returns, are unchanged by it.
+  bool prepare();
   const Solution& solution() const { return *solution_; }
   const MeasurementGraph& graph() const { return graph_; }
 
@@ -67,6 +74,7 @@ class IncrementalSolver {
   void extend_trivially();
   void extend_rotations();  // WarmStart::rotations to every pose of the graph
   void record_solved_sizes();
+  double graph_entries() const;  // poses + landmarks + measurements: what fill is measured per
   // Runs the staircase on the whole graph from the previous Y (extended to new
   // poses) with `options`, and keeps its solution and final Y.
   const Solution& solve_warm(const SolverOptions& options);

@@ -202,4 +202,43 @@ TEST_F(SolverWorkerTest, RunRefinesWhenTheStreamPauses) {
 }
 
 }  // namespace
+TEST_F(SolverWorkerTest, RunPreparesTheNextSolveWhileIdleAndLogsItsTime) {
+  // Every growth of the fill makes a re-ordering due (reorder_fill_growth ~ 0):
+  // run() does it once the queue is empty after a map, and the next update's
+  // line reports that idle time as prepare_ms.
+  SolverOptions options;
+  options.reorder_fill_growth = 1e-12;
+  MeasurementQueue queue;
+  std::mutex mutex;
+  std::vector<certified_map_t> out;
+  SolverWorker w(options, queue, stats_, log_, [&](const certified_map_t& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    out.push_back(m);
+  });
+  std::thread t([&] { w.run(); });
+  const auto stream = testing::circle_stream(5, 30, 0);
+  for (const auto& p : stream.poses) {  // lock-step: the next one after the map that has this one
+    const MeasurementRecord r = record(p);
+    queue.push(r);
+    const auto deadline = Clock::now() + std::chrono::seconds(20);
+    auto included = [&] {
+      std::lock_guard<std::mutex> lock(mutex);
+      return !out.empty() && out.back().newest_sequence >= r.sequence;
+    };
+    while (!included() && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    ASSERT_TRUE(included()) << "no map for sequence " << r.sequence;
+  }
+  queue.close();
+  t.join();
+  int prepared = 0;
+  std::istringstream lines(log_text_.str());
+  for (std::string line; std::getline(lines, line);) {
+    const auto at = line.find("\"prepare_ms\":");
+    if (at != std::string::npos && std::stod(line.substr(at + 13)) > 0) ++prepared;
+  }
+  EXPECT_GE(prepared, 1) << log_text_.str();
+  EXPECT_TRUE(out.back().certified);
+  EXPECT_EQ(out.back().num_poses, 30);
+}
+
 }  // namespace cplslam::daemon
