@@ -24,8 +24,7 @@ struct IncrementalSolver::WarmStart {
   std::vector<Complex> rel;
   std::vector<Pose2> rel_pose;  // the full relative pose parent -> this one
   // Graph size at the last solve.
-  std::size_t solved_poses = 0, solved_landmarks = 0;
-  std::size_t solved_pose_meas = 0, solved_landmark_meas = 0;
+  GraphPrefix solved;
   double gap_resolution = 0;
   // The matrices of the last solve (of its first problem->num_poses poses and
   // num_landmarks landmarks: compact indices grow by appearance), in its
@@ -61,6 +60,8 @@ bool IncrementalSolver::try_apply(const Pending& item) {
     const bool has_from = graph_.pose_index(pm->from).has_value();
     const bool has_to = graph_.pose_index(pm->to).has_value();
     const bool empty = graph_.num_poses() == 0;
+    // Only a measurement that touches the graph joins it: the graph stays
+    // connected (solve_warm tells solve_from so, SolveHints::connected).
     if (!empty && !has_from && !has_to) return false;
     graph_.add_pose_measurement(*pm);
     const Complex zt = std::polar(1.0, pm->dtheta);
@@ -109,10 +110,10 @@ bool IncrementalSolver::update_is_trivial() const {
   // Every new pose came with the one measurement that introduced it (a
   // forest hanging off the solved graph) and every new landmark measurement
   // is the only sighting of a new landmark.
-  const std::size_t new_poses = graph_.num_poses() - warm_->solved_poses;
-  const std::size_t new_pose_meas = graph_.pose_measurements().size() - warm_->solved_pose_meas;
-  const std::size_t new_landmarks = graph_.num_landmarks() - warm_->solved_landmarks;
-  const std::size_t new_landmark_meas = graph_.landmark_measurements().size() - warm_->solved_landmark_meas;
+  const std::size_t new_poses = graph_.num_poses() - warm_->solved.num_poses;
+  const std::size_t new_pose_meas = graph_.pose_measurements().size() - warm_->solved.num_pose_measurements;
+  const std::size_t new_landmarks = graph_.num_landmarks() - warm_->solved.num_landmarks;
+  const std::size_t new_landmark_meas = graph_.landmark_measurements().size() - warm_->solved.num_landmark_measurements;
   return new_poses == new_pose_meas && new_landmarks == new_landmark_meas;
 }
 
@@ -126,7 +127,7 @@ void IncrementalSolver::extend_trivially() {
   }
   // A first sighting places its landmark exactly: s = z_i s~ + c_i.
   const auto& lm = graph_.landmark_measurements();
-  for (std::size_t e = warm_->solved_landmark_meas; e < lm.size(); ++e) {
+  for (std::size_t e = warm_->solved.num_landmark_measurements; e < lm.size(); ++e) {
     const std::size_t l = *graph_.landmark_index(lm[e].landmark);
     if (l >= sol.landmarks.size()) sol.landmarks.resize(l + 1);
     sol.landmarks[l] = sol.poses[*graph_.pose_index(lm[e].pose)].transform({lm[e].dx, lm[e].dy});
@@ -161,15 +162,19 @@ const Solution& IncrementalSolver::solve() {
       return *solution_;
     }
   }
-  // The looser tolerance only after a certified solution: a warm start near
-  // a proved optimum is where the certificate passes at once. After an
+  // The looser tolerance and the more accurate inner solves only after a
+  // certified solution: a warm start near a proved optimum is where the
+  // certificate passes at once and the preconditioner (that solve's S + eta I)
+  // is nearly the Hessian's inverse. After an
   // uncertified one (a relaxation that is not tight, a saddle) the staircase
   // needs accurate multipliers anyway (measured on M3500c's non-tight first
   // half: 9 rank escalations and 1.8x the certification time otherwise).
   SolverOptions streaming = options_;
   streaming.polish_grad_tol_rel = std::max(options_.polish_grad_tol_rel, options_.streaming_polish_grad_tol_rel);
-  if (solution_ && solution_->certificate.certified)
+  if (solution_ && solution_->certificate.certified) {
     streaming.grad_tol_rel = std::max(options_.grad_tol_rel, options_.streaming_grad_tol_rel);
+    streaming.tcg_kappa = options_.streaming_tcg_kappa;
+  }
   const Solution& sol = solve_warm(streaming);
   refined_ = streaming.grad_tol_rel <= options_.grad_tol_rel &&
              (!sol.stats.polished || streaming.polish_grad_tol_rel <= options_.polish_grad_tol_rel);
@@ -217,6 +222,7 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   // Only the new measurements are assembled into the kept matrices (with the
   // extended order; anew with AMD's).
   hints.problem = warm_->problem;
+  hints.connected = true;  // see try_apply
   // Precondition with the last certified solve's S + eta I (plus what is new).
   if (warm_->certified.shift.size() > 0) hints.previous = &warm_->certified;
   Eigen::MatrixXcd y;
@@ -271,10 +277,7 @@ void IncrementalSolver::extend_rotations() {
 }
 
 void IncrementalSolver::record_solved_sizes() {
-  warm_->solved_poses = graph_.num_poses();
-  warm_->solved_landmarks = graph_.num_landmarks();
-  warm_->solved_pose_meas = graph_.pose_measurements().size();
-  warm_->solved_landmark_meas = graph_.landmark_measurements().size();
+  warm_->solved = GraphPrefix::of(graph_);
   unsolved_ = 0;
 }
 

@@ -110,10 +110,7 @@ class Terms {
 
 // Whether `p` was assembled for a prefix of `graph` (as far as sizes tell).
 bool is_prefix(const ProblemMatrices& p, const MeasurementGraph& graph) {
-  return p.num_poses >= 1 && p.num_poses <= graph.num_poses() && p.num_landmarks <= graph.num_landmarks() &&
-         p.num_pose_measurements <= graph.pose_measurements().size() &&
-         p.num_landmark_measurements <= graph.landmark_measurements().size() &&
-         p.node_order.size() == p.num_poses + p.num_landmarks;
+  return p.is_prefix_of(graph) && p.node_order.size() == p.num_poses + p.num_landmarks;
 }
 
 // Whether `order` lists p's nodes first, in p's order.

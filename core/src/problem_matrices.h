@@ -16,6 +16,7 @@
 #include "cholesky_symbolic.h"
 #include "cplslam/measurement_graph.h"
 #include "fill_ordering.h"
+#include "graph_prefix.h"
 
 namespace cplslam {
 
@@ -29,12 +30,9 @@ using ComplexSparse = Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor,
 // the order only grows (new nodes last, the incremental solver) the old
 // variables keep their rows, and update_problem_matrices() copies the old
 // entries and assembles only the new measurements' terms.
-struct ProblemMatrices {
-  std::size_t num_poses = 0;      // n
-  std::size_t num_landmarks = 0;  // n'
-  std::size_t num_beta = 0;       // N = n' + n - 1
-  // The graph's measurements assembled: the first so many of each kind.
-  std::size_t num_pose_measurements = 0, num_landmark_measurements = 0;
+// The GraphPrefix fields say which graph (prefix) was assembled.
+struct ProblemMatrices : GraphPrefix {
+  std::size_t num_beta = 0;  // N = n' + n - 1
 
   NodeOrder node_order;     // elimination order of the graph's nodes
   FillOrderings orderings;  // for Lambda's and the augmented factorization, from node_order

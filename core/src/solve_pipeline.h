@@ -46,6 +46,10 @@ struct SolveHints {
   // extended): where rounding does not reach the bound, the polish on (QP)
   // starts from them if their F is lower than the rounded solution's.
   const Eigen::VectorXcd* rotations = nullptr;
+  // The graph is connected by construction (IncrementalSolver applies a
+  // measurement only once it touches the graph): skip the O(n + m)
+  // component search of MeasurementGraph::check_solvable.
+  bool connected = false;
 };
 
 // Relative gap as reported everywhere: (F - bound) / max(F, resolution).

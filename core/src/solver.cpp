@@ -35,7 +35,7 @@ Solution solve(const MeasurementGraph& graph, const SolverOptions& options) {
 
 Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options, const SolveHints& hints,
                     SolveInternals* internals) {
-  graph.check_solvable();
+  if (!hints.connected || graph.num_poses() == 0) graph.check_solvable();
   Solution sol;
   auto t0 = std::chrono::steady_clock::now();
   std::shared_ptr<ProblemMatrices> kept = hints.problem != nullptr ? hints.problem : std::make_shared<ProblemMatrices>();
@@ -91,6 +91,7 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   so.grad_tol_rel = options.grad_tol_rel;
   so.trust_region.max_iterations = options.max_rtr_iterations;
   so.trust_region.max_inner_iterations = options.max_tcg_iterations;
+  so.trust_region.kappa = options.tcg_kappa;
   const StaircaseResult st = riemannian_staircase(m, *precon, checker, y0, so);
   sol.stats.time_optimize = st.time_optimize;
   sol.stats.time_certify = st.time_certify;
@@ -180,12 +181,8 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
     if (st.certified) {
       // The staircase stops right after the factorization that proved
       // S + eta I > 0; polishing may have re-factored for the preconditioner.
-      internals->certified = CertifiedFactor{st.eta - st.lambda.array(),
-                                             augmented->owned_by(&checker) ? augmented : nullptr,
-                                             graph.num_poses(),
-                                             graph.num_landmarks(),
-                                             graph.pose_measurements().size(),
-                                             graph.landmark_measurements().size()};
+      internals->certified = CertifiedFactor{GraphPrefix::of(graph), st.eta - st.lambda.array(),
+                                             augmented->owned_by(&checker) ? augmented : nullptr};
     }
   }
   return sol;

@@ -84,10 +84,7 @@ std::vector<Residual> new_residuals(const CertifiedFactor& base, const Measureme
 
 bool is_prefix(const CertifiedFactor& base, const MeasurementGraph& graph) {
   // (the sparse forward solves need a simplicial factor)
-  return base.system != nullptr && base.system->is_simplicial() && base.num_poses >= 1 && base.num_poses <= graph.num_poses() &&
-         base.num_landmarks <= graph.num_landmarks() &&
-         base.num_pose_measurements <= graph.pose_measurements().size() &&
-         base.num_landmark_measurements <= graph.landmark_measurements().size() &&
+  return base.system != nullptr && base.system->is_simplicial() && base.is_prefix_of(graph) &&
          base.system->num_poses() == base.num_poses && base.system->num_landmarks() == base.num_landmarks;
 }
 

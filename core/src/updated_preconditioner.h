@@ -39,12 +39,11 @@ namespace cplslam {
 // What a certified solve leaves for the next one: its shift eta - lambda
 // (S + eta I > 0 was proved), the positive definite factorization of
 // K(eta - lambda) that proved it (null if the factor was reused for
-// something else afterwards), and the prefix of the graph they describe.
-struct CertifiedFactor {
+// something else afterwards), and the prefix of the graph they describe
+// (GraphPrefix).
+struct CertifiedFactor : GraphPrefix {
   Eigen::VectorXd shift;
   std::shared_ptr<const AugmentedSystem> system;
-  std::size_t num_poses = 0, num_landmarks = 0;
-  std::size_t num_pose_measurements = 0, num_landmark_measurements = 0;
 };
 
 // When updating is cheaper than factoring. Each residual touching an old

@@ -43,8 +43,7 @@ Base factor_prefix(const MeasurementGraph& prefix) {
   b.problem = build_problem_matrices(prefix);
   b.system = std::make_shared<AugmentedSystem>(b.problem);
   EXPECT_TRUE(b.system->factorize(b.shift, &b));
-  b.factor = CertifiedFactor{b.shift, b.system, prefix.num_poses(), prefix.num_landmarks(),
-                             prefix.pose_measurements().size(), prefix.landmark_measurements().size()};
+  b.factor = CertifiedFactor{GraphPrefix::of(prefix), b.shift, b.system};
   return b;
 }
 

@@ -49,6 +49,17 @@ struct SolverOptions {
   // rounded Y (measured on M3500c's first 1500 poses, mostly not tight: 24%
   // fewer streamed instructions, 1e-6 saves 17%); refine() to the former.
   double polish_grad_tol_rel = 1e-9;
+  // Truncated CG stops at residual ||r0|| min(||r0||, tcg_kappa) (or at half
+  // the trust region's tolerance). IncrementalSolver::solve() uses
+  // streaming_tcg_kappa after a certified map: warm-started there, the
+  // preconditioner is nearly the Hessian's inverse, so solving the model
+  // accurately costs a few inner iterations and saves outer ones (measured,
+  // streamed instructions: intel -4.3%, M3500 -0.6%, M3500c +1.3%, CSAIL
+  // +0.4%, FR079 +0.2%; 1e-9 instead: intel -3.1%, CSAIL +3%). After an
+  // uncertified map it does not pay: on every solve of M3500c's first 1500
+  // poses, +57%.
+  double tcg_kappa = 0.1;
+  double streaming_tcg_kappa = 1e-3;
   double streaming_polish_grad_tol_rel = 1e-4;
   // IncrementalSolver: keep the previous solve's fill-reducing elimination
   // order, with the nodes added since eliminated last (the old part of the
