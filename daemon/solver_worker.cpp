@@ -248,7 +248,7 @@ void SolverWorker::run() {
     }
     if (closed) break;
     // Nothing arrived for the idle period: refine the last map.
-    if (refine_due && !abandon_) refine();
+    if (refine_due && !abandon_ && refine() && queue_.size() == 0) prepare();
   }
   if (!abandon_ && refine()) published_after_close = true;
   if (!published_after_close && last_map_) {

@@ -27,12 +27,17 @@ class Terms {
     augmented_.reserve(6 * pose_measurements + 4 * landmark_measurements);
   }
 
-  // A structural zero on z_k's diagonal, so that every rotation's diagonal
-  // entry exists (AugmentedMatrix::set_shift writes it).
-  void add_rotation_diagonal(std::size_t k) {
+  // Structural zeros for a new pose k: on z_k's diagonal, so that every
+  // rotation's diagonal entry exists (AugmentedMatrix::set_shift writes it),
+  // and at Theta(c_k, z_k), which a measurement from k fills. Without the
+  // latter the first such measurement (the next pose's odometry) grows an old
+  // column of K and the incremental symbolic analysis must start over (it
+  // did on all but one of M3500's streamed solves).
+  void add_pose_structure(std::size_t k) {
     q_.emplace_back(k, k, 0.0);
     const SpIndex r = rotation(k);
     augmented_.emplace_back(r, r, 0.0);
+    add_theta(pose_beta(k), k, 0.0);
   }
 
   // tau |c_j - c_i - z_i c~|^2 + kappa |z_j - z_i z~|^2.
@@ -236,7 +241,7 @@ bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* nod
   }
 
   Terms terms(p, pm.size() - old.num_pose_measurements, lm.size() - old.num_landmark_measurements);
-  for (std::size_t k = old.num_poses; k < n; ++k) terms.add_rotation_diagonal(k);
+  for (std::size_t k = old.num_poses; k < n; ++k) terms.add_pose_structure(k);
   for (std::size_t e = old.num_pose_measurements; e < pm.size(); ++e)
     terms.add(pm[e], *graph.pose_index(pm[e].from), *graph.pose_index(pm[e].to));
   for (std::size_t e = old.num_landmark_measurements; e < lm.size(); ++e)
@@ -254,6 +259,10 @@ bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* nod
   p.lambda_symbolic = analysis_of(p.lambda_upper, extend ? old.lambda_symbolic : none, lambda_unchanged);
   p.augmented_symbolic =
       analysis_of(p.augmented_upper, extend ? old.augmented_symbolic : none, augmented_unchanged);
+  p.symbolic_extended = extend && old.lambda_symbolic.size() > 0 &&
+                        static_cast<SpIndex>(old.lambda_symbolic.size()) <= lambda_unchanged &&
+                        old.augmented_symbolic.size() > 0 &&
+                        static_cast<SpIndex>(old.augmented_symbolic.size()) <= augmented_unchanged;
 
   double scale = 0;
   auto diagonal_max = [&scale](const auto& m) {
@@ -283,6 +292,7 @@ bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* nod
   std::swap(problem->lambda_symbolic, p.lambda_symbolic);
   std::swap(problem->augmented_symbolic, p.augmented_symbolic);
   problem->scale = p.scale;
+  problem->symbolic_extended = p.symbolic_extended;
   return reuse;
 }
 
@@ -293,7 +303,7 @@ AugmentedMatrix::AugmentedMatrix(const ProblemMatrices& p)
   z_diagonal_positions_.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     // Upper triangle, sorted: the diagonal is the last entry of its column
-    // (every rotation has one, see Terms::add_rotation_diagonal).
+    // (every rotation has one, see Terms::add_pose_structure).
     const SpIndex col = rotation_row(k);
     const SpIndex at = upper_.outerIndexPtr()[col + 1] - 1;
     if (upper_.innerIndexPtr()[at] != col) throw std::logic_error("AugmentedMatrix: a rotation has no diagonal entry");

@@ -47,6 +47,10 @@ struct ProblemMatrices : GraphPrefix {
   // column counts), extended rather than redone as the graph grows.
   CholeskySymbolic lambda_symbolic, augmented_symbolic;
   double scale = 1;               // largest diagonal entry of Gamma~, for tolerances
+  // The last update kept both symbolic analyses and traced only the new
+  // variables' rows (the old columns kept their pattern), instead of
+  // analyzing afresh.
+  bool symbolic_extended = false;
 
   // Row of beta (before P) holding landmark l / pose k's translation (k >= 1).
   std::size_t landmark_row(std::size_t l) const { return l; }

@@ -52,7 +52,9 @@ struct CertifiedFactor : GraphPrefix {
 // instructions per flop of a factorization; the dense Schur complement grows
 // as the new variables squared.
 struct UpdateLimits {
-  std::size_t max_residuals = 8;
+  // (8 instead of 32: M3500's streamed solves 98.3% updated instead of 99.9%,
+  // +0.5% instructions)
+  std::size_t max_residuals = 32;
   std::size_t max_new_variables = 64;
   // p nnz(L) must stay below this times the factorization's flops
   // (SolverOptions::preconditioner_update_ratio).

@@ -82,6 +82,24 @@ TEST(ProblemMatrices, GrowingByNewMeasurementsEqualsAssemblingTheGrownGraph) {
   EXPECT_GT(kept.num_landmarks, 0u);
 }
 
+TEST(ProblemMatrices, AnOnlineStreamOnlyEverExtendsTheSymbolicAnalyses) {
+  // Pose by pose, each step's measurements all touch its new pose (placed
+  // last), so no old column of Lambda or K grows: not even the first
+  // measurement from a pose, whose Theta(c_k, z_k) entry exists from the
+  // start (a structural zero).
+  const auto s = testing::square_loops(12, 3, 0.05, 0.02, true);
+  ProblemMatrices kept = build_problem_matrices(online_prefix(s.graph, 5));
+  EXPECT_FALSE(kept.symbolic_extended);  // nothing to extend
+  for (std::size_t last = 6; last < 36; ++last) {
+    const MeasurementGraph g = online_prefix(s.graph, last);
+    const NodeOrder order = extended(kept.node_order, kept, g);
+    ASSERT_TRUE(update_problem_matrices(g, &order, &kept)) << last;
+    EXPECT_TRUE(kept.symbolic_extended) << "step " << last;
+    expect_same(kept, build_problem_matrices(g, &order));
+  }
+  EXPECT_GT(kept.num_landmarks, 0u);
+}
+
 TEST(ProblemMatrices, AMeasurementBetweenOldPosesIsAddedToTheKeptColumns) {
   const auto s = testing::square_loops(10, 2, 0.05, 0.02, true);
   MeasurementGraph g = online_prefix(s.graph, 19);
@@ -98,6 +116,7 @@ TEST(ProblemMatrices, AMeasurementBetweenOldPosesIsAddedToTheKeptColumns) {
   const NodeOrder order = kept.node_order;
   const std::size_t before = static_cast<std::size_t>(kept.augmented_upper.nonZeros());
   EXPECT_TRUE(update_problem_matrices(g, &order, &kept));
+  EXPECT_FALSE(kept.symbolic_extended);  // old columns grew: analyzed afresh
   EXPECT_GT(static_cast<std::size_t>(kept.augmented_upper.nonZeros()), before);
   expect_same(kept, build_problem_matrices(g, &order));
 }
