@@ -181,15 +181,16 @@ SpIndex add_terms(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& o
   return add_compressed(old, added, out);
 }
 
-// The symbolic analysis of `upper`: `kept` extended if upper's leading
-// `unchanged` columns have kept's pattern and kept covers no more, else anew.
+// The symbolic analysis of `upper` into *out: `kept` extended if upper's
+// leading `unchanged` columns have kept's pattern and kept covers no more
+// (then returns true), else anew.
 template <typename Scalar>
-CholeskySymbolic analysis_of(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& upper,
-                             const CholeskySymbolic& kept, SpIndex unchanged) {
-  CholeskySymbolic s;
-  if (kept.size() > 0 && static_cast<SpIndex>(kept.size()) <= unchanged) s = kept;
-  extend_symbolic(upper, &s);
-  return s;
+bool analysis_of(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& upper, const CholeskySymbolic& kept,
+                 SpIndex unchanged, CholeskySymbolic* out) {
+  const bool extended = kept.size() > 0 && static_cast<SpIndex>(kept.size()) <= unchanged;
+  *out = extended ? kept : CholeskySymbolic{};
+  extend_symbolic(upper, out);
+  return extended;
 }
 
 }  // namespace
@@ -256,13 +257,11 @@ bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* nod
   // their rows and pattern (a new pose's measurements to old ones, not a
   // late loop closure between two old poses).
   const CholeskySymbolic none;
-  p.lambda_symbolic = analysis_of(p.lambda_upper, extend ? old.lambda_symbolic : none, lambda_unchanged);
-  p.augmented_symbolic =
-      analysis_of(p.augmented_upper, extend ? old.augmented_symbolic : none, augmented_unchanged);
-  p.symbolic_extended = extend && old.lambda_symbolic.size() > 0 &&
-                        static_cast<SpIndex>(old.lambda_symbolic.size()) <= lambda_unchanged &&
-                        old.augmented_symbolic.size() > 0 &&
-                        static_cast<SpIndex>(old.augmented_symbolic.size()) <= augmented_unchanged;
+  const bool lambda_extended =
+      analysis_of(p.lambda_upper, extend ? old.lambda_symbolic : none, lambda_unchanged, &p.lambda_symbolic);
+  const bool augmented_extended = analysis_of(p.augmented_upper, extend ? old.augmented_symbolic : none,
+                                              augmented_unchanged, &p.augmented_symbolic);
+  p.symbolic_extended = lambda_extended && augmented_extended;
 
   double scale = 0;
   auto diagonal_max = [&scale](const auto& m) {
