@@ -1,4 +1,6 @@
-# The solver library: Eigen, CHOLMOD and Spectra only (no LCM, no MRPT).
+# The solver library: Eigen, CHOLMOD and Spectra only (no LCM, no MRPT);
+# threads for the incremental solver's background re-ordering.
+find_package(Threads REQUIRED)
 add_library(cplslam_core
   src/measurement.cpp
   src/measurement_graph.cpp
@@ -7,6 +9,7 @@ add_library(cplslam_core
   src/sparse_cholesky.cpp
   src/fill_ordering.cpp
   src/problem_matrices.cpp
+  src/background_reordering.cpp
   src/data_matrix.cpp
   src/augmented_system.cpp
   src/preconditioner.cpp
@@ -23,7 +26,7 @@ add_library(cplslam_core
 target_include_directories(cplslam_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${SPECTRA_INCLUDE_DIR})
-target_link_libraries(cplslam_core PUBLIC Eigen3::Eigen PRIVATE cholmod_external)
+target_link_libraries(cplslam_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE cholmod_external)
 # Complex products by the textbook formula: without it GCC guards every
 # complex multiply with an inf/NaN recovery branch (C99 Annex G) that keeps
 # Eigen's sparse complex products from vectorizing. Inputs are validated

@@ -34,6 +34,8 @@ Daemon::Daemon(DaemonOptions options, lcm::LCM* shared)
       options_.solver, queue_, stats_, log_,
       [transport](const certified_map_t& map) { transport->publish(map); });
   worker_->set_refine_idle(options_.refine_idle_s);
+  worker_->set_prepare_mode(options_.prepare_in_background ? SolverWorker::PrepareMode::kBackground
+                                                           : SolverWorker::PrepareMode::kIdle);
   worker_->set_spin_after_update(
       std::chrono::microseconds(static_cast<std::int64_t>(std::llround(options_.spin_after_update_s * 1e6))));
   if (journal_) {

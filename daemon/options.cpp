@@ -70,6 +70,11 @@ std::string usage() {
          "  --spin-us US             after each map, poll for the next measurement for US\n"
          "                           microseconds before sleeping: a solve right after the\n"
          "                           core slept runs slower; 0 sleeps at once (default 1000)\n"
+         "  --prepare MODE           where the re-ordering the next solve needs runs once the\n"
+         "                           queue is empty after a map: 'idle' on the solver thread\n"
+         "                           (a measurement arriving meanwhile waits for it), or\n"
+         "                           'background' on another thread (nothing waits; solves\n"
+         "                           share the cores with it meanwhile) (default idle)\n"
          "  --r0 R                   initial staircase rank (default 2)\n"
          "  --max-rank R             give up (uncertified) above this rank (default 10)\n"
          "  -h, --help               show this help\n"
@@ -141,6 +146,11 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       const double us = parse_double(flag, next());
       if (!(us >= 0) || us > 1e6) throw std::invalid_argument("--spin-us: must be in [0, 1000000]");
       o.spin_after_update_s = us / 1e6;
+    } else if (flag == "--prepare") {
+      const std::string mode = next();
+      if (mode != "idle" && mode != "background")
+        throw std::invalid_argument("--prepare: must be 'idle' or 'background', not '" + mode + "'");
+      o.prepare_in_background = mode == "background";
     } else if (flag == "--r0") {
       o.solver.r0 = parse_int(flag, next());
       if (o.solver.r0 < 1) throw std::invalid_argument("--r0: must be >= 1");

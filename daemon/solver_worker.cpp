@@ -55,8 +55,6 @@ bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journa
   const auto taken = Clock::now();
   UpdateRecord u;
   u.measurements = static_cast<std::int64_t>(records.size());
-  u.prepare_ms = prepare_ms_;
-  prepare_ms_ = 0;
 
   const bool collect = journal != nullptr || kept != nullptr;
   std::vector<std::string> durable;  // journal payloads of what the solver took
@@ -115,6 +113,7 @@ bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journa
   try {
     solution = &solver_.solve();
   } catch (const std::exception& e) {
+    log_prepare_error();
     stats_.count_solve_failure();
     stats_.set_graph(u.n_poses, u.n_landmarks, m, pending);
     u.error = e.what();
@@ -124,6 +123,7 @@ bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journa
     return false;
   }
   const auto t1 = Clock::now();
+  log_prepare_error();
 
   const auto published = publish_solution(*solution, m, t0, t1, u);
   stats_.set_graph(u.n_poses, u.n_landmarks, m, pending);
@@ -165,6 +165,7 @@ Clock::time_point SolverWorker::publish_solution(const Solution& solution, std::
   u.solve_ms = ms_between(t0, t1);
   u.publish_ms = ms_between(t1, published);
   u.certify_ms = solution.stats.time_certify * 1e3;
+  u.prepare_ms = solution.stats.time_prepare * 1e3;
   u.rank = solution.certificate.rank;
   u.escalations = solution.stats.rank_escalations;
   u.iterations = solution.stats.rtr_iterations;
@@ -195,6 +196,7 @@ bool SolverWorker::refine() {
     return false;
   }
   const auto t1 = Clock::now();
+  log_prepare_error();
   publish_solution(*solution, m, t0, t1, u);
   stats_.set_graph(u.n_poses, u.n_landmarks, m, u.pending);
   u.apply_ms = 0;
@@ -204,16 +206,17 @@ bool SolverWorker::refine() {
 }
 
 bool SolverWorker::prepare() {
-  const auto t0 = Clock::now();
   try {
-    const bool worked = solver_.prepare();
-    prepare_ms_ += ms_between(t0, Clock::now());
-    return worked;
+    return prepare_mode_ == PrepareMode::kBackground ? solver_.prepare_in_background() : solver_.prepare();
   } catch (const std::exception& e) {
-    prepare_ms_ += ms_between(t0, Clock::now());
     log_.log_event("prepare_error", e.what());
     return false;
   }
+}
+
+void SolverWorker::log_prepare_error() {
+  const std::string e = solver_.take_prepare_error();
+  if (!e.empty()) log_.log_event("prepare_error", e);
 }
 
 void SolverWorker::run() {

@@ -44,11 +44,20 @@ class SolverWorker {
   // is not refined yet and the graph has nothing unsolved. Returns true if a
   // map was published. Exposed for tests; run() calls it.
   bool refine();
-  // Does the next solve's start-up work now (IncrementalSolver::prepare: a
-  // due re-ordering) and reports its time in the next update's prepare_ms.
-  // run() calls it when the queue is empty after a map. A failure is logged
-  // (event "prepare_error") and leaves the work to the next solve. Returns
-  // true if there was work.
+  // Where prepare() runs the next solve's start-up work (a due re-ordering):
+  // kIdle on this thread (IncrementalSolver::prepare; a measurement arriving
+  // meanwhile waits, in its wait_ms), kBackground on another thread
+  // (IncrementalSolver::prepare_in_background; nothing waits, the first solve
+  // after it is ready starts from it, and solves share the cores with it
+  // meanwhile). Measured on 2 cores, lock-step intel, 4 runs each:
+  // arrival-to-map p99 3.0-3.25 ms idle against 3.25-3.7 background. Set
+  // before run().
+  enum class PrepareMode { kIdle, kBackground };
+  void set_prepare_mode(PrepareMode mode) { prepare_mode_ = mode; }
+  // Does (or starts) that work; the update that starts from it reports its
+  // time as prepare_ms. run() calls it when the queue is empty after a map.
+  // A failure is logged (event "prepare_error") and leaves the work due for
+  // the next idle moment (or the next solve). Returns true if there was work.
   bool prepare();
   // Requests the loop to stop after the current solve (which always runs to
   // its end: a half-finished solve is never published), skipping what is
@@ -84,6 +93,7 @@ class SolverWorker {
   bool connected(const MeasurementRecord& r) const;
   std::int64_t num_measurements() const;  // pose + landmark measurements in the graph
   void publish(const certified_map_t& map);
+  void log_prepare_error();  // of a background re-ordering, if one failed
   // Publishes `solution` as the next map (newest included: the last of
   // unpublished_, else the last map's), fills u's map and solution fields and
   // returns when it was published.
@@ -100,7 +110,7 @@ class SolverWorker {
   Journal* journal_ = nullptr;
   double refine_idle_s_ = -1;
   std::chrono::microseconds spin_after_update_{0};
-  double prepare_ms_ = 0;  // prepare() time not yet reported in an update record
+  PrepareMode prepare_mode_ = PrepareMode::kIdle;
   std::function<void(const std::string&)> on_fatal_;
 
   // Added to the solver but not yet connected to the graph, in arrival order

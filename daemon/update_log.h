@@ -32,9 +32,9 @@ struct UpdateRecord {
   double apply_ms = -1;
   double publish_ms = -1;
   double solve_ms = 0;             // wall time of the solve
-  // Idle work since the previous update (IncrementalSolver::prepare: the
-  // re-ordering this solve would otherwise have started with); not in any
-  // latency unless a measurement arrived meanwhile (then in wait_ms).
+  // The re-ordering this solve started from (SolveStatistics::time_prepare),
+  // done while idle (SolverWorker::prepare); in no latency unless a
+  // measurement arrived meanwhile and waited (then also in wait_ms).
   double prepare_ms = 0;
   double certify_ms = 0;
   int rank = 0;

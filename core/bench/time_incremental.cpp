@@ -10,12 +10,14 @@
 //        before each step, as cplslamd --spin-us, CPLSLAM_ETA_REL=x, CPLSLAM_STREAM_POLISH_TOL=x,
 //        CPLSLAM_STREAM_KAPPA=x,
 //        CPLSLAM_PREPARE=0 not to call prepare() after each step as cplslamd does when
-//        idle; final F is after refine())
+//        idle, CPLSLAM_PREPARE=bg to call prepare_in_background() instead (cplslamd
+//        --prepare background; the next step then overlaps it); final F is after refine())
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -70,7 +72,8 @@ int main(int argc, char** argv) {
     double t_build = 0, t_opt = 0, t_cert = 0, t_rec = 0, rtr = 0;
     const auto t_start = std::chrono::steady_clock::now();
     const int spin_us = std::getenv("CPLSLAM_SPIN_US") != nullptr ? std::atoi(std::getenv("CPLSLAM_SPIN_US")) : 0;
-    const bool prepare = std::getenv("CPLSLAM_PREPARE") == nullptr || std::atoi(std::getenv("CPLSLAM_PREPARE")) != 0;
+    const bool background = std::getenv("CPLSLAM_PREPARE") != nullptr && std::string(std::getenv("CPLSLAM_PREPARE")) == "bg";
+    const bool prepare = std::getenv("CPLSLAM_PREPARE") == nullptr || background || std::atoi(std::getenv("CPLSLAM_PREPARE")) != 0;
     int prepared = 0;
     double t_prepare = 0;
     const int sleep_us = std::getenv("CPLSLAM_SLEEP_US") != nullptr ? std::atoi(std::getenv("CPLSLAM_SLEEP_US")) : 0;
@@ -86,9 +89,10 @@ int main(int argc, char** argv) {
       if (inc.num_unsolved() == 0) continue;
       const cplslam::Solution& s = inc.solve();
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      if (const std::string e = inc.take_prepare_error(); !e.empty()) std::fprintf(stderr, "prepare error: %s\n", e.c_str());
       if (prepare) {  // as cplslamd does once its queue is empty: timed apart from the step
         const auto tp = std::chrono::steady_clock::now();
-        if (inc.prepare()) {
+        if (background ? inc.prepare_in_background() : inc.prepare()) {
           ++prepared;
           t_prepare += std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
         }

@@ -12,22 +12,25 @@ namespace cplslam {
 
 NodeOrder amd_node_order(const MeasurementGraph& graph) {
   const long n = static_cast<long>(graph.num_poses());
-  const long nl = static_cast<long>(graph.num_landmarks());
-  // Node graph: pose k is node k, landmark l is node n + l.
-  std::vector<Eigen::Triplet<double, long>> t;
-  t.reserve(graph.pose_measurements().size() + graph.landmark_measurements().size() +
-            static_cast<std::size_t>(n + nl));
-  for (long k = 0; k < n + nl; ++k) t.emplace_back(k, k, 1.0);
-  for (const PoseMeasurement& m : graph.pose_measurements()) {
-    const long i = static_cast<long>(*graph.pose_index(m.from));
-    const long j = static_cast<long>(*graph.pose_index(m.to));
-    t.emplace_back(std::max(i, j), std::min(i, j), 1.0);
-  }
+  NodeEdges edges;
+  edges.reserve(graph.pose_measurements().size() + graph.landmark_measurements().size());
+  for (const PoseMeasurement& m : graph.pose_measurements())
+    edges.emplace_back(static_cast<long>(*graph.pose_index(m.from)), static_cast<long>(*graph.pose_index(m.to)));
   for (const LandmarkMeasurement& m : graph.landmark_measurements())
-    t.emplace_back(n + static_cast<long>(*graph.landmark_index(m.landmark)),
-                   static_cast<long>(*graph.pose_index(m.pose)), 1.0);
+    edges.emplace_back(n + static_cast<long>(*graph.landmark_index(m.landmark)),
+                       static_cast<long>(*graph.pose_index(m.pose)));
+  return amd_node_order(graph.num_poses(), graph.num_landmarks(), edges);
+}
+
+NodeOrder amd_node_order(std::size_t num_poses, std::size_t num_landmarks, const NodeEdges& edges) {
+  const long n = static_cast<long>(num_poses);
+  const long nodes = n + static_cast<long>(num_landmarks);
+  std::vector<Eigen::Triplet<double, long>> t;
+  t.reserve(edges.size() + static_cast<std::size_t>(nodes));
+  for (long k = 0; k < nodes; ++k) t.emplace_back(k, k, 1.0);
+  for (const auto& [a, b] : edges) t.emplace_back(std::max(a, b), std::min(a, b), 1.0);
   Eigen::SparseMatrix<double, Eigen::ColMajor, long> pattern;
-  assemble_columns(n + nl, n + nl, t, &pattern);
+  assemble_columns(nodes, nodes, t, &pattern);  // (duplicate edges summed: the same pattern)
   NodeOrder order = amd_ordering(pattern);
   for (long& node : order)
     if (node >= n) node = landmark_node(static_cast<std::size_t>(node - n));
@@ -35,8 +38,12 @@ NodeOrder amd_node_order(const MeasurementGraph& graph) {
 }
 
 FillOrderings fill_orderings(const MeasurementGraph& graph, const NodeOrder& order) {
-  const long n = static_cast<long>(graph.num_poses());
-  const long nl = static_cast<long>(graph.num_landmarks());
+  return fill_orderings(graph.num_poses(), graph.num_landmarks(), order);
+}
+
+FillOrderings fill_orderings(std::size_t num_poses, std::size_t num_landmarks, const NodeOrder& order) {
+  const long n = static_cast<long>(num_poses);
+  const long nl = static_cast<long>(num_landmarks);
   const long nb = nl + n - 1;
   if (static_cast<long>(order.size()) != n + nl)
     throw std::invalid_argument("fill_orderings: the node order has " + std::to_string(order.size()) +

@@ -12,6 +12,8 @@
 // ms), streaming CSAIL pose by pose 10% fewer instructions.
 #pragma once
 
+#include <cstddef>
+#include <utility>
 #include <vector>
 
 #include "cplslam/measurement_graph.h"
@@ -31,10 +33,16 @@ inline long landmark_node(std::size_t l) { return -1 - static_cast<long>(l); }
 
 // AMD on the node graph.
 NodeOrder amd_node_order(const MeasurementGraph& graph);
+// The same from its edges: pose k is node k, landmark l node num_poses + l
+// (an edge may appear more than once).
+using NodeEdges = std::vector<std::pair<long, long>>;
+NodeOrder amd_node_order(std::size_t num_poses, std::size_t num_landmarks, const NodeEdges& edges);
 
 // Beta rows are [landmarks, poses 1..n-1] as in ProblemMatrices (N = n' + n - 1),
 // the augmented rows [beta, z_0..z_{n-1}]. Throws std::invalid_argument if
 // `order` is not a permutation of the graph's nodes.
 FillOrderings fill_orderings(const MeasurementGraph& graph, const NodeOrder& order);
+// The same for a graph of num_poses poses and num_landmarks landmarks.
+FillOrderings fill_orderings(std::size_t num_poses, std::size_t num_landmarks, const NodeOrder& order);
 
 }  // namespace cplslam

@@ -9,7 +9,10 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <string>
 
+#include "background_reordering.h"
 #include "cplslam/errors.h"
 #include "solve_pipeline.h"
 
@@ -29,9 +32,25 @@ struct IncrementalSolver::WarmStart {
   // The matrices of the last solve (of its first problem->num_poses poses and
   // num_landmarks landmarks: compact indices grow by appearance), in its
   // elimination order problem->node_order.
-  std::shared_ptr<ProblemMatrices> problem;
+  std::shared_ptr<const ProblemMatrices> problem;
   double fill_at_amd = 0;  // factorization flops per graph entry right after AMD ordered
   bool reorder = true;
+  BackgroundReordering reordering;  // of an older `problem` (prepare_in_background)
+  double prepare_seconds = 0;       // re-ordering time adopted since the last solve
+  std::string prepare_error;        // of the last background re-ordering that failed
+
+  static double entries(const GraphPrefix& g) {  // what fill is measured per
+    return static_cast<double>(g.num_poses + g.num_landmarks + g.num_pose_measurements + g.num_landmark_measurements);
+  }
+  void adopt(BackgroundReordering::Result r) {
+    // The re-ordered matrices are of a prefix of the graph (maybe older than
+    // `problem`'s): the next solve extends their order by the nodes since
+    // and assembles the measurements since, as after any solve.
+    fill_at_amd = r.problem->augmented_symbolic.flops / entries(*r.problem);
+    problem = std::move(r.problem);
+    reorder = false;
+    prepare_seconds += r.seconds;
+  }
   CertifiedFactor certified;  // of the last solve, if it proved S + eta I > 0 (else shift empty)
 };
 
@@ -189,30 +208,62 @@ const Solution& IncrementalSolver::refine() {
   return sol;
 }
 
+bool IncrementalSolver::reorder_due() const {
+  return warm_->reorder && warm_->problem != nullptr && options_.reorder_fill_growth > 0;
+}
+
 bool IncrementalSolver::prepare() {
-  if (!warm_->reorder || warm_->problem == nullptr || options_.reorder_fill_growth <= 0) return false;
-  const NodeOrder order = amd_node_order(graph_);
-  update_problem_matrices(graph_, &order, warm_->problem.get());
-  warm_->fill_at_amd = warm_->problem->augmented_symbolic.flops / graph_entries();
-  warm_->reorder = false;
+  if (warm_->reordering.running()) {
+    adopt_reordering(true);
+    return true;
+  }
+  if (!reorder_due()) return false;
+  warm_->adopt(BackgroundReordering::reorder(*warm_->problem));
   return true;
 }
 
-double IncrementalSolver::graph_entries() const {
-  return static_cast<double>(graph_.num_poses() + graph_.num_landmarks() + graph_.pose_measurements().size() +
-                             graph_.landmark_measurements().size());
+bool IncrementalSolver::prepare_in_background() {
+  if (warm_->reordering.running() || !reorder_due()) return false;
+  warm_->reordering.start(warm_->problem);
+  return true;
+}
+
+bool IncrementalSolver::preparing() const { return warm_->reordering.running(); }
+
+void IncrementalSolver::adopt_reordering(bool wait) {
+  std::optional<BackgroundReordering::Result> r;
+  try {
+    r = warm_->reordering.take(wait);
+  } catch (const std::exception& e) {
+    // Still due: the next idle moment tries again, or a solve orders itself.
+    warm_->prepare_error = e.what();
+    return;
+  }
+  if (r) warm_->adopt(std::move(*r));
+}
+
+std::string IncrementalSolver::take_prepare_error() {
+  std::string e;
+  e.swap(warm_->prepare_error);
+  return e;
 }
 
 const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   const Eigen::Index n = static_cast<Eigen::Index>(graph_.num_poses());
   SolveInternals internals;
   Solution sol;
+  adopt_reordering(false);  // if one has finished meanwhile (never waits)
+  const double prepare_seconds = warm_->prepare_seconds;
+  warm_->prepare_seconds = 0;
   // The previous elimination order with new landmarks, then new poses last:
   // a new pose's row of the factor is the etree path of its neighbours, the
-  // old rows keep their pattern (no AMD, a fill that grows slowly).
+  // old rows keep their pattern (no AMD, a fill that grows slowly). Also
+  // when a re-ordering is due but running in the background: this solve does
+  // not wait for it.
   SolveHints hints;
   NodeOrder extended;
-  if (!warm_->reorder && options.reorder_fill_growth > 0 && warm_->problem != nullptr) {
+  if ((!warm_->reorder || warm_->reordering.running()) && options.reorder_fill_growth > 0 &&
+      warm_->problem != nullptr) {
     extended = warm_->problem->node_order;
     for (std::size_t l = warm_->problem->num_landmarks; l < graph_.num_landmarks(); ++l)
       extended.push_back(landmark_node(l));
@@ -242,10 +293,11 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   }
   sol = solve_from(graph_, options, hints, &internals);
   sol.stats.shifted_preconditioner = internals.used_shifted_preconditioner;
+  sol.stats.time_prepare = prepare_seconds;
   sol.stats.updated_preconditioner = internals.used_updated_preconditioner;
   warm_->certified = std::move(internals.certified);
   // Factorization cost per graph entry: re-order with AMD once it has grown.
-  const double fill = internals.augmented_factor_flops / graph_entries();
+  const double fill = internals.augmented_factor_flops / WarmStart::entries(GraphPrefix::of(graph_));
   if (hints.node_order == nullptr) warm_->fill_at_amd = fill;
   warm_->reorder = fill > (1 + options.reorder_fill_growth) * warm_->fill_at_amd;
   warm_->problem = std::move(internals.problem);

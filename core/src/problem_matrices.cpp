@@ -193,6 +193,19 @@ bool analysis_of(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& up
   return extended;
 }
 
+// The largest diagonal entry of Gamma~ (Lambda's and Q's), for tolerances.
+double diagonal_scale(const ProblemMatrices& p) {
+  double scale = 0;
+  auto diagonal_max = [&scale](const auto& m) {
+    for (SpIndex c = 0; c < m.outerSize(); ++c)
+      for (typename std::decay_t<decltype(m)>::InnerIterator it(m, c); it; ++it)
+        if (it.row() == c) scale = std::max(scale, std::real(it.value()));
+  };
+  diagonal_max(p.lambda_upper);
+  diagonal_max(p.q);
+  return scale > 0 ? scale : 1.0;
+}
+
 }  // namespace
 
 ProblemMatrices build_problem_matrices(const MeasurementGraph& graph, const NodeOrder* node_order) {
@@ -201,14 +214,29 @@ ProblemMatrices build_problem_matrices(const MeasurementGraph& graph, const Node
   return p;
 }
 
+bool is_up_to_date(const ProblemMatrices& problem, const MeasurementGraph& graph, const NodeOrder* node_order) {
+  // (node_order then equals problem.node_order: it extends it and has as many nodes)
+  return is_prefix(problem, graph) && node_order != nullptr && extends(problem, *node_order) &&
+         problem.num_poses == graph.num_poses() && problem.num_landmarks == graph.num_landmarks() &&
+         problem.num_pose_measurements == graph.pose_measurements().size() &&
+         problem.num_landmark_measurements == graph.landmark_measurements().size();
+}
+
 bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* node_order, ProblemMatrices* problem) {
-  const bool reuse = is_prefix(*problem, graph);
-  const bool extend = reuse && node_order != nullptr && extends(*problem, *node_order);
+  if (is_up_to_date(*problem, graph, node_order)) return true;
+  ProblemMatrices grown;
+  const bool reused = grow_problem_matrices(*problem, graph, node_order, &grown);
+  problem->swap(grown);  // (no-throw)
+  return reused;
+}
+
+bool grow_problem_matrices(const ProblemMatrices& old_problem, const MeasurementGraph& graph,
+                           const NodeOrder* node_order, ProblemMatrices* grown) {
+  if (grown == &old_problem) throw std::logic_error("grow_problem_matrices: `grown` must be another object");
+  const bool reuse = is_prefix(old_problem, graph);
+  const bool extend = reuse && node_order != nullptr && extends(old_problem, *node_order);
   const auto& pm = graph.pose_measurements();
   const auto& lm = graph.landmark_measurements();
-  if (extend && problem->num_poses == graph.num_poses() && problem->num_landmarks == graph.num_landmarks() &&
-      problem->num_pose_measurements == pm.size() && problem->num_landmark_measurements == lm.size())
-    return true;  // nothing new (node_order then equals problem->node_order)
 
   ProblemMatrices p;
   const std::size_t n = graph.num_poses();
@@ -226,7 +254,7 @@ bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* nod
   const SpIndex big_n = static_cast<SpIndex>(p.num_beta);
   const SpIndex sn = static_cast<SpIndex>(n);
   const ProblemMatrices empty;
-  const ProblemMatrices& old = reuse ? *problem : empty;
+  const ProblemMatrices& old = reuse ? old_problem : empty;
   // The kept entries, in the new order's rows: as they are if it extends
   // the old one (old variables keep their rows), else moved (no arithmetic).
   RealSparse moved_lambda;
@@ -262,37 +290,62 @@ bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* nod
   const bool augmented_extended = analysis_of(p.augmented_upper, extend ? old.augmented_symbolic : none,
                                               augmented_unchanged, &p.augmented_symbolic);
   p.symbolic_extended = lambda_extended && augmented_extended;
-
-  double scale = 0;
-  auto diagonal_max = [&scale](const auto& m) {
-    for (SpIndex c = 0; c < m.outerSize(); ++c)
-      for (typename std::decay_t<decltype(m)>::InnerIterator it(m, c); it; ++it)
-        if (it.row() == c) scale = std::max(scale, std::real(it.value()));
-  };
-  diagonal_max(p.lambda_upper);
-  diagonal_max(p.q);
-  p.scale = scale > 0 ? scale : 1.0;
-
-  // Commit (no-throw from here on).
-  std::swap(problem->num_poses, p.num_poses);
-  std::swap(problem->num_landmarks, p.num_landmarks);
-  std::swap(problem->num_beta, p.num_beta);
-  std::swap(problem->num_pose_measurements, p.num_pose_measurements);
-  std::swap(problem->num_landmark_measurements, p.num_landmark_measurements);
-  problem->node_order.swap(p.node_order);
-  problem->orderings.beta.swap(p.orderings.beta);
-  problem->orderings.augmented.swap(p.orderings.augmented);
-  problem->beta_pinv.swap(p.beta_pinv);
-  problem->augmented_pinv.swap(p.augmented_pinv);
-  problem->lambda_upper.swap(p.lambda_upper);
-  problem->theta.swap(p.theta);
-  problem->q.swap(p.q);
-  problem->augmented_upper.swap(p.augmented_upper);
-  std::swap(problem->lambda_symbolic, p.lambda_symbolic);
-  std::swap(problem->augmented_symbolic, p.augmented_symbolic);
-  problem->scale = p.scale;
-  problem->symbolic_extended = p.symbolic_extended;
+  p.scale = diagonal_scale(p);
+  grown->swap(p);
   return reuse;
+}
+
+NodeOrder amd_node_order(const ProblemMatrices& p) {
+  // The node graph of amd_node_order(graph) (pose k is node k, landmark l
+  // node n + l, an edge per measured pair), from Q (every pose pair: the
+  // connection Laplacian) and Theta's landmark rows (every sighting).
+  const SpIndex n = static_cast<SpIndex>(p.num_poses);
+  const SpIndex nl = static_cast<SpIndex>(p.num_landmarks);
+  NodeEdges edges;
+  edges.reserve(static_cast<std::size_t>(p.q.nonZeros() / 2 + p.theta.nonZeros()));
+  for (SpIndex c = 0; c < p.q.outerSize(); ++c)
+    for (ComplexSparse::InnerIterator it(p.q, c); it; ++it)
+      if (it.row() > c) edges.emplace_back(it.row(), c);
+  for (SpIndex c = 0; c < p.theta.outerSize(); ++c)
+    for (ComplexSparse::InnerIterator it(p.theta, c); it; ++it) {
+      const SpIndex beta = p.orderings.beta[static_cast<std::size_t>(it.row())];
+      if (beta < nl) edges.emplace_back(n + beta, c);
+    }
+  return amd_node_order(p.num_poses, p.num_landmarks, edges);
+}
+
+ProblemMatrices reordered_problem_matrices(const ProblemMatrices& old, const NodeOrder& order) {
+  ProblemMatrices p;
+  static_cast<GraphPrefix&>(p) = old;
+  p.num_beta = old.num_beta;
+  p.node_order = order;
+  p.orderings = fill_orderings(old.num_poses, old.num_landmarks, order);
+  p.beta_pinv = inverse_permutation(p.orderings.beta);
+  p.augmented_pinv = inverse_permutation(p.orderings.augmented);
+  move_kept_entries(old, p, &p.lambda_upper, &p.theta, &p.augmented_upper);
+  p.q = old.q;
+  extend_symbolic(p.lambda_upper, &p.lambda_symbolic);
+  extend_symbolic(p.augmented_upper, &p.augmented_symbolic);
+  p.scale = old.scale;
+  return p;
+}
+
+void ProblemMatrices::swap(ProblemMatrices& other) noexcept {
+  std::swap(static_cast<GraphPrefix&>(*this), static_cast<GraphPrefix&>(other));
+  std::swap(num_beta, other.num_beta);
+  node_order.swap(other.node_order);
+  orderings.beta.swap(other.orderings.beta);
+  orderings.augmented.swap(other.orderings.augmented);
+  beta_pinv.swap(other.beta_pinv);
+  augmented_pinv.swap(other.augmented_pinv);
+  lambda_upper.swap(other.lambda_upper);
+  theta.swap(other.theta);
+  q.swap(other.q);
+  augmented_upper.swap(other.augmented_upper);
+  std::swap(lambda_symbolic, other.lambda_symbolic);
+  std::swap(augmented_symbolic, other.augmented_symbolic);
+  std::swap(scale, other.scale);
+  std::swap(symbolic_extended, other.symbolic_extended);
 }
 
 AugmentedMatrix::AugmentedMatrix(const ProblemMatrices& p)

@@ -52,6 +52,8 @@ struct ProblemMatrices : GraphPrefix {
   // analyzing afresh.
   bool symbolic_extended = false;
 
+  void swap(ProblemMatrices& other) noexcept;
+
   // Row of beta (before P) holding landmark l / pose k's translation (k >= 1).
   std::size_t landmark_row(std::size_t l) const { return l; }
   std::size_t pose_row(std::size_t k) const { return num_landmarks + k - 1; }
@@ -71,6 +73,27 @@ ProblemMatrices build_problem_matrices(const MeasurementGraph& graph, const Node
 // than assembling them again). Returns true iff the kept entries were used.
 // On an exception `problem` is unchanged.
 bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* node_order, ProblemMatrices* problem);
+
+// The same into *grown (another object), leaving `old` as it is: what the
+// incremental solver does, so that a re-ordering on another thread can keep
+// reading the matrices it started from (reordered_problem_matrices).
+bool grow_problem_matrices(const ProblemMatrices& old, const MeasurementGraph& graph, const NodeOrder* node_order,
+                           ProblemMatrices* grown);
+
+// Whether update_problem_matrices(graph, node_order, &problem) has nothing to
+// do: `problem` was assembled for all of `graph` in `node_order`.
+bool is_up_to_date(const ProblemMatrices& problem, const MeasurementGraph& graph, const NodeOrder* node_order);
+
+// AMD on the node graph `p` was assembled from: amd_node_order(graph) for
+// that graph, read off p's own matrices (no graph needed).
+NodeOrder amd_node_order(const ProblemMatrices& p);
+
+// `p` with its nodes eliminated in `order` (a permutation of p's nodes): the
+// entries move to their new rows, none is assembled again, and both
+// symbolic analyses are redone; what update_problem_matrices gives for that
+// order when the graph has nothing new. Reads only `p`, so it can run on
+// another thread while the graph grows.
+ProblemMatrices reordered_problem_matrices(const ProblemMatrices& p, const NodeOrder& order);
 
 // The augmented Hermitian matrix
 //   K = [[Lambda, Theta], [Theta^H, Q + diag(d)]]     (size N + n)

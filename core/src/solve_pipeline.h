@@ -20,7 +20,7 @@ struct SolveInternals {
   double gap_resolution = 0;  // floor of the relative gap's denominator
   // The matrices it assembled (their node_order is the elimination order
   // used), for SolveHints::problem of the next solve.
-  std::shared_ptr<ProblemMatrices> problem;
+  std::shared_ptr<const ProblemMatrices> problem;
   double augmented_factor_flops = 0;  // of the augmented matrix's factorization
   // When S + eta I was proved positive definite (else shift is empty).
   CertifiedFactor certified;
@@ -33,10 +33,10 @@ struct SolveHints {
   const Eigen::MatrixXcd* warm_start = nullptr;  // Y, n x r, rows on the unit sphere
   const NodeOrder* node_order = nullptr;         // instead of AMD's
   // The previous solve's matrices (SolveInternals::problem), if the graph has
-  // only grown since: updated in place (update_problem_matrices), so that
-  // with a node_order that extends theirs only the new measurements are
-  // assembled.
-  std::shared_ptr<ProblemMatrices> problem;
+  // only grown since: grown into new matrices (grow_problem_matrices; these
+  // stay as they are), so that with a node_order that extends theirs only
+  // the new measurements are assembled.
+  std::shared_ptr<const ProblemMatrices> problem;
   // A certified solve of a prefix of the graph: its eta - lambda shifts the
   // preconditioner's rotation block for those poses, and if the update since
   // is small the preconditioner updates that solve's factorization

@@ -38,8 +38,15 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   if (!hints.connected || graph.num_poses() == 0) graph.check_solvable();
   Solution sol;
   auto t0 = std::chrono::steady_clock::now();
-  std::shared_ptr<ProblemMatrices> kept = hints.problem != nullptr ? hints.problem : std::make_shared<ProblemMatrices>();
-  update_problem_matrices(graph, hints.node_order, kept.get());
+  // The hinted matrices are never modified (a re-ordering on another thread
+  // may be reading them): grown into a new object unless already current.
+  std::shared_ptr<const ProblemMatrices> kept = hints.problem;
+  if (kept == nullptr || !is_up_to_date(*kept, graph, hints.node_order)) {
+    auto grown = std::make_shared<ProblemMatrices>();
+    const ProblemMatrices none;
+    grow_problem_matrices(kept != nullptr ? *kept : none, graph, hints.node_order, grown.get());
+    kept = std::move(grown);
+  }
   const ProblemMatrices& problem = *kept;
   const DataMatrix m(problem);
   const auto augmented = std::make_shared<AugmentedSystem>(problem);

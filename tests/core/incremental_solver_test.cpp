@@ -113,11 +113,16 @@ TEST(IncrementalSolver, LeafPosesAndFirstSightingsExtendTheCertifiedOptimumWitho
 // Non-trivial solves of a pose-by-pose stream, and how they were set up.
 struct StreamCounts {
   int solves = 0, reordered = 0, shifted = 0, certified = 0;
-  int prepared = 0;  // prepare() calls that re-ordered
+  int prepared = 0;  // prepare() calls that re-ordered / background re-orderings started
+  int adopted = 0;   // solves that started from a re-ordering done in the background
   double refined_objective = 0;
 };
-// With `prepare`, prepare() runs after every solve, as cplslamd does when idle.
-StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& options, bool prepare = false) {
+// What runs after every solve: nothing, prepare(), or prepare_in_background()
+// (as cplslamd does when idle).
+enum class Idle { kNothing, kPrepare, kPrepareInBackground };
+StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& options, bool prepare = false,
+                           Idle idle = Idle::kNothing) {
+  if (prepare) idle = Idle::kPrepare;
   IncrementalSolver inc(options);
   EXPECT_FALSE(inc.prepare());  // nothing solved, nothing to re-order
   StreamCounts c;
@@ -131,7 +136,17 @@ StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& optio
     c.reordered += s.stats.reordered ? 1 : 0;
     c.shifted += s.stats.shifted_preconditioner ? 1 : 0;
     c.certified += s.certificate.certified ? 1 : 0;
-    if (prepare) {
+    c.adopted += s.stats.time_prepare > 0 ? 1 : 0;
+    if (idle == Idle::kPrepareInBackground) {
+      const double f = s.certificate.objective;
+      if (inc.prepare_in_background()) {
+        ++c.prepared;
+        EXPECT_TRUE(inc.preparing());
+        EXPECT_FALSE(inc.prepare_in_background());  // one at a time
+      }
+      EXPECT_EQ(inc.solution().certificate.objective, f);
+    }
+    if (idle == Idle::kPrepare) {
       const double f = s.certificate.objective;
       if (inc.prepare()) {
         ++c.prepared;
@@ -141,6 +156,11 @@ StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& optio
       EXPECT_EQ(inc.solution().certificate.objective, f);
     }
   }
+  if (inc.preparing()) {
+    EXPECT_TRUE(inc.prepare());  // waits for it
+    EXPECT_FALSE(inc.preparing());
+  }
+  EXPECT_EQ(inc.take_prepare_error(), "");
   c.refined_objective = inc.refine().certificate.objective;
   return c;
 }
@@ -170,6 +190,21 @@ TEST(IncrementalSolver, PrepareReordersWhileIdleSoThatNoLaterSolveHasTo) {
   EXPECT_EQ(idle_amd.reordered, 1);  // the first solve orders; prepare() all the later ones
   EXPECT_EQ(idle_amd.certified, idle_amd.solves);
   EXPECT_NEAR(idle_amd.refined_objective, batch, 1e-8 * batch);
+}
+
+TEST(IncrementalSolver, PrepareInBackgroundReordersWhileSolvesGoOnWithTheCurrentOrder) {
+  // Solves right after the start do not wait for the re-ordering (their own
+  // order then is the old one, extended); whichever solve finds it ready
+  // starts from it. Either way no solve after the first runs AMD itself, and
+  // every one is certified and the stream ends at the batch optimum.
+  const auto s = testing::square_loops(20, 4, 0.05, 0.02, true);
+  const double batch = solve(s.graph).certificate.objective;
+  const StreamCounts bg = stream_counts(s.graph, SolverOptions{}, false, Idle::kPrepareInBackground);
+  EXPECT_GE(bg.prepared, 1);
+  EXPECT_LE(bg.adopted, bg.prepared);
+  EXPECT_EQ(bg.reordered, 1);
+  EXPECT_EQ(bg.certified, bg.solves);
+  EXPECT_NEAR(bg.refined_objective, batch, 1e-8 * batch);
 }
 
 TEST(IncrementalSolver, PreconditionsWithThePreviousCertifiedShiftAndEndsAtTheSameOptimum) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <stdexcept>
 #include <vector>
 
 #include "test_graphs.h"
@@ -162,6 +163,45 @@ TEST(ProblemMatrices, AnOrderThatIsNotAPermutationLeavesTheKeptMatricesUnchanged
   bad.back() = bad.front();  // a node twice, another missing
   EXPECT_THROW(update_problem_matrices(g, &bad, &kept), std::invalid_argument);
   expect_same(kept, copy);
+}
+
+TEST(ProblemMatrices, GrowingIntoAnotherObjectLeavesTheKeptOneAsItWas) {
+  const auto s = testing::square_loops(10, 2, 0.05, 0.02, true);
+  const ProblemMatrices kept = build_problem_matrices(online_prefix(s.graph, 8));
+  const ProblemMatrices copy = kept;
+  const MeasurementGraph g = online_prefix(s.graph, 14);
+  const NodeOrder order = extended(kept.node_order, kept, g);
+  EXPECT_FALSE(is_up_to_date(kept, g, &order));
+  ProblemMatrices grown;
+  EXPECT_TRUE(grow_problem_matrices(kept, g, &order, &grown));
+  expect_same(grown, build_problem_matrices(g, &order));
+  expect_same(kept, copy);
+  EXPECT_TRUE(is_up_to_date(grown, g, &order));
+  EXPECT_FALSE(is_up_to_date(grown, g, nullptr));  // (AMD asked for)
+  EXPECT_THROW(grow_problem_matrices(grown, g, &order, &grown), std::logic_error);
+}
+
+TEST(ProblemMatrices, AmdOrderFromTheMatricesIsTheGraphsAndReorderingMovesTheEntries) {
+  // The background re-ordering sees only the matrices: the node graph read
+  // off Q and Theta must give AMD the same input as the measurement graph,
+  // with and without landmarks (node numbers n + l), so the order and
+  // everything re-assembled in it are the same.
+  for (const bool landmarks : {false, true}) {
+    const auto s = testing::square_loops(12, 3, 0.05, 0.02, landmarks);
+    const MeasurementGraph g = online_prefix(s.graph, 30);
+    ProblemMatrices kept = build_problem_matrices(online_prefix(s.graph, 5));
+    for (std::size_t last = 6; last <= 30; ++last) {  // grown in the extended order, as streamed
+      const MeasurementGraph gl = online_prefix(s.graph, last);
+      const NodeOrder order = extended(kept.node_order, kept, gl);
+      update_problem_matrices(gl, &order, &kept);
+    }
+    const NodeOrder amd = amd_node_order(kept);
+    EXPECT_EQ(amd, amd_node_order(g)) << landmarks;
+    EXPECT_NE(amd, kept.node_order) << landmarks;  // (else nothing moves)
+    const ProblemMatrices reordered = reordered_problem_matrices(kept, amd);
+    expect_same(reordered, build_problem_matrices(g));
+    EXPECT_FALSE(reordered.symbolic_extended);
+  }
 }
 
 }  // namespace

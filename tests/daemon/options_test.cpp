@@ -20,10 +20,11 @@ TEST(CommandLine, DefaultsAreDocumented) {
   EXPECT_DOUBLE_EQ(cl.options.status_period, 1.0);
   EXPECT_DOUBLE_EQ(cl.options.refine_idle_s, 0.2);
   EXPECT_DOUBLE_EQ(cl.options.spin_after_update_s, 1e-3);
+  EXPECT_FALSE(cl.options.prepare_in_background);
   const std::string help = usage();
   for (const char* s : {"CPLSLAM_POSE", "CPLSLAM_LANDMARK", "CPLSLAM_BATCH", "CPLSLAM_MAP",
                         "CPLSLAM_STATUS", "LCM_DEFAULT_URL", "--lcm-url", "--log",
-                        "--status-period", "--refine-idle-ms", "--spin-us", "SIGTERM"}) {
+                        "--status-period", "--refine-idle-ms", "--spin-us", "--prepare", "SIGTERM"}) {
     EXPECT_NE(help.find(s), std::string::npos) << s;
   }
 }
@@ -32,7 +33,7 @@ TEST(CommandLine, ParsesEveryFlag) {
   const CommandLine cl = parse_command_line(
       {"--lcm-url", "memq://", "--pose-channel", "P", "--landmark-channel=L", "--batch-channel",
        "B", "--map-channel", "M", "--status-channel", "S", "--log", "/tmp/x.jsonl",
-       "--status-period", "0.25", "--refine-idle-ms", "50", "--spin-us", "250", "--r0", "3", "--max-rank=5"});
+       "--status-period", "0.25", "--refine-idle-ms", "50", "--spin-us", "250", "--prepare", "background", "--r0", "3", "--max-rank=5"});
   EXPECT_EQ(cl.options.lcm_url, "memq://");
   EXPECT_EQ(cl.options.channels.pose, "P");
   EXPECT_EQ(cl.options.channels.landmark, "L");
@@ -45,6 +46,8 @@ TEST(CommandLine, ParsesEveryFlag) {
   EXPECT_DOUBLE_EQ(parse_command_line({"--refine-idle-ms", "-1"}).options.refine_idle_s, -1);
   EXPECT_DOUBLE_EQ(cl.options.spin_after_update_s, 250e-6);
   EXPECT_DOUBLE_EQ(parse_command_line({"--spin-us", "0"}).options.spin_after_update_s, 0);
+  EXPECT_TRUE(cl.options.prepare_in_background);
+  EXPECT_FALSE(parse_command_line({"--prepare=idle"}).options.prepare_in_background);
   EXPECT_EQ(cl.options.solver.r0, 3);
   EXPECT_EQ(cl.options.solver.max_rank, 5);
   EXPECT_TRUE(parse_command_line({"--help"}).help);
@@ -66,6 +69,7 @@ TEST(CommandLine, BadInputIsAClearError) {
   EXPECT_EQ(message({"--status-period", "-1"}), "--status-period: must be >= 0");
   EXPECT_EQ(message({"--refine-idle-ms", "-5"}), "--refine-idle-ms: must be >= 0, or -1 for never");
   EXPECT_EQ(message({"--spin-us", "-1"}), "--spin-us: must be in [0, 1000000]");
+  EXPECT_EQ(message({"--prepare", "later"}), "--prepare: must be 'idle' or 'background', not 'later'");
   EXPECT_EQ(message({"--r0", "2x"}), "--r0: expected an integer, got '2x'");
   EXPECT_EQ(message({"--map-channel="}), "--map-channel: channel name must not be empty");
   EXPECT_EQ(message({"--r0", "4", "--max-rank", "3"}), "--max-rank (3) must be >= --r0 (4)");

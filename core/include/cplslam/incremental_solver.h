@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <deque>
 #include <memory>
+#include <string>
 #include <variant>
 
 #include "cplslam/measurement_graph.h"
@@ -59,10 +60,23 @@ class IncrementalSolver {
   // Does now the work the next solve() would otherwise start with: once the
   // kept elimination order's fill has grown (SolverOptions::
   // reorder_fill_growth), a fresh AMD order, the kept matrices moved into it
-  // and their symbolic analyses. Call it when idle (cplslamd does once the
-  // queue is empty after a map); returns whether there was such work. The
-  // solution, and what the next solve() returns, are unchanged by it.
+  // and their symbolic analyses. Returns whether there was such work (also
+  // when it waited for prepare_in_background's). The solution, and what the
+  // next solve() returns, are unchanged by it.
   bool prepare();
+  // The same on another thread, returning at once (true if it started one):
+  // cplslamd calls it once the queue is empty after a map. A solve() while it
+  // runs does not wait: it goes on with the current order and takes the
+  // re-ordered matrices at the first solve after they are ready (they are of
+  // the graph as it was when started; the measurements since are assembled
+  // into them then, as after any solve). A failure (an exception on that
+  // thread) is kept for take_prepare_error() and leaves the re-ordering due.
+  bool prepare_in_background();
+  // A background re-ordering was started and not yet taken by a solve.
+  bool preparing() const;
+  // The message of the last background re-ordering that failed since the
+  // last call ("" if none), and forgets it.
+  std::string take_prepare_error();
   const Solution& solution() const { return *solution_; }
   const MeasurementGraph& graph() const { return graph_; }
 
@@ -74,7 +88,8 @@ class IncrementalSolver {
   void extend_trivially();
   void extend_rotations();  // WarmStart::rotations to every pose of the graph
   void record_solved_sizes();
-  double graph_entries() const;  // poses + landmarks + measurements: what fill is measured per
+  bool reorder_due() const;  // the kept order's fill grew (SolverOptions::reorder_fill_growth)
+  void adopt_reordering(bool wait);  // takes a finished (or, waiting, the running) background one
   // Runs the staircase on the whole graph from the previous Y (extended to new
   // poses) with `options`, and keeps its solution and final Y.
   const Solution& solve_warm(const SolverOptions& options);

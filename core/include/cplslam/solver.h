@@ -120,6 +120,10 @@ struct SolveStatistics {
   // Rounding Y did not reach the lower bound, so the map was polished
   // locally on (QP) (to polish_grad_tol_rel, or its streaming value).
   bool polished = false;
+  // Incremental only: what the re-ordering this solve started from took
+  // (IncrementalSolver::prepare or prepare_in_background, on its own time
+  // before this solve, not in time_build); 0 if none.
+  double time_prepare = 0;
   double time_build = 0, time_init = 0, time_optimize = 0, time_certify = 0,
          time_recover = 0;  // seconds
 };

@@ -204,8 +204,8 @@ TEST_F(SolverWorkerTest, RunRefinesWhenTheStreamPauses) {
 }  // namespace
 TEST_F(SolverWorkerTest, RunPreparesTheNextSolveWhileIdleAndLogsItsTime) {
   // Every growth of the fill makes a re-ordering due (reorder_fill_growth ~ 0):
-  // run() does it once the queue is empty after a map, and the next update's
-  // line reports that idle time as prepare_ms.
+  // run() starts it on another thread once the queue is empty after a map,
+  // and the update that starts from it reports its time as prepare_ms.
   SolverOptions options;
   options.reorder_fill_growth = 1e-12;
   MeasurementQueue queue;
@@ -227,6 +227,9 @@ TEST_F(SolverWorkerTest, RunPreparesTheNextSolveWhileIdleAndLogsItsTime) {
     };
     while (!included() && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::microseconds(200));
     ASSERT_TRUE(included()) << "no map for sequence " << r.sequence;
+    // The idle moment the background re-ordering runs in (any solve after
+    // it is ready starts from it).
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   queue.close();
   t.join();

@@ -1,0 +1,58 @@
+#include "background_reordering.h"
+
+#include <chrono>
+#ifdef __linux__
+#include <pthread.h>
+#include <sched.h>
+#endif
+#include <stdexcept>
+#include <utility>
+
+namespace cplslam {
+
+BackgroundReordering::Result BackgroundReordering::reorder(const ProblemMatrices& snapshot) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto problem = std::make_shared<ProblemMatrices>();
+  ProblemMatrices reordered = reordered_problem_matrices(snapshot, amd_node_order(snapshot));
+  problem->swap(reordered);
+  Result r;
+  r.problem = std::move(problem);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+void BackgroundReordering::run_when_idle() {
+#ifdef __linux__
+  // SCHED_IDLE: any other thread that wakes up (cplslamd's receive thread, a
+  // front-end on the same machine) preempts this one at once. Measured on 2
+  // cores, lock-step intel: with the default policy the re-ordering kept the
+  // replayer's wake-ups waiting (arrival-to-map beyond the daemon's own
+  // latency p99 1.3-1.4 ms instead of 1.0). Best effort: on failure the job
+  // runs at the default policy.
+  sched_param none{};
+  none.sched_priority = 0;
+  pthread_setschedparam(pthread_self(), SCHED_IDLE, &none);
+#endif
+}
+
+BackgroundReordering::~BackgroundReordering() {
+  if (job_.valid()) job_.wait();
+}
+
+void BackgroundReordering::start(std::shared_ptr<const ProblemMatrices> snapshot) {
+  if (job_.valid()) throw std::logic_error("BackgroundReordering::start while a job is running");
+  if (snapshot == nullptr) throw std::logic_error("BackgroundReordering::start without matrices");
+  // The lambda owns the snapshot: the job outlives no caller's data.
+  job_ = std::async(std::launch::async, [snapshot = std::move(snapshot)] {
+    run_when_idle();
+    return reorder(*snapshot);
+  });
+}
+
+std::optional<BackgroundReordering::Result> BackgroundReordering::take(bool wait) {
+  if (!job_.valid()) return std::nullopt;
+  if (!wait && job_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return std::nullopt;
+  return job_.get();  // (get() leaves job_ invalid, also when it throws)
+}
+
+}  // namespace cplslam
