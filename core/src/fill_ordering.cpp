@@ -14,11 +14,9 @@ NodeOrder amd_node_order(const MeasurementGraph& graph) {
   const long n = static_cast<long>(graph.num_poses());
   NodeEdges edges;
   edges.reserve(graph.pose_measurements().size() + graph.landmark_measurements().size());
-  for (const PoseMeasurement& m : graph.pose_measurements())
-    edges.emplace_back(static_cast<long>(*graph.pose_index(m.from)), static_cast<long>(*graph.pose_index(m.to)));
-  for (const LandmarkMeasurement& m : graph.landmark_measurements())
-    edges.emplace_back(n + static_cast<long>(*graph.landmark_index(m.landmark)),
-                       static_cast<long>(*graph.pose_index(m.pose)));
+  for (const auto& e : graph.pose_edges()) edges.emplace_back(static_cast<long>(e.from), static_cast<long>(e.to));
+  for (const auto& e : graph.landmark_edges())
+    edges.emplace_back(n + static_cast<long>(e.landmark), static_cast<long>(e.pose));
   return amd_node_order(graph.num_poses(), graph.num_landmarks(), edges);
 }
 

@@ -19,11 +19,9 @@ struct RotationEdge {
 
 std::vector<std::vector<RotationEdge>> rotation_adjacency(const MeasurementGraph& graph) {
   std::vector<std::vector<RotationEdge>> adj(graph.num_poses());
-  for (const PoseMeasurement& m : graph.pose_measurements()) {
-    const std::size_t i = *graph.pose_index(m.from), j = *graph.pose_index(m.to);
-    const Complex zt = std::polar(1.0, m.dtheta);
-    adj[i].push_back({j, zt});
-    adj[j].push_back({i, std::conj(zt)});
+  for (const auto& e : graph.pose_edges()) {
+    adj[e.from].push_back({e.to, e.rotation});
+    adj[e.to].push_back({e.from, std::conj(e.rotation)});
   }
   return adj;
 }
@@ -78,10 +76,12 @@ Eigen::VectorXcd chordal_initialization(const MeasurementGraph& graph) {
   std::vector<Eigen::Triplet<Complex, SpIndex>> t;
   t.reserve(3 * graph.pose_measurements().size());
   Eigen::MatrixXcd rhs = Eigen::MatrixXcd::Zero(nf, 1);
-  for (const PoseMeasurement& m : graph.pose_measurements()) {
-    const std::size_t i = *graph.pose_index(m.from), j = *graph.pose_index(m.to);
+  const auto& edges = graph.pose_edges();
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    const PoseMeasurement& m = graph.pose_measurements()[e];
+    const std::size_t i = edges[e].from, j = edges[e].to;
     const SpIndex fi = free_index[i], fj = free_index[j];
-    const Complex lji = -m.kappa * std::polar(1.0, m.dtheta);  // L(j, i); L(i, j) = conj
+    const Complex lji = -m.kappa * edges[e].rotation;  // L(j, i); L(i, j) = conj
     if (fi >= 0) t.emplace_back(fi, fi, m.kappa);
     if (fj >= 0) t.emplace_back(fj, fj, m.kappa);
     if (fi >= 0 && fj >= 0) {

@@ -61,12 +61,8 @@ struct Component {
 std::vector<Component> components(const MeasurementGraph& g) {
   const std::size_t np = g.num_poses(), nl = g.num_landmarks();
   DisjointSets sets(np + nl);
-  for (const auto& m : g.pose_measurements()) {
-    sets.unite(*g.pose_index(m.from), *g.pose_index(m.to));
-  }
-  for (const auto& m : g.landmark_measurements()) {
-    sets.unite(*g.pose_index(m.pose), np + *g.landmark_index(m.landmark));
-  }
+  for (const auto& e : g.pose_edges()) sets.unite(e.from, e.to);
+  for (const auto& e : g.landmark_edges()) sets.unite(e.pose, np + e.landmark);
   std::vector<Component> out;
   for (std::size_t k = 0; k < np + nl; ++k) {
     if (sets.find(k) == k) out.push_back({sets.size_of_root(k), k});
@@ -89,18 +85,24 @@ void MeasurementGraph::add_pose_measurement(const PoseMeasurement& m) {
   require_finite(m.dtheta, "dtheta");
   require_positive_weight(m.kappa, "kappa");
   require_positive_weight(m.tau, "tau");
-  intern_pose(m.from);
-  intern_pose(m.to);
+  pose_meas_.reserve(pose_meas_.size() + 1);  // (no throw after interning)
+  pose_edges_.reserve(pose_meas_.size() + 1);
+  const std::size_t from = intern_pose(m.from);
+  const std::size_t to = intern_pose(m.to);
   pose_meas_.push_back(m);
+  pose_edges_.push_back({from, to, std::polar(1.0, m.dtheta)});
 }
 
 void MeasurementGraph::add_landmark_measurement(const LandmarkMeasurement& m) {
   require_finite(m.dx, "dx");
   require_finite(m.dy, "dy");
   require_positive_weight(m.nu, "nu");
-  intern_pose(m.pose);
-  intern_landmark(m.landmark);
+  landmark_meas_.reserve(landmark_meas_.size() + 1);
+  landmark_edges_.reserve(landmark_meas_.size() + 1);
+  const std::size_t pose = intern_pose(m.pose);
+  const std::size_t landmark = intern_landmark(m.landmark);
   landmark_meas_.push_back(m);
+  landmark_edges_.push_back({pose, landmark});
 }
 
 void MeasurementGraph::set_pose_guess(PoseId id, const Pose2& pose) {

@@ -13,14 +13,20 @@ double evaluate_objective(const MeasurementGraph& graph, const std::vector<Compl
   if (c.size() != graph.num_poses() || z.size() != graph.num_poses() || s.size() != graph.num_landmarks())
     throw std::invalid_argument("evaluate_objective: solution size does not match the graph");
   double f = 0;
-  for (const PoseMeasurement& m : graph.pose_measurements()) {
-    const std::size_t i = *graph.pose_index(m.from), j = *graph.pose_index(m.to);
-    f += m.kappa * std::norm(z[j] - z[i] * std::polar(1.0, m.dtheta));
+  const auto& pm = graph.pose_measurements();
+  const auto& pe = graph.pose_edges();
+  for (std::size_t e = 0; e < pm.size(); ++e) {
+    const PoseMeasurement& m = pm[e];
+    const std::size_t i = pe[e].from, j = pe[e].to;
+    f += m.kappa * std::norm(z[j] - z[i] * pe[e].rotation);
     f += m.tau * std::norm(c[j] - c[i] - z[i] * Complex(m.dx, m.dy));
   }
-  for (const LandmarkMeasurement& m : graph.landmark_measurements()) {
-    const std::size_t i = *graph.pose_index(m.pose);
-    f += m.nu * std::norm(s[*graph.landmark_index(m.landmark)] - c[i] - z[i] * Complex(m.dx, m.dy));
+  const auto& lm = graph.landmark_measurements();
+  const auto& le = graph.landmark_edges();
+  for (std::size_t e = 0; e < lm.size(); ++e) {
+    const LandmarkMeasurement& m = lm[e];
+    const std::size_t i = le[e].pose;
+    f += m.nu * std::norm(s[le[e].landmark] - c[i] - z[i] * Complex(m.dx, m.dy));
   }
   return f;
 }

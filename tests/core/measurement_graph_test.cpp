@@ -60,6 +60,22 @@ TEST(MeasurementGraph, CompactsIdsInOrderOfFirstAppearance) {
   EXPECT_EQ(g.pose_measurements()[1].from, -5);
   EXPECT_EQ(g.pose_measurements()[1].to, big);
   EXPECT_EQ(g.landmark_measurements()[0].landmark, 1000);
+  // ... and their endpoints' compact indices, one edge per measurement.
+  ASSERT_EQ(g.pose_edges().size(), 3u);
+  ASSERT_EQ(g.landmark_edges().size(), 3u);
+  for (std::size_t e = 0; e < 3; ++e) {
+    EXPECT_EQ(g.pose_edges()[e].from, *g.pose_index(g.pose_measurements()[e].from)) << e;
+    EXPECT_EQ(g.pose_edges()[e].to, *g.pose_index(g.pose_measurements()[e].to)) << e;
+    EXPECT_EQ(g.landmark_edges()[e].pose, *g.pose_index(g.landmark_measurements()[e].pose)) << e;
+    EXPECT_EQ(g.landmark_edges()[e].landmark, *g.landmark_index(g.landmark_measurements()[e].landmark)) << e;
+  }
+  EXPECT_EQ(g.landmark_edges()[2].landmark, 0u);  // landmark 1000, not pose 1000's index
+}
+
+TEST(MeasurementGraph, APoseEdgeKeepsTheUnitRotationOfItsMeasurement) {
+  MeasurementGraph g;
+  g.add_pose_measurement(make_pose_measurement(1, 2, 1, 0, 2.5, {1, 0, 0, 1, 0, 1}));
+  EXPECT_NEAR(std::abs(g.pose_edges()[0].rotation - std::polar(1.0, 2.5)), 0, 1e-15);
 }
 
 TEST(MeasurementGraph, RejectsInvalidMeasurementsAndStaysUnchanged) {
@@ -100,6 +116,8 @@ TEST(MeasurementGraph, RejectsInvalidMeasurementsAndStaysUnchanged) {
   EXPECT_EQ(g.num_landmarks(), 0u);
   EXPECT_TRUE(g.pose_measurements().empty());
   EXPECT_TRUE(g.landmark_measurements().empty());
+  EXPECT_TRUE(g.pose_edges().empty());
+  EXPECT_TRUE(g.landmark_edges().empty());
 }
 
 TEST(MeasurementGraph, Guesses) {

@@ -2,6 +2,7 @@
 // guesses, and the compaction of ids to contiguous indices used internally.
 #pragma once
 
+#include <complex>
 #include <cstddef>
 #include <optional>
 #include <unordered_map>
@@ -30,6 +31,19 @@ class MeasurementGraph {
   const std::vector<PoseMeasurement>& pose_measurements() const { return pose_meas_; }
   const std::vector<LandmarkMeasurement>& landmark_measurements() const { return landmark_meas_; }
 
+  // Each measurement's endpoints as compact indices (entry e for
+  // measurement e), so that loops over all measurements need no id lookup;
+  // a pose edge also keeps its unit rotation z~ = exp(i dtheta).
+  struct PoseEdge {
+    std::size_t from, to;
+    std::complex<double> rotation;
+  };
+  struct LandmarkEdge {
+    std::size_t pose, landmark;
+  };
+  const std::vector<PoseEdge>& pose_edges() const { return pose_edges_; }
+  const std::vector<LandmarkEdge>& landmark_edges() const { return landmark_edges_; }
+
   // Compact index <-> user id. Indices follow first appearance in a measurement
   // (a guess alone does not create a pose).
   const std::vector<PoseId>& pose_ids() const { return pose_ids_; }
@@ -53,6 +67,8 @@ class MeasurementGraph {
 
   std::vector<PoseMeasurement> pose_meas_;
   std::vector<LandmarkMeasurement> landmark_meas_;
+  std::vector<PoseEdge> pose_edges_;
+  std::vector<LandmarkEdge> landmark_edges_;
   std::vector<PoseId> pose_ids_;
   std::vector<LandmarkId> landmark_ids_;
   std::unordered_map<PoseId, std::size_t> pose_index_;
