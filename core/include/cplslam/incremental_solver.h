@@ -48,7 +48,7 @@ class IncrementalSolver {
   const Solution& solve();
   // solve() stops the trust region at SolverOptions::streaming_grad_tol_rel;
   // every solution is still certified or says it is not, but F may sit above
-  // the batch solver's by up to the certified gap (measured at 2e-2: <= 1.6e-8
+  // the batch solver's by up to the certified gap (measured at 5e-2: <= 3.9e-8
   // relative). refine() re-solves the same graph at grad_tol_rel, warm-started
   // (about one solve's cost), so that F equals the batch solver's: call it
   // when no measurement is waiting. A no-op (returning the current solution)

@@ -37,12 +37,14 @@ struct SolverOptions {
   // IncrementalSolver::solve() stops the trust region at this looser
   // tolerance when the previous solution was certified (a warm start near a
   // proved optimum): the certificate alone decides whether a map is proved optimal
-  // (relative gap <= max_relative_gap), and it still passes at 2e-2 on every
+  // (relative gap <= max_relative_gap), and it still passes at 5e-2 on every
   // benchmark stream while the trust region needs far fewer iterations
   // (2e-2 against 1e-2, with streaming_tcg_kappa: intel -3.9% streamed
-  // instructions; M3500c's streamed total +11% in time, its p99 the same).
+  // instructions; 5e-2 against 2e-2: intel -3.2%, and in time_incremental
+  // M3500 -8%, manhattan -11%, M3500c -9% total with p99 37.0 against 43.8
+  // ms; 1e-1 gains nothing more on intel and leaves F 1.5e-7 above batch).
   // IncrementalSolver::refine() re-solves at grad_tol_rel (call it when idle).
-  double streaming_grad_tol_rel = 2e-2;
+  double streaming_grad_tol_rel = 5e-2;
   // Where rounding Y does not reach the lower bound (a relaxation that is not
   // tight), the rounded map is polished locally on (QP) until ||grad F(z)|| <=
   // polish_grad_tol_rel * F / sqrt(n). IncrementalSolver::solve() polishes
