@@ -19,10 +19,21 @@ Eigen::MatrixXcd AugmentedSystem::solve_rotation_block(const Eigen::MatrixXcd& b
   // [0; b] in the permuted order: only the rotation rows are ever written, so
   // the others stay zero across calls.
   const Eigen::Index size = static_cast<Eigen::Index>(num_beta_ + num_poses_);
+  Eigen::MatrixXcd out(b.rows(), b.cols());
+  if (factor_.is_simplicial()) {
+    const Eigen::Index k = b.cols();
+    rows_.assign(static_cast<std::size_t>(size * k), std::complex<double>(0));
+    for (Eigen::Index r = 0; r < b.rows(); ++r)
+      for (Eigen::Index c = 0; c < k; ++c) rows_[static_cast<std::size_t>(matrix_.rotation_row(static_cast<std::size_t>(r)) * k + c)] = b(r, c);
+    factor_.solve_lower_rows(rows_.data(), k);
+    factor_.solve_lower_adjoint_rows(rows_.data(), k);
+    for (Eigen::Index r = 0; r < b.rows(); ++r)
+      for (Eigen::Index c = 0; c < k; ++c) out(r, c) = rows_[static_cast<std::size_t>(matrix_.rotation_row(static_cast<std::size_t>(r)) * k + c)];
+    return out;
+  }
   if (rhs_.rows() != size || rhs_.cols() != b.cols()) rhs_ = Eigen::MatrixXcd::Zero(size, b.cols());
   for (Eigen::Index k = 0; k < b.rows(); ++k) rhs_.row(matrix_.rotation_row(static_cast<std::size_t>(k))) = b.row(k);
   const Eigen::MatrixXcd x = factor_.solve(rhs_);
-  Eigen::MatrixXcd out(b.rows(), b.cols());
   for (Eigen::Index k = 0; k < b.rows(); ++k) out.row(k) = x.row(matrix_.rotation_row(static_cast<std::size_t>(k)));
   return out;
 }

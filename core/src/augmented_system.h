@@ -35,6 +35,10 @@ class AugmentedSystem {
   Eigen::MatrixXcd solve_lower_adjoint(const Eigen::MatrixXcd& b) const { return factor_.solve_lower_adjoint(b); }
   using SparseVector = SparseCholesky<std::complex<double>>::SparseVector;
   void solve_lower_sparse(const SparseVector& b, SparseVector* x) const { factor_.solve_lower_sparse(b, x); }
+  // The same halves in place on k right-hand sides stored row by row
+  // (SparseCholesky::solve_lower_rows; simplicial factors only).
+  void solve_lower_rows(std::complex<double>* x, long k) const { factor_.solve_lower_rows(x, k); }
+  void solve_lower_adjoint_rows(std::complex<double>* x, long k) const { factor_.solve_lower_adjoint_rows(x, k); }
   const AugmentedMatrix& matrix() const { return matrix_; }
 
   std::size_t num_poses() const { return num_poses_; }
@@ -50,6 +54,7 @@ class AugmentedSystem {
   AugmentedMatrix matrix_;
   SparseCholesky<std::complex<double>> factor_;
   mutable Eigen::MatrixXcd rhs_;  // [0; b] workspace of solve_rotation_block
+  mutable std::vector<std::complex<double>> rows_;  // the same, row by row (simplicial factors)
   const void* owner_ = nullptr;
   bool ok_ = false;
   int factorizations_ = 0;

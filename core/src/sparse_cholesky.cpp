@@ -175,13 +175,10 @@ typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve_lower
 
 template <typename Scalar>
 void SparseCholesky<Scalar>::solve_lower_sparse(const SparseVector& b, SparseVector* x) const {
-  if (!factorized_ || stype_ <= 0 || factor_->is_super || !factor_->is_ll)
-    throw std::logic_error("SparseCholesky::solve_lower_sparse needs a pre-permuted simplicial LL' factor");
-  const std::size_t n = factor_->n;
-  const auto* p = static_cast<const Index*>(factor_->p);
-  const auto* nz = static_cast<const Index*>(factor_->nz);
-  const auto* i = static_cast<const Index*>(factor_->i);
-  const auto* l = static_cast<const Scalar*>(factor_->x);
+  const Simplicial f = simplicial("solve_lower_sparse");
+  const std::size_t n = static_cast<std::size_t>(f.n);
+  const Index *p = f.p, *nz = f.nz, *i = f.i;
+  const Scalar* l = f.x;
   if (sparse_work_.size() != n) {
     sparse_work_.assign(n, Scalar(0));
     on_path_.assign(n, 0);
@@ -209,6 +206,67 @@ void SparseCholesky<Scalar>::solve_lower_sparse(const SparseVector& b, SparseVec
     sparse_work_[sj] = Scalar(0);
     on_path_[sj] = 0;
   }
+}
+
+namespace {
+
+// L X = B (forward) or L^H X = B in place, X row by row with K columns (K = 0:
+// k at run time); the simplicial LL' layout (SparseCholesky::Simplicial).
+template <bool Adjoint, int K, typename Scalar, typename Index>
+void triangular_rows(Index n, const Index* p, const Index* nz, const Index* i, const Scalar* l, Scalar* x, Index k) {
+  const Index kk = K > 0 ? K : k;
+  for (Index step = 0; step < n; ++step) {
+    const Index j = Adjoint ? n - 1 - step : step;
+    Scalar* xj = x + j * kk;
+    const double d = std::real(l[p[j]]);
+    if (Adjoint) {
+      for (Index q = p[j] + 1; q < p[j] + nz[j]; ++q) {
+        const Scalar v = conjugate(l[q]);
+        const Scalar* xi = x + i[q] * kk;
+        for (Index c = 0; c < kk; ++c) xj[c] -= v * xi[c];
+      }
+      for (Index c = 0; c < kk; ++c) xj[c] /= d;
+      continue;
+    }
+    bool zero = true;
+    for (Index c = 0; c < kk; ++c) {
+      xj[c] /= d;
+      zero = zero && xj[c] == Scalar(0);
+    }
+    if (zero) continue;
+    for (Index q = p[j] + 1; q < p[j] + nz[j]; ++q) {
+      const Scalar v = l[q];
+      Scalar* xi = x + i[q] * kk;
+      for (Index c = 0; c < kk; ++c) xi[c] -= v * xj[c];
+    }
+  }
+}
+
+template <bool Adjoint, typename Simplicial, typename Scalar, typename Index>
+void triangular_rows(const Simplicial& f, Scalar* x, Index k) {
+  if (k == 1) triangular_rows<Adjoint, 1>(f.n, f.p, f.nz, f.i, f.x, x, k);
+  else if (k == 2) triangular_rows<Adjoint, 2>(f.n, f.p, f.nz, f.i, f.x, x, k);
+  else triangular_rows<Adjoint, 0>(f.n, f.p, f.nz, f.i, f.x, x, k);
+}
+
+}  // namespace
+
+template <typename Scalar>
+typename SparseCholesky<Scalar>::Simplicial SparseCholesky<Scalar>::simplicial(const char* caller) const {
+  if (!factorized_ || stype_ <= 0 || factor_->is_super || !factor_->is_ll)
+    throw std::logic_error(std::string("SparseCholesky::") + caller + " needs a pre-permuted simplicial LL' factor");
+  return {static_cast<Index>(factor_->n), static_cast<const Index*>(factor_->p), static_cast<const Index*>(factor_->nz),
+          static_cast<const Index*>(factor_->i), static_cast<const Scalar*>(factor_->x)};
+}
+
+template <typename Scalar>
+void SparseCholesky<Scalar>::solve_lower_rows(Scalar* x, Index k) const {
+  triangular_rows<false>(simplicial("solve_lower_rows"), x, k);
+}
+
+template <typename Scalar>
+void SparseCholesky<Scalar>::solve_lower_adjoint_rows(Scalar* x, Index k) const {
+  triangular_rows<true>(simplicial("solve_lower_adjoint_rows"), x, k);
 }
 
 template <typename Scalar>

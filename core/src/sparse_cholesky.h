@@ -71,6 +71,14 @@ class SparseCholesky {
   DenseMatrix solve_lower(const DenseMatrix& rhs) const;
   DenseMatrix solve_lower_adjoint(const DenseMatrix& rhs) const;
   void solve_lower_sparse(const SparseVector& b, SparseVector* x) const;
+  // solve_lower / solve_lower_adjoint in place for a simplicial factor, on k
+  // right-hand sides stored row by row (entry (i, c) at x[i * k + c]): one
+  // pass over L serves all k, where CHOLMOD's complex solve makes one per
+  // column (measured, streaming intel: UpdatedPreconditioner::apply, k = 2,
+  // -20% instructions). A forward column whose entries of x are all zero is
+  // skipped (right-hand sides zero on many rows, as [0; g]).
+  void solve_lower_rows(Scalar* x, Index k) const;
+  void solve_lower_adjoint_rows(Scalar* x, Index k) const;
 
   // Non-zeros of the factor (for statistics and memory estimates).
   double factor_nonzeros() const;
@@ -91,6 +99,14 @@ class SparseCholesky {
   mutable std::vector<Scalar> sparse_work_;
   mutable std::vector<char> on_path_;
   DenseMatrix solve_system(int system, const DenseMatrix& rhs) const;  // cholmod_l_solve2(system, ...)
+  // The simplicial LL' factor's arrays (column j at p[j], nz[j] entries,
+  // diagonal first); throws std::logic_error naming `caller` for another kind.
+  struct Simplicial {
+    Index n;
+    const Index *p, *nz, *i;
+    const Scalar* x;
+  };
+  Simplicial simplicial(const char* caller) const;
 };
 
 // Where entry (pr, pc) of a symmetric / Hermitian matrix is stored in its

@@ -183,34 +183,50 @@ Eigen::MatrixXcd UpdatedPreconditioner::apply(const Eigen::MatrixXcd& g) const {
   // With w = L^-1 r, u = U^H K0^-1 r = F^H w:
   //   x' = Schur^-1 (r' - B H^-1 u),  y = H^-1 (u + B^H x'),
   //   x = K0^-1 (r - U y) = L^-H (w - F y).
+  // w is kept row by row (the k columns share each pass over L).
   const Eigen::Index cols = g.cols();
   const AugmentedMatrix& k0 = base_->matrix();
-  // Only the old rotation rows of the workspace are ever written: the others stay zero.
-  if (rhs_.rows() != static_cast<Eigen::Index>(base_->size()) || rhs_.cols() != cols)
-    rhs_ = Eigen::MatrixXcd::Zero(static_cast<Eigen::Index>(base_->size()), cols);
-  for (std::size_t k = 0; k < old_poses_; ++k) rhs_.row(k0.rotation_row(k)) = g.row(static_cast<Eigen::Index>(k));
-  Eigen::MatrixXcd w = base_->solve_lower(rhs_);
+  const std::size_t k = static_cast<std::size_t>(cols);
+  w_.assign(base_->size() * k, Complex(0));
+  auto w = [&](SpIndex row, Eigen::Index c) -> Complex& { return w_[static_cast<std::size_t>(row) * k + static_cast<std::size_t>(c)]; };
+  for (std::size_t pose = 0; pose < old_poses_; ++pose)
+    for (Eigen::Index c = 0; c < cols; ++c) w(k0.rotation_row(pose), c) = g(static_cast<Eigen::Index>(pose), c);
+  base_->solve_lower_rows(w_.data(), cols);
   const Eigen::Index p = f_.cols();
   const Eigen::Index q = bn_.rows();
+  // u = F^H w and w -= F y, F sparse (rows of K0, p columns).
+  auto f_adjoint_w = [&] {
+    Eigen::MatrixXcd u = Eigen::MatrixXcd::Zero(p, cols);
+    for (Eigen::Index a = 0; a < p; ++a)
+      for (ComplexSparse::InnerIterator it(f_, a); it; ++it)
+        for (Eigen::Index c = 0; c < cols; ++c) u(a, c) += std::conj(it.value()) * w(it.row(), c);
+    return u;
+  };
+  auto subtract_f = [&](const Eigen::MatrixXcd& y) {
+    for (Eigen::Index a = 0; a < p; ++a)
+      for (ComplexSparse::InnerIterator it(f_, a); it; ++it)
+        for (Eigen::Index c = 0; c < cols; ++c) w(it.row(), c) -= it.value() * y(a, c);
+  };
   Eigen::MatrixXcd out(g.rows(), cols);
   if (q > 0) {
     Eigen::MatrixXcd x_new = Eigen::MatrixXcd::Zero(q, cols);
-    for (std::size_t k = 0; k < new_poses_; ++k)
-      x_new.row(static_cast<Eigen::Index>(2 * k + 1)) = g.row(static_cast<Eigen::Index>(old_poses_ + k));
+    for (std::size_t pose = 0; pose < new_poses_; ++pose)
+      x_new.row(static_cast<Eigen::Index>(2 * pose + 1)) = g.row(static_cast<Eigen::Index>(old_poses_ + pose));
     Eigen::MatrixXcd u;
     if (p > 0) {
-      u = f_.adjoint() * w;
+      u = f_adjoint_w();
       x_new -= bn_ * h_.solve(u);
     }
     x_new = schur_.solve(x_new);
-    for (std::size_t k = 0; k < new_poses_; ++k)
-      out.row(static_cast<Eigen::Index>(old_poses_ + k)) = x_new.row(static_cast<Eigen::Index>(2 * k + 1));
-    if (p > 0) w -= f_ * h_.solve(u + bn_.adjoint() * x_new);
+    for (std::size_t pose = 0; pose < new_poses_; ++pose)
+      out.row(static_cast<Eigen::Index>(old_poses_ + pose)) = x_new.row(static_cast<Eigen::Index>(2 * pose + 1));
+    if (p > 0) subtract_f(h_.solve(u + bn_.adjoint() * x_new));
   } else if (p > 0) {
-    w -= f_ * h_.solve(f_.adjoint() * w);
+    subtract_f(h_.solve(f_adjoint_w()));
   }
-  const Eigen::MatrixXcd x = base_->solve_lower_adjoint(w);
-  for (std::size_t k = 0; k < old_poses_; ++k) out.row(static_cast<Eigen::Index>(k)) = x.row(k0.rotation_row(k));
+  base_->solve_lower_adjoint_rows(w_.data(), cols);
+  for (std::size_t pose = 0; pose < old_poses_; ++pose)
+    for (Eigen::Index c = 0; c < cols; ++c) out(static_cast<Eigen::Index>(pose), c) = w(k0.rotation_row(pose), c);
   return out;
 }
 

@@ -88,7 +88,7 @@ class UpdatedPreconditioner : public Preconditioner {
   ComplexSparse f_;                           // F = L^-1 U (rows of K0, p columns; etree paths)
   Eigen::MatrixXcd bn_;                       // B (q x p)
   Eigen::LLT<Eigen::MatrixXcd> h_, schur_;
-  mutable Eigen::MatrixXcd rhs_;  // right-hand side in K0's rows, zero off the old rotations
+  mutable std::vector<std::complex<double>> w_;  // apply()'s workspace, K0's rows, row by row
 };
 
 }  // namespace cplslam

@@ -99,5 +99,39 @@ TEST(SparseCholesky, PrepermutedFactorSolvesAndDetectsIndefinite) {
   EXPECT_THROW(chol.factorize(permuted_upper(lower_of(bigger), id)), std::logic_error);
 }
 
+TEST(SparseCholesky, RowByRowHalvesOfTheSolveMatchCholmods) {
+  // solve_lower_rows / solve_lower_adjoint_rows on k right-hand sides stored
+  // row by row give what CHOLMOD's solves give column by column, also where
+  // a right-hand side is zero on many rows (the forward pass skips columns).
+  std::mt19937 rng(7);
+  const int n = 19;
+  const Eigen::MatrixXcd a = random_hermitian(n, rng);
+  std::vector<SuiteSparse_long> id(n);
+  for (int k = 0; k < n; ++k) id[k] = k;
+  const ComplexSparse up = permuted_upper(lower_of(a), id);
+  SparseCholesky<Complex> chol;
+  chol.analyze_prepermuted(up);
+  ASSERT_TRUE(chol.factorize(up));
+  ASSERT_TRUE(chol.is_simplicial());
+  for (const int k : {1, 2, 3}) {
+    Eigen::MatrixXcd b = Eigen::MatrixXcd::Random(n, k);
+    for (int r = 0; r < n; r += 3) b.row(r).setZero();
+    std::vector<Complex> rows(static_cast<std::size_t>(n * k));
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < k; ++c) rows[static_cast<std::size_t>(r * k + c)] = b(r, c);
+    chol.solve_lower_rows(rows.data(), k);
+    const Eigen::MatrixXcd lower = chol.solve_lower(b);
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < k; ++c) EXPECT_LT(std::abs(rows[static_cast<std::size_t>(r * k + c)] - lower(r, c)), 1e-12) << k;
+    chol.solve_lower_adjoint_rows(rows.data(), k);
+    const Eigen::MatrixXcd x = chol.solve(b);
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < k; ++c) EXPECT_LT(std::abs(rows[static_cast<std::size_t>(r * k + c)] - x(r, c)), 1e-12) << k;
+  }
+  SparseCholesky<Complex> unfactored;
+  std::vector<Complex> one(1);
+  EXPECT_THROW(unfactored.solve_lower_rows(one.data(), 1), std::logic_error);
+}
+
 }  // namespace
 }  // namespace cplslam
