@@ -1,6 +1,7 @@
 #include "data_matrix.h"
 
 #include <stdexcept>
+#include <vector>
 
 namespace cplslam {
 namespace {
@@ -20,6 +21,60 @@ void add_product(const ComplexSparse& a, const Eigen::MatrixXcd& y, Eigen::Matri
       for (SpIndex p = outer[c]; p < outer[c + 1]; ++p) o[inner[p]] += value[p] * yc;
     }
   }
+}
+
+// The same into K = y.cols() columns stored row by row (out[i * K + j]): one
+// pass over A for all columns.
+template <int K>
+void add_product_rows(const ComplexSparse& a, const Eigen::MatrixXcd& y, Complex* out) {
+  const SpIndex* outer = a.outerIndexPtr();
+  const SpIndex* inner = a.innerIndexPtr();
+  const Complex* value = a.valuePtr();
+  const Eigen::Index k = K > 0 ? K : y.cols();
+  for (SpIndex c = 0; c < a.outerSize(); ++c)
+    for (SpIndex p = outer[c]; p < outer[c + 1]; ++p) {
+      Complex* o = out + inner[p] * k;
+      for (Eigen::Index j = 0; j < k; ++j) o[j] += value[p] * y(c, j);
+    }
+}
+
+// out -= A^H X for X stored row by row (as add_product_rows writes it).
+template <int K>
+void subtract_adjoint_product_rows(const ComplexSparse& a, const Complex* x, Eigen::MatrixXcd& out) {
+  const SpIndex* outer = a.outerIndexPtr();
+  const SpIndex* inner = a.innerIndexPtr();
+  const Complex* value = a.valuePtr();
+  const Eigen::Index k = K > 0 ? K : out.cols();
+  Complex sum[K > 0 ? K : 1];
+  for (SpIndex c = 0; c < a.outerSize(); ++c) {
+    if (K > 0) {
+      for (Eigen::Index j = 0; j < k; ++j) sum[j] = 0;
+      for (SpIndex p = outer[c]; p < outer[c + 1]; ++p) {
+        const Complex v = std::conj(value[p]);
+        const Complex* xi = x + inner[p] * k;
+        for (Eigen::Index j = 0; j < k; ++j) sum[j] += v * xi[j];
+      }
+      for (Eigen::Index j = 0; j < k; ++j) out(c, j) -= sum[j];
+    } else {
+      for (SpIndex p = outer[c]; p < outer[c + 1]; ++p) {
+        const Complex v = std::conj(value[p]);
+        const Complex* xi = x + inner[p] * k;
+        for (Eigen::Index j = 0; j < k; ++j) out(c, j) -= v * xi[j];
+      }
+    }
+  }
+}
+
+// M's second term, out -= Theta^H Lambda^-1 Theta Y, through row-by-row
+// right-hand sides (one pass over Theta and over L for all K columns).
+template <int K>
+void subtract_schur_term(const ComplexSparse& theta, const SparseCholesky<double>& lambda, const Eigen::MatrixXcd& y,
+                         std::vector<Complex>* work, Eigen::MatrixXcd& out) {
+  work->assign(static_cast<std::size_t>(theta.rows() * y.cols()), Complex(0));
+  add_product_rows<K>(theta, y, work->data());
+  lambda.solve_lower_rows(work->data(), y.cols());
+  lambda.solve_lower_adjoint_rows(work->data(), y.cols());
+  subtract_adjoint_product_rows<K>(theta, work->data(), out);
 }
 
 // out -= A^H X for a compressed column-major A (a dot product per column of A).
@@ -52,6 +107,12 @@ Eigen::MatrixXcd DataMatrix::apply(const Eigen::MatrixXcd& y) const {
   Eigen::MatrixXcd out = Eigen::MatrixXcd::Zero(y.rows(), y.cols());
   add_product(problem_.q, y, out);
   if (problem_.num_beta == 0) return out;
+  if (lambda_factor_.is_simplicial()) {
+    if (y.cols() == 1) subtract_schur_term<1>(problem_.theta, lambda_factor_, y, &work_, out);
+    else if (y.cols() == 2) subtract_schur_term<2>(problem_.theta, lambda_factor_, y, &work_, out);
+    else subtract_schur_term<0>(problem_.theta, lambda_factor_, y, &work_, out);
+    return out;
+  }
   Eigen::MatrixXcd ty = Eigen::MatrixXcd::Zero(static_cast<Eigen::Index>(problem_.num_beta), y.cols());
   add_product(problem_.theta, y, ty);
   subtract_adjoint_product(problem_.theta, lambda_factor_.solve_complex(ty), out);

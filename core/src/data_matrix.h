@@ -6,7 +6,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <complex>
 #include <cstddef>
+#include <vector>
 
 #include "problem_matrices.h"
 #include "sparse_cholesky.h"
@@ -33,6 +35,7 @@ class DataMatrix {
   const ProblemMatrices& problem_;
   SparseCholesky<double> lambda_factor_;
   mutable long products_ = 0;
+  mutable std::vector<std::complex<double>> work_;  // apply()'s Theta Y, row by row
 };
 
 }  // namespace cplslam

@@ -212,17 +212,17 @@ namespace {
 
 // L X = B (forward) or L^H X = B in place, X row by row with K columns (K = 0:
 // k at run time); the simplicial LL' layout (SparseCholesky::Simplicial).
-template <bool Adjoint, int K, typename Scalar, typename Index>
-void triangular_rows(Index n, const Index* p, const Index* nz, const Index* i, const Scalar* l, Scalar* x, Index k) {
+template <bool Adjoint, int K, typename Scalar, typename X, typename Index>
+void triangular_rows(Index n, const Index* p, const Index* nz, const Index* i, const Scalar* l, X* x, Index k) {
   const Index kk = K > 0 ? K : k;
   for (Index step = 0; step < n; ++step) {
     const Index j = Adjoint ? n - 1 - step : step;
-    Scalar* xj = x + j * kk;
+    X* xj = x + j * kk;
     const double d = std::real(l[p[j]]);
     if (Adjoint) {
       for (Index q = p[j] + 1; q < p[j] + nz[j]; ++q) {
         const Scalar v = conjugate(l[q]);
-        const Scalar* xi = x + i[q] * kk;
+        const X* xi = x + i[q] * kk;
         for (Index c = 0; c < kk; ++c) xj[c] -= v * xi[c];
       }
       for (Index c = 0; c < kk; ++c) xj[c] /= d;
@@ -231,19 +231,19 @@ void triangular_rows(Index n, const Index* p, const Index* nz, const Index* i, c
     bool zero = true;
     for (Index c = 0; c < kk; ++c) {
       xj[c] /= d;
-      zero = zero && xj[c] == Scalar(0);
+      zero = zero && xj[c] == X(0);
     }
     if (zero) continue;
     for (Index q = p[j] + 1; q < p[j] + nz[j]; ++q) {
       const Scalar v = l[q];
-      Scalar* xi = x + i[q] * kk;
+      X* xi = x + i[q] * kk;
       for (Index c = 0; c < kk; ++c) xi[c] -= v * xj[c];
     }
   }
 }
 
-template <bool Adjoint, typename Simplicial, typename Scalar, typename Index>
-void triangular_rows(const Simplicial& f, Scalar* x, Index k) {
+template <bool Adjoint, typename Simplicial, typename X, typename Index>
+void triangular_rows(const Simplicial& f, X* x, Index k) {
   if (k == 1) triangular_rows<Adjoint, 1>(f.n, f.p, f.nz, f.i, f.x, x, k);
   else if (k == 2) triangular_rows<Adjoint, 2>(f.n, f.p, f.nz, f.i, f.x, x, k);
   else triangular_rows<Adjoint, 0>(f.n, f.p, f.nz, f.i, f.x, x, k);
@@ -260,12 +260,12 @@ typename SparseCholesky<Scalar>::Simplicial SparseCholesky<Scalar>::simplicial(c
 }
 
 template <typename Scalar>
-void SparseCholesky<Scalar>::solve_lower_rows(Scalar* x, Index k) const {
+void SparseCholesky<Scalar>::solve_lower_rows(std::complex<double>* x, Index k) const {
   triangular_rows<false>(simplicial("solve_lower_rows"), x, k);
 }
 
 template <typename Scalar>
-void SparseCholesky<Scalar>::solve_lower_adjoint_rows(Scalar* x, Index k) const {
+void SparseCholesky<Scalar>::solve_lower_adjoint_rows(std::complex<double>* x, Index k) const {
   triangular_rows<true>(simplicial("solve_lower_adjoint_rows"), x, k);
 }
 

@@ -72,13 +72,14 @@ class SparseCholesky {
   DenseMatrix solve_lower_adjoint(const DenseMatrix& rhs) const;
   void solve_lower_sparse(const SparseVector& b, SparseVector* x) const;
   // solve_lower / solve_lower_adjoint in place for a simplicial factor, on k
-  // right-hand sides stored row by row (entry (i, c) at x[i * k + c]): one
+  // complex right-hand sides stored row by row (entry (i, c) at x[i * k + c];
+  // a real factor needs no splitting into real and imaginary parts): one
   // pass over L serves all k, where CHOLMOD's complex solve makes one per
   // column (measured, streaming intel: UpdatedPreconditioner::apply, k = 2,
   // -20% instructions). A forward column whose entries of x are all zero is
   // skipped (right-hand sides zero on many rows, as [0; g]).
-  void solve_lower_rows(Scalar* x, Index k) const;
-  void solve_lower_adjoint_rows(Scalar* x, Index k) const;
+  void solve_lower_rows(std::complex<double>* x, Index k) const;
+  void solve_lower_adjoint_rows(std::complex<double>* x, Index k) const;
 
   // Non-zeros of the factor (for statistics and memory estimates).
   double factor_nonzeros() const;
