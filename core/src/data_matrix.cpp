@@ -121,6 +121,15 @@ Eigen::MatrixXcd DataMatrix::apply(const Eigen::MatrixXcd& y) const {
 
 Eigen::VectorXcd DataMatrix::recover_beta(const Eigen::VectorXcd& z) const {
   if (problem_.num_beta == 0) return Eigen::VectorXcd();
+  if (lambda_factor_.is_simplicial()) {
+    work_.assign(problem_.num_beta, Complex(0));
+    add_product_rows<1>(problem_.theta, z, work_.data());
+    lambda_factor_.solve_lower_rows(work_.data(), 1);
+    lambda_factor_.solve_lower_adjoint_rows(work_.data(), 1);
+    Eigen::VectorXcd beta(static_cast<Eigen::Index>(problem_.num_beta));
+    for (Eigen::Index i = 0; i < beta.size(); ++i) beta(i) = -work_[static_cast<std::size_t>(problem_.beta_pinv[static_cast<std::size_t>(i)])];
+    return beta;
+  }
   Eigen::MatrixXcd tz = Eigen::MatrixXcd::Zero(static_cast<Eigen::Index>(problem_.num_beta), 1);
   add_product(problem_.theta, z, tz);
   const Eigen::MatrixXcd x = lambda_factor_.solve_complex(tz);
