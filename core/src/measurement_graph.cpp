@@ -24,6 +24,13 @@ void require_positive_weight(double value, const char* name) {
   }
 }
 
+// Capacity for one more element, growing geometrically (reserve(size + 1)
+// would reallocate on every append).
+template <typename T>
+void make_room(std::vector<T>* v) {
+  if (v->size() == v->capacity()) v->reserve(2 * v->size() + 16);
+}
+
 // Union-find with path halving and union by size.
 class DisjointSets {
  public:
@@ -85,8 +92,8 @@ void MeasurementGraph::add_pose_measurement(const PoseMeasurement& m) {
   require_finite(m.dtheta, "dtheta");
   require_positive_weight(m.kappa, "kappa");
   require_positive_weight(m.tau, "tau");
-  pose_meas_.reserve(pose_meas_.size() + 1);  // (no throw after interning)
-  pose_edges_.reserve(pose_meas_.size() + 1);
+  make_room(&pose_meas_);  // (no throw after interning)
+  make_room(&pose_edges_);
   const std::size_t from = intern_pose(m.from);
   const std::size_t to = intern_pose(m.to);
   pose_meas_.push_back(m);
@@ -97,8 +104,8 @@ void MeasurementGraph::add_landmark_measurement(const LandmarkMeasurement& m) {
   require_finite(m.dx, "dx");
   require_finite(m.dy, "dy");
   require_positive_weight(m.nu, "nu");
-  landmark_meas_.reserve(landmark_meas_.size() + 1);
-  landmark_edges_.reserve(landmark_meas_.size() + 1);
+  make_room(&landmark_meas_);
+  make_room(&landmark_edges_);
   const std::size_t pose = intern_pose(m.pose);
   const std::size_t landmark = intern_landmark(m.landmark);
   landmark_meas_.push_back(m);
