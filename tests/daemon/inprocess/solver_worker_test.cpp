@@ -32,6 +32,10 @@ class SolverWorkerTest : public ::testing::Test {
     return std::get<MeasurementRecord>(r);
   }
 
+  // A pose-by-pose lock-step stream through run() where every fill growth
+  // makes a re-ordering due, done while idle in `mode`.
+  void stream_with_idle_prepares(SolverWorker::PrepareMode mode);
+
   MessageValidator validator_;
   MeasurementQueue queue_;
   DaemonStats stats_;
@@ -202,7 +206,7 @@ TEST_F(SolverWorkerTest, RunRefinesWhenTheStreamPauses) {
 }
 
 }  // namespace
-TEST_F(SolverWorkerTest, RunPreparesTheNextSolveWhileIdleAndLogsItsTime) {
+void SolverWorkerTest::stream_with_idle_prepares(SolverWorker::PrepareMode mode) {
   // Every growth of the fill makes a re-ordering due (reorder_fill_growth ~ 0):
   // run() starts it on another thread once the queue is empty after a map,
   // and the update that starts from it reports its time as prepare_ms.
@@ -215,6 +219,7 @@ TEST_F(SolverWorkerTest, RunPreparesTheNextSolveWhileIdleAndLogsItsTime) {
     std::lock_guard<std::mutex> lock(mutex);
     out.push_back(m);
   });
+  w.set_prepare_mode(mode);
   std::thread t([&] { w.run(); });
   const auto stream = testing::circle_stream(5, 30, 0);
   for (const auto& p : stream.poses) {  // lock-step: the next one after the map that has this one
@@ -242,6 +247,18 @@ TEST_F(SolverWorkerTest, RunPreparesTheNextSolveWhileIdleAndLogsItsTime) {
   EXPECT_GE(prepared, 1) << log_text_.str();
   EXPECT_TRUE(out.back().certified);
   EXPECT_EQ(out.back().num_poses, 30);
+}
+
+TEST_F(SolverWorkerTest, RunPreparesTheNextSolveWhileIdleAndLogsItsTime) {
+  stream_with_idle_prepares(SolverWorker::PrepareMode::kIdle);
+}
+
+TEST_F(SolverWorkerTest, RunPreparesInTheBackgroundWithPrepareModeBackground) {
+  // The same stream with the re-ordering on another thread: solves take it
+  // when it is ready (the pause after each map gives it time), every map is
+  // still certified and the log reports its time.
+  stream_with_idle_prepares(SolverWorker::PrepareMode::kBackground);
+  EXPECT_EQ(log_text_.str().find("prepare_error"), std::string::npos);
 }
 
 }  // namespace cplslam::daemon
