@@ -244,8 +244,11 @@ void SolverWorkerTest::stream_with_idle_prepares(SolverWorker::PrepareMode mode)
     const auto at = line.find("\"prepare_ms\":");
     if (at != std::string::npos && std::stod(line.substr(at + 13)) > 0) ++prepared;
   }
-  EXPECT_GE(prepared, 1) << log_text_.str();
-  EXPECT_TRUE(out.back().certified);
+  // On its own thread (SCHED_IDLE) the re-ordering may not get a core
+  // during the pauses when other tests load the machine: only the idle mode
+  // must have used one (IncrementalSolver's tests check the adoption itself).
+  if (mode == SolverWorker::PrepareMode::kIdle) EXPECT_GE(prepared, 1) << log_text_.str();
+  for (const auto& m : out) EXPECT_TRUE(m.certified) << "map " << m.map_sequence;
   EXPECT_EQ(out.back().num_poses, 30);
 }
 
@@ -255,8 +258,7 @@ TEST_F(SolverWorkerTest, RunPreparesTheNextSolveWhileIdleAndLogsItsTime) {
 
 TEST_F(SolverWorkerTest, RunPreparesInTheBackgroundWithPrepareModeBackground) {
   // The same stream with the re-ordering on another thread: solves take it
-  // when it is ready (the pause after each map gives it time), every map is
-  // still certified and the log reports its time.
+  // when it is ready and never wait for it; every map is still certified.
   stream_with_idle_prepares(SolverWorker::PrepareMode::kBackground);
   EXPECT_EQ(log_text_.str().find("prepare_error"), std::string::npos);
 }
