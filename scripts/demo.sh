@@ -85,7 +85,10 @@ daemon_pid=$!
 sleep 0.5  # let the daemon open its socket
 
 echo "demo: streaming $(basename "$INPUT") in lock-step, one measurement_batch_t per step"
-"${RUN[@]}" "$REPLAY" "$INPUT" --lcm-url "$URL" --lockstep --batch 1 --timeout 30 \
+# --wait-refined: after the last step the replayer also waits for the map
+# cplslamd refines once the stream pauses (--refine-idle-ms), so map.g2o is
+# the refined map, at the batch solver's accuracy, not the last streamed one.
+"${RUN[@]}" "$REPLAY" "$INPUT" --lcm-url "$URL" --lockstep --batch 1 --timeout 30 --wait-refined \
   --latency "$OUT/latency.jsonl" --final-map "$OUT/map.g2o"
 
 kill -INT "$daemon_pid"
