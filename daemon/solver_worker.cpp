@@ -113,7 +113,6 @@ bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journa
   try {
     solution = &solver_.solve();
   } catch (const std::exception& e) {
-    log_prepare_error();
     stats_.count_solve_failure();
     stats_.set_graph(u.n_poses, u.n_landmarks, m, pending);
     u.error = e.what();
@@ -123,7 +122,6 @@ bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journa
     return false;
   }
   const auto t1 = Clock::now();
-  log_prepare_error();
 
   const auto published = publish_solution(*solution, m, t0, t1, u);
   stats_.set_graph(u.n_poses, u.n_landmarks, m, pending);
@@ -196,7 +194,6 @@ bool SolverWorker::refine() {
     return false;
   }
   const auto t1 = Clock::now();
-  log_prepare_error();
   publish_solution(*solution, m, t0, t1, u);
   stats_.set_graph(u.n_poses, u.n_landmarks, m, u.pending);
   u.apply_ms = 0;
@@ -206,6 +203,7 @@ bool SolverWorker::refine() {
 }
 
 bool SolverWorker::prepare() {
+  log_prepare_error();  // of the last background re-ordering, before trying again
   try {
     return prepare_mode_ == PrepareMode::kBackground ? solver_.prepare_in_background() : solver_.prepare();
   } catch (const std::exception& e) {
@@ -254,6 +252,7 @@ void SolverWorker::run() {
     if (refine_due && !abandon_ && refine() && queue_.size() == 0) prepare();
   }
   if (!abandon_ && refine()) published_after_close = true;
+  log_prepare_error();
   if (!published_after_close && last_map_) {
     last_map_->utime = now_utime();
     publish(*last_map_);

@@ -93,7 +93,10 @@ class SolverWorker {
   bool connected(const MeasurementRecord& r) const;
   std::int64_t num_measurements() const;  // pose + landmark measurements in the graph
   void publish(const certified_map_t& map);
-  void log_prepare_error();  // of a background re-ordering, if one failed
+  // Logs the failure of a background re-ordering, if one failed (a solve
+  // finds out when it tries to take it): prepare() does before it tries
+  // again, run() once more before it returns.
+  void log_prepare_error();
   // Publishes `solution` as the next map (newest included: the last of
   // unpublished_, else the last map's), fills u's map and solution fields and
   // returns when it was published.

@@ -25,8 +25,7 @@ Eigen::MatrixXcd AugmentedSystem::solve_rotation_block(const Eigen::MatrixXcd& b
     rows_.assign(static_cast<std::size_t>(size * k), std::complex<double>(0));
     for (Eigen::Index r = 0; r < b.rows(); ++r)
       for (Eigen::Index c = 0; c < k; ++c) rows_[static_cast<std::size_t>(matrix_.rotation_row(static_cast<std::size_t>(r)) * k + c)] = b(r, c);
-    factor_.solve_lower_rows(rows_.data(), k);
-    factor_.solve_lower_adjoint_rows(rows_.data(), k);
+    factor_.solve_rows(rows_.data(), k);
     for (Eigen::Index r = 0; r < b.rows(); ++r)
       for (Eigen::Index c = 0; c < k; ++c) out(r, c) = rows_[static_cast<std::size_t>(matrix_.rotation_row(static_cast<std::size_t>(r)) * k + c)];
     return out;

@@ -30,13 +30,11 @@ class AugmentedSystem {
   Eigen::MatrixXcd solve_rotation_block(const Eigen::MatrixXcd& b) const;
 
   // The halves of a solve by the factor K = L L^H, rows in P K P^T order
-  // (AugmentedMatrix::row), for UpdatedPreconditioner.
-  Eigen::MatrixXcd solve_lower(const Eigen::MatrixXcd& b) const { return factor_.solve_lower(b); }
-  Eigen::MatrixXcd solve_lower_adjoint(const Eigen::MatrixXcd& b) const { return factor_.solve_lower_adjoint(b); }
+  // (AugmentedMatrix::row), for UpdatedPreconditioner: for a sparse
+  // right-hand side, and in place on k right-hand sides stored row by row
+  // (SparseCholesky::solve_lower_rows; simplicial factors only).
   using SparseVector = SparseCholesky<std::complex<double>>::SparseVector;
   void solve_lower_sparse(const SparseVector& b, SparseVector* x) const { factor_.solve_lower_sparse(b, x); }
-  // The same halves in place on k right-hand sides stored row by row
-  // (SparseCholesky::solve_lower_rows; simplicial factors only).
   void solve_lower_rows(std::complex<double>* x, long k) const { factor_.solve_lower_rows(x, k); }
   void solve_lower_adjoint_rows(std::complex<double>* x, long k) const { factor_.solve_lower_adjoint_rows(x, k); }
   const AugmentedMatrix& matrix() const { return matrix_; }

@@ -65,15 +65,21 @@ void subtract_adjoint_product_rows(const ComplexSparse& a, const Complex* x, Eig
   }
 }
 
-// M's second term, out -= Theta^H Lambda^-1 Theta Y, through row-by-row
-// right-hand sides (one pass over Theta and over L for all K columns).
+// *work = Lambda^-1 Theta Y, row by row (one pass over Theta and over L for
+// all K columns).
+template <int K>
+void lambda_inverse_theta(const ComplexSparse& theta, const SparseCholesky<double>& lambda, const Eigen::MatrixXcd& y,
+                          std::vector<Complex>* work) {
+  work->assign(static_cast<std::size_t>(theta.rows() * y.cols()), Complex(0));
+  add_product_rows<K>(theta, y, work->data());
+  lambda.solve_rows(work->data(), y.cols());
+}
+
+// M's second term, out -= Theta^H Lambda^-1 Theta Y.
 template <int K>
 void subtract_schur_term(const ComplexSparse& theta, const SparseCholesky<double>& lambda, const Eigen::MatrixXcd& y,
                          std::vector<Complex>* work, Eigen::MatrixXcd& out) {
-  work->assign(static_cast<std::size_t>(theta.rows() * y.cols()), Complex(0));
-  add_product_rows<K>(theta, y, work->data());
-  lambda.solve_lower_rows(work->data(), y.cols());
-  lambda.solve_lower_adjoint_rows(work->data(), y.cols());
+  lambda_inverse_theta<K>(theta, lambda, y, work);
   subtract_adjoint_product_rows<K>(theta, work->data(), out);
 }
 
@@ -122,10 +128,7 @@ Eigen::MatrixXcd DataMatrix::apply(const Eigen::MatrixXcd& y) const {
 Eigen::VectorXcd DataMatrix::recover_beta(const Eigen::VectorXcd& z) const {
   if (problem_.num_beta == 0) return Eigen::VectorXcd();
   if (lambda_factor_.is_simplicial()) {
-    work_.assign(problem_.num_beta, Complex(0));
-    add_product_rows<1>(problem_.theta, z, work_.data());
-    lambda_factor_.solve_lower_rows(work_.data(), 1);
-    lambda_factor_.solve_lower_adjoint_rows(work_.data(), 1);
+    lambda_inverse_theta<1>(problem_.theta, lambda_factor_, z, &work_);
     Eigen::VectorXcd beta(static_cast<Eigen::Index>(problem_.num_beta));
     for (Eigen::Index i = 0; i < beta.size(); ++i) beta(i) = -work_[static_cast<std::size_t>(problem_.beta_pinv[static_cast<std::size_t>(i)])];
     return beta;

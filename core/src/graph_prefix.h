@@ -20,6 +20,9 @@ struct GraphPrefix {
     return {graph.num_poses(), graph.num_landmarks(), graph.pose_measurements().size(),
             graph.landmark_measurements().size()};
   }
+  // Poses + landmarks + measurements: what the incremental solver measures
+  // fill per (IncrementalSolver's re-ordering rule).
+  std::size_t entries() const { return num_poses + num_landmarks + num_pose_measurements + num_landmark_measurements; }
   // Whether this is a non-empty prefix of `graph`, as far as sizes tell.
   bool is_prefix_of(const MeasurementGraph& graph) const {
     return num_poses >= 1 && num_poses <= graph.num_poses() && num_landmarks <= graph.num_landmarks() &&

@@ -39,14 +39,20 @@ struct IncrementalSolver::WarmStart {
   double prepare_seconds = 0;       // re-ordering time adopted since the last solve
   std::string prepare_error;        // of the last background re-ordering that failed
 
-  static double entries(const GraphPrefix& g) {  // what fill is measured per
-    return static_cast<double>(g.num_poses + g.num_landmarks + g.num_pose_measurements + g.num_landmark_measurements);
+  // Rows from.. of `m` (Y, or the rotations) composed from their parents'
+  // rows: z_k = z_parent rel_k. A pose's parent always comes before it
+  // (compact indices grow in order of appearance).
+  template <typename Matrix>
+  void compose_new_rows(Eigen::Index from, Matrix* m) const {
+    for (Eigen::Index k = from; k < m->rows(); ++k)
+      m->row(k) = m->row(static_cast<Eigen::Index>(parent[static_cast<std::size_t>(k)])) *
+                  rel[static_cast<std::size_t>(k)];
   }
   void adopt(BackgroundReordering::Result r) {
     // The re-ordered matrices are of a prefix of the graph (maybe older than
     // `problem`'s): the next solve extends their order by the nodes since
     // and assembles the measurements since, as after any solve.
-    fill_at_amd = r.problem->augmented_symbolic.flops / entries(*r.problem);
+    fill_at_amd = r.problem->augmented_symbolic.flops / static_cast<double>(r.problem->entries());
     problem = std::move(r.problem);
     reorder = false;
     prepare_seconds += r.seconds;
@@ -277,13 +283,10 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   // Precondition with the last certified solve's S + eta I (plus what is new).
   if (warm_->certified.shift.size() > 0) hints.previous = &warm_->certified;
   Eigen::MatrixXcd y;
-  if (warm_->y.rows() > 0) {
-    // Extend Y to the new poses (compact indices grow in order of appearance,
-    // and a pose's parent always comes before it).
-    y.resize(n, warm_->y.cols());
-    y.topRows(warm_->y.rows()) = warm_->y;
-    for (Eigen::Index k = warm_->y.rows(); k < n; ++k)
-      y.row(k) = y.row(static_cast<Eigen::Index>(warm_->parent[k])) * warm_->rel[k];
+  if (warm_->y.rows() > 0) {  // Y extended to the new poses
+    y = warm_->y;
+    y.conservativeResize(n, Eigen::NoChange);
+    warm_->compose_new_rows(warm_->y.rows(), &y);
     hints.warm_start = &y;
   }
   // The previous map's rotations, extended like Y, to polish from.
@@ -297,7 +300,7 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   sol.stats.updated_preconditioner = internals.used_updated_preconditioner;
   warm_->certified = std::move(internals.certified);
   // Factorization cost per graph entry: re-order with AMD once it has grown.
-  const double fill = internals.augmented_factor_flops / WarmStart::entries(GraphPrefix::of(graph_));
+  const double fill = internals.augmented_factor_flops / static_cast<double>(GraphPrefix::of(graph_).entries());
   if (hints.node_order == nullptr) warm_->fill_at_amd = fill;
   warm_->reorder = fill > (1 + options.reorder_fill_growth) * warm_->fill_at_amd;
   warm_->problem = std::move(internals.problem);
@@ -320,12 +323,9 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
 }
 
 void IncrementalSolver::extend_rotations() {
-  // A pose's parent always comes before it (compact indices grow in order of
-  // appearance): compose its rotation like its row of Y.
-  const Eigen::Index n_old = warm_->rotations.size(), n = static_cast<Eigen::Index>(graph_.num_poses());
-  warm_->rotations.conservativeResize(n);
-  for (Eigen::Index k = n_old; k < n; ++k)
-    warm_->rotations(k) = warm_->rotations(static_cast<Eigen::Index>(warm_->parent[k])) * warm_->rel[k];
+  const Eigen::Index n_old = warm_->rotations.size();
+  warm_->rotations.conservativeResize(static_cast<Eigen::Index>(graph_.num_poses()));
+  warm_->compose_new_rows(n_old, &warm_->rotations);
 }
 
 void IncrementalSolver::record_solved_sizes() {

@@ -80,6 +80,11 @@ class SparseCholesky {
   // skipped (right-hand sides zero on many rows, as [0; g]).
   void solve_lower_rows(std::complex<double>* x, Index k) const;
   void solve_lower_adjoint_rows(std::complex<double>* x, Index k) const;
+  // Both halves: A^-1 X in place, X row by row as above.
+  void solve_rows(std::complex<double>* x, Index k) const {
+    solve_lower_rows(x, k);
+    solve_lower_adjoint_rows(x, k);
+  }
 
   // Non-zeros of the factor (for statistics and memory estimates).
   double factor_nonzeros() const;
