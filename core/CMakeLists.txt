@@ -6,6 +6,7 @@ add_library(cplslam_core
   src/measurement_graph.cpp
   src/graph_reader.cpp
   src/cholesky_symbolic.cpp
+  src/up_looking_cholesky.cpp
   src/sparse_cholesky.cpp
   src/fill_ordering.cpp
   src/problem_matrices.cpp

@@ -98,10 +98,10 @@ int main(int argc, char** argv) {
         }
       }
       if (dump != nullptr && !s.stats.trivial_extension)
-        std::fprintf(dump, "%zu %.3f %d %d %d %.3f %.3f %.3f %.3f %d %d %d\n", k, ms.back(), s.stats.rtr_iterations,
+        std::fprintf(dump, "%zu %.3f %d %d %d %.3f %.3f %.3f %.3f %d %d %d %d\n", k, ms.back(), s.stats.rtr_iterations,
                      s.stats.tcg_iterations, s.stats.rank_escalations, 1e3 * s.stats.time_build,
                      1e3 * s.stats.time_optimize, 1e3 * s.stats.time_certify, 1e3 * s.stats.time_recover,
-                     s.certificate.rank, s.stats.reordered ? 1 : 0, s.stats.updated_preconditioner ? 1 : 0);
+                     s.certificate.rank, s.stats.reordered ? 1 : 0, s.stats.updated_preconditioner ? 1 : 0, s.stats.certificate_attempts);
       trivial += s.stats.trivial_extension ? 1 : 0;
       t_build += s.stats.time_build;
       t_opt += s.stats.time_optimize;

@@ -16,6 +16,15 @@ namespace cplslam {
 struct CholeskySymbolic {
   std::vector<long> parent;         // elimination tree, -1 at roots
   std::vector<long> column_counts;  // nonzeros of each column of L, diagonal included
+  // The pattern of L by rows, what an up-looking numeric factorization
+  // visits (UpLookingCholesky): row k holds the columns j < k with
+  // L(k, j) != 0 at row_start[k] .. row_start[k + 1] - 1, in topological
+  // order (each before its ancestors in the elimination tree), and
+  // where L(k, j) sits in column j counted from its diagonal (at 0): column
+  // j stores its rows in increasing order, so that offset does not change as
+  // later rows are traced. 32-bit: half the memory a kept analysis copies.
+  std::vector<int> row_start{0};
+  std::vector<int> row_columns, row_offsets;
   double flops = 0;                 // sum of column_counts^2, as CHOLMOD's analysis reports it
   double nonzeros = 0;              // sum of column_counts
   std::size_t size() const { return parent.size(); }
@@ -25,7 +34,8 @@ struct CholeskySymbolic {
 // of `upper` (whose pattern there must not have changed since), to all of
 // `upper`: row k of L is the part of the elimination tree reached from the
 // rows of column k of `upper` (its row subtree). An empty `symbolic` gives the
-// whole analysis. Throws std::invalid_argument if `upper` is smaller.
+// whole analysis. Throws std::invalid_argument if `upper` is smaller, or if
+// L would have 2^31 nonzeros or more (the row pattern's 32-bit indices).
 template <typename Scalar>
 void extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper, CholeskySymbolic* symbolic);
 

@@ -188,7 +188,17 @@ template <typename Scalar>
 bool analysis_of(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& upper, const CholeskySymbolic& kept,
                  SpIndex unchanged, CholeskySymbolic* out) {
   const bool extended = kept.size() > 0 && static_cast<SpIndex>(kept.size()) <= unchanged;
-  *out = extended ? kept : CholeskySymbolic{};
+  *out = CholeskySymbolic{};
+  if (extended) {
+    // Room for the rows traced next, so that they need no second copy.
+    for (auto [to, from] : {std::pair{&out->row_columns, &kept.row_columns}, std::pair{&out->row_offsets, &kept.row_offsets}}) {
+      to->reserve(from->size() + from->size() / 4 + 64);
+      *to = *from;
+    }
+    out->parent = kept.parent;
+    out->column_counts = kept.column_counts;
+    out->row_start = kept.row_start;
+  }
   extend_symbolic(upper, out);
   return extended;
 }

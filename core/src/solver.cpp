@@ -105,6 +105,7 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   sol.stats.rtr_iterations = st.rtr_iterations;
   sol.stats.tcg_iterations = st.tcg_iterations;
   sol.stats.rank_escalations = st.escalations;
+  sol.stats.certificate_attempts = st.certificate_attempts;
 
   t0 = std::chrono::steady_clock::now();
   Eigen::VectorXcd z = round_solution(st.y);

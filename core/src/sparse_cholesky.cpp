@@ -72,13 +72,20 @@ SparseCholesky<Scalar>::~SparseCholesky() {
 
 template <typename Scalar>
 typename SparseCholesky<Scalar>::Index SparseCholesky<Scalar>::rows() const {
+  if (up_looking_ != nullptr) return up_looking_->size();
   return factor_ == nullptr ? 0 : static_cast<Index>(factor_->n);
 }
 
 template <typename Scalar>
-void SparseCholesky<Scalar>::analyze(const SparseMatrix& lower) {
+void SparseCholesky<Scalar>::clear() {
   if (factor_ != nullptr) cholmod_l_free_factor(&factor_, &common_);
+  up_looking_.reset();
   factorized_ = false;
+}
+
+template <typename Scalar>
+void SparseCholesky<Scalar>::analyze(const SparseMatrix& lower) {
+  clear();
   stype_ = -1;
   cholmod_sparse a = view_of(lower);
   factor_ = cholmod_l_analyze(&a, &common_);
@@ -90,8 +97,7 @@ void SparseCholesky<Scalar>::analyze(const SparseMatrix& lower) {
 
 template <typename Scalar>
 void SparseCholesky<Scalar>::analyze_prepermuted(const SparseMatrix& upper) {
-  if (factor_ != nullptr) cholmod_l_free_factor(&factor_, &common_);
-  factorized_ = false;
+  clear();
   stype_ = 1;
   cholmod_sparse a = view_of(upper, stype_);
   common_.method[0].ordering = CHOLMOD_NATURAL;
@@ -115,21 +121,19 @@ void SparseCholesky<Scalar>::analyze_prepermuted(const SparseMatrix& upper, cons
     analyze_prepermuted(upper);
     return;
   }
-  if (factor_ != nullptr) cholmod_l_free_factor(&factor_, &common_);
-  factorized_ = false;
+  clear();
   stype_ = 1;
-  // A simplicial symbolic factor in the natural order (identity Perm); the
-  // numeric factorization allocates its columns from ColCount.
-  factor_ = cholmod_l_allocate_factor(n, &common_);
-  if (factor_ == nullptr)
-    throw std::runtime_error("CHOLMOD allocate_factor failed (status " + std::to_string(common_.status) + ")");
-  std::copy(symbolic.column_counts.begin(), symbolic.column_counts.end(), static_cast<Index*>(factor_->ColCount));
+  up_looking_ = std::make_unique<UpLookingCholesky<Scalar>>(symbolic);
   flops_ = symbolic.flops;
   nonzeros_ = symbolic.nonzeros;
 }
 
 template <typename Scalar>
 bool SparseCholesky<Scalar>::factorize(const SparseMatrix& lower) {
+  if (up_looking_ != nullptr) {
+    factorized_ = up_looking_->factorize(lower);
+    return factorized_;
+  }
   if (factor_ == nullptr || factor_->n != static_cast<size_t>(lower.rows())) {
     if (stype_ > 0) throw std::logic_error("SparseCholesky: analyze_prepermuted() the new pattern first");
     analyze(lower);
@@ -140,72 +144,6 @@ bool SparseCholesky<Scalar>::factorize(const SparseMatrix& lower) {
     throw std::runtime_error("CHOLMOD factorize failed (status " + std::to_string(common_.status) + ")");
   factorized_ = factor_->minor == factor_->n;
   return factorized_;
-}
-
-template <typename Scalar>
-typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve_system(int system,
-                                                                                 const DenseMatrix& rhs) const {
-  // CHOLMOD does not write B; the view only needs a non-const pointer.
-  cholmod_dense bv = view_of(const_cast<DenseMatrix&>(rhs));
-  if (cholmod_l_solve2(system, factor_, &bv, nullptr, &x_, nullptr, &y_work_, &e_work_, &common_) == 0)
-    throw std::runtime_error("CHOLMOD solve failed");
-  return Eigen::Map<DenseMatrix>(static_cast<Scalar*>(x_->x), rhs.rows(), rhs.cols());
-}
-
-template <typename Scalar>
-typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve(const DenseMatrix& rhs) const {
-  if (!factorized_) throw std::logic_error("SparseCholesky::solve without a successful factorization");
-  return solve_system(CHOLMOD_A, rhs);
-}
-
-template <typename Scalar>
-typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve_lower(const DenseMatrix& rhs) const {
-  if (!factorized_ || stype_ <= 0 || !factor_->is_ll)
-    throw std::logic_error("SparseCholesky::solve_lower needs a pre-permuted LL' factor");
-  return solve_system(CHOLMOD_L, rhs);
-}
-
-template <typename Scalar>
-typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve_lower_adjoint(
-    const DenseMatrix& rhs) const {
-  if (!factorized_ || stype_ <= 0 || !factor_->is_ll)
-    throw std::logic_error("SparseCholesky::solve_lower_adjoint needs a pre-permuted LL' factor");
-  return solve_system(CHOLMOD_Lt, rhs);
-}
-
-template <typename Scalar>
-void SparseCholesky<Scalar>::solve_lower_sparse(const SparseVector& b, SparseVector* x) const {
-  const Simplicial f = simplicial("solve_lower_sparse");
-  const std::size_t n = static_cast<std::size_t>(f.n);
-  const Index *p = f.p, *nz = f.nz, *i = f.i;
-  const Scalar* l = f.x;
-  if (sparse_work_.size() != n) {
-    sparse_work_.assign(n, Scalar(0));
-    on_path_.assign(n, 0);
-  }
-  // The pattern: from each row of b up the elimination tree (the parent of
-  // column j is its first row below the diagonal; CHOLMOD's simplicial
-  // layout stores the diagonal first and the rows sorted).
-  x->clear();
-  for (const auto& [row, value] : b) {
-    for (Index j = row; j >= 0 && on_path_[static_cast<std::size_t>(j)] == 0;
-         j = nz[j] > 1 ? i[p[j] + 1] : Index{-1}) {
-      on_path_[static_cast<std::size_t>(j)] = 1;
-      x->emplace_back(j, Scalar(0));
-    }
-    sparse_work_[static_cast<std::size_t>(row)] += value;
-  }
-  std::sort(x->begin(), x->end(), [](const auto& u, const auto& v) { return u.first < v.first; });
-  // A column's x_j is final once every column before it on the paths has
-  // been subtracted (children precede parents).
-  for (auto& [j, value] : *x) {
-    const std::size_t sj = static_cast<std::size_t>(j);
-    const Scalar xj = sparse_work_[sj] / l[p[j]];
-    for (Index k = p[j] + 1; k < p[j] + nz[j]; ++k) sparse_work_[static_cast<std::size_t>(i[k])] -= l[k] * xj;
-    value = xj;
-    sparse_work_[sj] = Scalar(0);
-    on_path_[sj] = 0;
-  }
 }
 
 namespace {
@@ -252,7 +190,86 @@ void triangular_rows(const Simplicial& f, X* x, Index k) {
 }  // namespace
 
 template <typename Scalar>
+typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve_system(int system,
+                                                                                 const DenseMatrix& rhs) const {
+  if (up_looking_ != nullptr) {  // by rows, the factor's own layout
+    using RowMajor = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    const Simplicial f = simplicial("solve");
+    RowMajor x = rhs;
+    const Index k = static_cast<Index>(x.cols());
+    if (system == CHOLMOD_A || system == CHOLMOD_L) triangular_rows<false>(f, x.data(), k);
+    if (system == CHOLMOD_A || system == CHOLMOD_Lt) triangular_rows<true>(f, x.data(), k);
+    return x;
+  }
+  // CHOLMOD does not write B; the view only needs a non-const pointer.
+  cholmod_dense bv = view_of(const_cast<DenseMatrix&>(rhs));
+  if (cholmod_l_solve2(system, factor_, &bv, nullptr, &x_, nullptr, &y_work_, &e_work_, &common_) == 0)
+    throw std::runtime_error("CHOLMOD solve failed");
+  return Eigen::Map<DenseMatrix>(static_cast<Scalar*>(x_->x), rhs.rows(), rhs.cols());
+}
+
+template <typename Scalar>
+typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve(const DenseMatrix& rhs) const {
+  if (!factorized_) throw std::logic_error("SparseCholesky::solve without a successful factorization");
+  return solve_system(CHOLMOD_A, rhs);
+}
+
+template <typename Scalar>
+typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve_lower(const DenseMatrix& rhs) const {
+  if (!factorized_ || stype_ <= 0 || (up_looking_ == nullptr && !factor_->is_ll))
+    throw std::logic_error("SparseCholesky::solve_lower needs a pre-permuted LL' factor");
+  return solve_system(CHOLMOD_L, rhs);
+}
+
+template <typename Scalar>
+typename SparseCholesky<Scalar>::DenseMatrix SparseCholesky<Scalar>::solve_lower_adjoint(
+    const DenseMatrix& rhs) const {
+  if (!factorized_ || stype_ <= 0 || (up_looking_ == nullptr && !factor_->is_ll))
+    throw std::logic_error("SparseCholesky::solve_lower_adjoint needs a pre-permuted LL' factor");
+  return solve_system(CHOLMOD_Lt, rhs);
+}
+
+template <typename Scalar>
+void SparseCholesky<Scalar>::solve_lower_sparse(const SparseVector& b, SparseVector* x) const {
+  const Simplicial f = simplicial("solve_lower_sparse");
+  const std::size_t n = static_cast<std::size_t>(f.n);
+  const Index *p = f.p, *nz = f.nz, *i = f.i;
+  const Scalar* l = f.x;
+  if (sparse_work_.size() != n) {
+    sparse_work_.assign(n, Scalar(0));
+    on_path_.assign(n, 0);
+  }
+  // The pattern: from each row of b up the elimination tree (the parent of
+  // column j is its first row below the diagonal; CHOLMOD's simplicial
+  // layout stores the diagonal first and the rows sorted).
+  x->clear();
+  for (const auto& [row, value] : b) {
+    for (Index j = row; j >= 0 && on_path_[static_cast<std::size_t>(j)] == 0;
+         j = nz[j] > 1 ? i[p[j] + 1] : Index{-1}) {
+      on_path_[static_cast<std::size_t>(j)] = 1;
+      x->emplace_back(j, Scalar(0));
+    }
+    sparse_work_[static_cast<std::size_t>(row)] += value;
+  }
+  std::sort(x->begin(), x->end(), [](const auto& u, const auto& v) { return u.first < v.first; });
+  // A column's x_j is final once every column before it on the paths has
+  // been subtracted (children precede parents).
+  for (auto& [j, value] : *x) {
+    const std::size_t sj = static_cast<std::size_t>(j);
+    const Scalar xj = sparse_work_[sj] / l[p[j]];
+    for (Index k = p[j] + 1; k < p[j] + nz[j]; ++k) sparse_work_[static_cast<std::size_t>(i[k])] -= l[k] * xj;
+    value = xj;
+    sparse_work_[sj] = Scalar(0);
+    on_path_[sj] = 0;
+  }
+}
+
+
+template <typename Scalar>
 typename SparseCholesky<Scalar>::Simplicial SparseCholesky<Scalar>::simplicial(const char* caller) const {
+  if (factorized_ && up_looking_ != nullptr)
+    return {up_looking_->size(), up_looking_->column_starts(), up_looking_->column_counts(),
+            up_looking_->row_indices(), up_looking_->values()};
   if (!factorized_ || stype_ <= 0 || factor_->is_super || !factor_->is_ll)
     throw std::logic_error(std::string("SparseCholesky::") + caller + " needs a pre-permuted simplicial LL' factor");
   return {static_cast<Index>(factor_->n), static_cast<const Index*>(factor_->p), static_cast<const Index*>(factor_->nz),
@@ -298,6 +315,10 @@ double SparseCholesky<Scalar>::factor_flops() const {
 
 template <typename Scalar>
 std::vector<typename SparseCholesky<Scalar>::Index> SparseCholesky<Scalar>::column_counts() const {
+  if (up_looking_ != nullptr) {
+    const Index* c = up_looking_->column_counts();
+    return std::vector<Index>(c, c + up_looking_->size());
+  }
   if (factor_ == nullptr || factor_->is_super) return {};
   const auto* c = static_cast<const Index*>(factor_->ColCount);
   return std::vector<Index>(c, c + factor_->n);

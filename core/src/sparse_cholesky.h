@@ -12,12 +12,14 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <complex>
+#include <memory>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "cholesky_symbolic.h"
 #include "sparse_assembly.h"
+#include "up_looking_cholesky.h"
 
 namespace cplslam {
 
@@ -45,10 +47,11 @@ class SparseCholesky {
   void analyze_prepermuted(const SparseMatrix& upper);
   // The same from a symbolic analysis computed elsewhere (cholesky_symbolic.h,
   // kept across the incremental solver's updates) instead of CHOLMOD's: no
-  // work beyond allocating. If CHOLMOD would factor supernodally (flops per
+  // work beyond laying out L. factorize() then runs UpLookingCholesky on that
+  // pattern, not CHOLMOD. If CHOLMOD would factor supernodally (flops per
   // nonzero of L at least its supernodal_switch), it analyzes as above.
   void analyze_prepermuted(const SparseMatrix& upper, const CholeskySymbolic& symbolic);
-  bool is_simplicial() const { return factor_ != nullptr && !factor_->is_super; }
+  bool is_simplicial() const { return up_looking_ != nullptr || (factor_ != nullptr && !factor_->is_super); }
   // Numeric factorization of `lower` (same pattern as analyzed). Returns true
   // iff the matrix is numerically positive definite (CHOLMOD reached the last
   // column). Analyzes first if needed.
@@ -94,6 +97,7 @@ class SparseCholesky {
  private:
   mutable cholmod_common common_;
   cholmod_factor* factor_ = nullptr;
+  std::unique_ptr<UpLookingCholesky<Scalar>> up_looking_;  // instead of factor_ (analyze_prepermuted with a symbolic)
   int stype_ = -1;  // CHOLMOD's stype of the matrices analyzed: -1 lower, +1 upper (prepermuted)
   double flops_ = 0, nonzeros_ = 0;  // of the last analysis (for factor_flops / factor_nonzeros)
   bool factorized_ = false;
@@ -105,6 +109,7 @@ class SparseCholesky {
   mutable std::vector<Scalar> sparse_work_;
   mutable std::vector<char> on_path_;
   DenseMatrix solve_system(int system, const DenseMatrix& rhs) const;  // cholmod_l_solve2(system, ...)
+  void clear();  // no factor, no analysis
   // The simplicial LL' factor's arrays (column j at p[j], nz[j] entries,
   // diagonal first); throws std::logic_error naming `caller` for another kind.
   struct Simplicial {

@@ -83,6 +83,7 @@ StaircaseResult riemannian_staircase(const DataMatrix& m, const Preconditioner& 
     res.lambda = oblique::multipliers(y, my);
     res.relaxed_objective = res.lambda.sum();
     res.eta = certificate_eta(res.relaxed_objective, n, m.problem().scale, options.eta_rel);
+    ++res.certificate_attempts;
     if (checker.is_positive_definite(res.lambda, res.eta)) {
       res.certified = true;
       res.time_certify += seconds_since(t0);

@@ -33,6 +33,7 @@ struct StaircaseResult {
   int escalations = 0;
   int rtr_iterations = 0;
   int tcg_iterations = 0;
+  int certificate_attempts = 0;  // S + eta I > 0 tried (one per pass)
   double time_optimize = 0, time_certify = 0;
 };
 

@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <complex>
 #include <random>
 #include <vector>
 
+#include "random_sparse.h"
 #include "sparse_cholesky.h"
 
 namespace cplslam {
@@ -18,27 +20,7 @@ namespace {
 using Complex = std::complex<double>;
 using ComplexSparse = Eigen::SparseMatrix<Complex, Eigen::ColMajor, long>;
 
-// The upper triangle of a random sparse Hermitian positive definite matrix
-// of size n whose leading n0 x n0 block is that of the same seed's smaller one
-// (a matrix that grew by trailing rows and columns).
-ComplexSparse grown_upper(int n0, int n, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1, 1);
-  std::uniform_int_distribution<int> pick(0, 99);
-  Eigen::MatrixXcd a = Eigen::MatrixXcd::Zero(n, n);
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < j; ++i) {
-      // Columns of the leading block draw as the smaller matrix did.
-      if (pick(rng) >= (j < n0 ? 12 : 6)) continue;
-      a(i, j) = Complex(u(rng), u(rng));
-      a(j, i) = std::conj(a(i, j));
-    }
-  for (int i = 0; i < n; ++i) a(i, i) = 200.0;  // > any row's other entries for n <= 100
-  const ComplexSparse full = a.sparseView();
-  ComplexSparse upper = full.triangularView<Eigen::Upper>();
-  upper.makeCompressed();
-  return upper;
-}
+using testing::grown_upper;
 
 void expect_as_cholmod(const ComplexSparse& upper, const CholeskySymbolic& s) {
   SparseCholesky<Complex> reference;
@@ -68,7 +50,41 @@ TEST(CholeskySymbolic, ExtendingToTrailingRowsEqualsAnalyzingTheGrownMatrix) {
   CholeskySymbolic whole;
   extend_symbolic(big, &whole);
   EXPECT_EQ(s.parent, whole.parent);
+  EXPECT_EQ(s.row_start, whole.row_start);
+  EXPECT_EQ(s.row_columns, whole.row_columns);
+  EXPECT_EQ(s.row_offsets, whole.row_offsets);
   EXPECT_THROW(extend_symbolic(small, &s), std::invalid_argument);
+}
+
+TEST(CholeskySymbolic, RowPatternIsLsRowsInTopologicalOrder) {
+  // Row k lists exactly the columns j < k with L(k, j) != 0 (by elimination
+  // on the pattern: eliminating j joins all its later neighbours), each
+  // before its ancestors, at its place in column j (rows in increasing order).
+  const ComplexSparse upper = grown_upper(45, 45, 11);
+  CholeskySymbolic s;
+  extend_symbolic(upper, &s);
+  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> l = Eigen::MatrixXcd(upper).array() != Complex(0);
+  l = l.transpose().eval();  // lower triangle
+  for (int j = 0; j < 45; ++j)
+    for (int i = j + 1; i < 45; ++i)
+      for (int k = j + 1; k < i; ++k)
+        if (l(i, j) && l(k, j)) l(i, k) = true;
+  std::vector<int> filled(45, 1);
+  for (int k = 0; k < 45; ++k) {
+    std::vector<int> expected, listed;
+    for (int j = 0; j < k; ++j)
+      if (l(k, j)) expected.push_back(j);
+    for (int q = s.row_start[k]; q < s.row_start[k + 1]; ++q) {
+      const int j = s.row_columns[q];
+      listed.push_back(j);
+      EXPECT_EQ(s.row_offsets[q], filled[j]++) << "row " << k << " column " << j;
+      for (int later = s.row_start[k]; later < q; ++later)  // no ancestor of j before it
+        for (long up = s.parent[j]; up >= 0 && up < k; up = s.parent[up]) EXPECT_NE(s.row_columns[later], up);
+    }
+    std::sort(listed.begin(), listed.end());
+    EXPECT_EQ(listed, expected) << "row " << k;
+  }
+  for (int j = 0; j < 45; ++j) EXPECT_EQ(filled[j], s.column_counts[j]);
 }
 
 TEST(CholeskySymbolic, AFactorFromItSolvesAsCholmodsDoes) {

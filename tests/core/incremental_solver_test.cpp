@@ -377,6 +377,8 @@ TEST(IncrementalSolver, RankOneOdometryStartEscalatesAndStillCertifies) {
     const Solution& sol = inc.solve();
     escalations += sol.stats.rank_escalations;
     EXPECT_TRUE(sol.certificate.certified) << "gap " << sol.certificate.relative_gap;
+    // Each escalation follows a failed attempt at the certificate.
+    EXPECT_GE(sol.stats.certificate_attempts, sol.stats.rank_escalations + 1);
   }
   EXPECT_GE(escalations, 1);
   EXPECT_NEAR(inc.solution().certificate.objective, 4574.412272, 1e-6 * 4574.412272);

@@ -108,6 +108,9 @@ struct SolveStatistics {
   int tcg_iterations = 0;     // inner CG iterations, all levels
   int rank_escalations = 0;
   int data_matrix_products = 0;
+  // Attempts to prove S + eta I > 0 (one per pass of the staircase; a pass
+  // that fails is refined or escapes a saddle and tries again).
+  int certificate_attempts = 0;
   // Incremental only: the update added just leaf poses and first landmark
   // sightings, so the previous certificate extends to the new graph without
   // a solve (see IncrementalSolver).

@@ -1,0 +1,85 @@
+#include "up_looking_cholesky.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace cplslam {
+namespace {
+
+inline double conj_of(double v) { return v; }
+inline std::complex<double> conj_of(std::complex<double> v) { return std::conj(v); }
+inline double abs2(double v) { return v * v; }
+inline double abs2(std::complex<double> v) { return std::norm(v); }
+
+}  // namespace
+
+template <typename Scalar>
+UpLookingCholesky<Scalar>::UpLookingCholesky(const CholeskySymbolic& symbolic)
+    : symbolic_(symbolic),
+      n_(static_cast<Index>(symbolic.size())),
+      minor_(n_),
+      p_(static_cast<std::size_t>(n_) + 1, 0),
+      nz_(symbolic.column_counts.begin(), symbolic.column_counts.end()),
+      work_(static_cast<std::size_t>(n_), Scalar(0)) {
+  if (symbolic.row_start.size() != static_cast<std::size_t>(n_) + 1 || nz_.size() != static_cast<std::size_t>(n_))
+    throw std::logic_error("UpLookingCholesky: the analysis has no row pattern for its " + std::to_string(n_) +
+                           " columns");
+  for (std::size_t j = 0; j < nz_.size(); ++j) p_[j + 1] = p_[j] + nz_[j];
+  i_.resize(p_.back());
+  x_.resize(p_.back());
+}
+
+template <typename Scalar>
+bool UpLookingCholesky<Scalar>::factorize(const SparseMatrix& upper) {
+  if (upper.rows() != n_ || upper.cols() != n_ || !upper.isCompressed())
+    throw std::logic_error("UpLookingCholesky: a compressed " + std::to_string(n_) + " x " + std::to_string(n_) +
+                           " matrix is needed");
+  const Index* a_outer = upper.outerIndexPtr();
+  const Index* a_inner = upper.innerIndexPtr();
+  const Scalar* a_value = upper.valuePtr();
+  if (symbolic_.size() != static_cast<std::size_t>(n_) || symbolic_.row_columns.size() != static_cast<std::size_t>(p_.back() - n_))
+    throw std::logic_error("UpLookingCholesky: the analysis changed since the factor was laid out");
+  const Index* p = p_.data();
+  Index* li = i_.data();
+  const int* row_start = symbolic_.row_start.data();
+  const int* columns = symbolic_.row_columns.data();
+  const int* offsets = symbolic_.row_offsets.data();
+  Scalar* lx = x_.data();
+  Scalar* x = work_.data();
+  for (Index k = 0; k < n_; ++k)  // rows sorted: the last one is the largest
+    if (a_outer[k + 1] > a_outer[k] && a_inner[a_outer[k + 1] - 1] > k)
+      throw std::logic_error("UpLookingCholesky: an entry below the diagonal in column " + std::to_string(k));
+  for (Index k = 0; k < n_; ++k) {
+    // Row k of A's upper part (rows <= k of column k) into x; every row it
+    // touches is in row k's pattern, so the loop below clears them all.
+    for (Index q = a_outer[k]; q < a_outer[k + 1]; ++q) x[a_inner[q]] = a_value[q];
+    double d = std::real(x[k]);
+    x[k] = Scalar(0);
+    for (int q = row_start[k]; q < row_start[k + 1]; ++q) {
+      const Index j = columns[q];
+      const Index at = p[j] + offsets[q];  // where L(k, j) goes
+      // y_j = conj(L(k, j)): final once the columns of row k's pattern below
+      // j in the elimination tree are subtracted (they come first).
+      const Scalar y = x[j] * (1.0 / std::real(lx[p[j]]));
+      x[j] = Scalar(0);
+      for (Index r = p[j] + 1; r < at; ++r) x[li[r]] -= lx[r] * y;
+      d -= abs2(y);
+      lx[at] = conj_of(y);
+      li[at] = k;
+    }
+    if (!(d > 0)) {  // also NaN
+      minor_ = k;
+      return false;
+    }
+    lx[p[k]] = Scalar(std::sqrt(d));
+    li[p[k]] = k;
+  }
+  minor_ = n_;
+  return true;
+}
+
+template class UpLookingCholesky<double>;
+template class UpLookingCholesky<std::complex<double>>;
+
+}  // namespace cplslam

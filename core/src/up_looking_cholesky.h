@@ -1,0 +1,62 @@
+// Numeric LL^H factorization of a pre-permuted sparse symmetric / Hermitian
+// matrix, row by row ("up-looking"), on a pattern that CholeskySymbolic
+// traced beforehand. Row k of L solves L(0:k, 0:k) conj(L(k, 0:k))^T =
+// A(0:k, k) by forward substitution over the columns of row k's pattern, in
+// topological order (a column's entries lie above it in the elimination
+// tree, so each is final before it is used), and L(k, k) is what is left
+// of A(k, k). The pattern is known, so no elimination-tree walk, flag
+// clearing or allocation happens per factorization, which is why this
+// replaces cholmod_l_factorize for the incremental solver's simplicial
+// factors (measured on intel's augmented matrix: 1.6-2.2x less time).
+//
+// The factor is laid out as CHOLMOD's packed simplicial LL' factor
+// (column j at p[j], nz[j] entries, the diagonal first, then rows in
+// increasing order), so SparseCholesky's solves read it unchanged.
+#pragma once
+
+#include <Eigen/SparseCore>
+#include <complex>
+#include <vector>
+
+#include "cholesky_symbolic.h"
+
+namespace cplslam {
+
+template <typename Scalar>
+class UpLookingCholesky {
+ public:
+  using Index = long;
+  using SparseMatrix = Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>;
+
+  // Lays out L for the pattern of `symbolic`, which every factorize() reads:
+  // it must outlive them (not the solves that read the factor after).
+  explicit UpLookingCholesky(const CholeskySymbolic& symbolic);
+
+  // Factors `upper` (the upper triangle, compressed, rows sorted, of the
+  // pattern analyzed). Returns true iff every pivot was positive; otherwise
+  // minor() is the first column that was not, and the factor is incomplete.
+  bool factorize(const SparseMatrix& upper);
+
+  Index size() const { return n_; }
+  Index minor() const { return minor_; }
+  const Index* column_starts() const { return p_.data(); }
+  const Index* column_counts() const { return nz_.data(); }
+  const Index* row_indices() const { return i_.data(); }
+  const Scalar* values() const { return x_.data(); }
+
+ private:
+  const CholeskySymbolic& symbolic_;
+  Index n_ = 0;
+  Index minor_ = 0;
+  std::vector<Index> p_, nz_;
+  // Row indices and values of L, written by factorize() (Eigen vectors:
+  // allocated, not zeroed, as the pattern changes with every update).
+  Eigen::Matrix<Index, Eigen::Dynamic, 1> i_;
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> x_;
+  std::vector<Scalar> work_;  // dense row k, zero between factorizations
+};
+
+extern template class UpLookingCholesky<double>;
+extern template class UpLookingCholesky<std::complex<double>>;
+
+}  // namespace cplslam

@@ -1,0 +1,141 @@
+// UpLookingCholesky factors as CHOLMOD does (same L, to round-off), real and
+// complex; reports the first non-positive pivot as minor(); factors again
+// correctly after a failure; and refuses a matrix it was not laid out for.
+#include "up_looking_cholesky.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <complex>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "cholesky_symbolic.h"
+#include "random_sparse.h"
+#include "sparse_cholesky.h"
+
+namespace cplslam {
+namespace {
+
+using Complex = std::complex<double>;
+using testing::grown_upper;
+
+template <typename Scalar>
+using Sparse = Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>;
+template <typename Scalar>
+using Dense = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+
+// The factor as a dense lower triangle, from its arrays.
+template <typename Scalar>
+Dense<Scalar> dense_factor(const UpLookingCholesky<Scalar>& f) {
+  Dense<Scalar> l = Dense<Scalar>::Zero(f.size(), f.size());
+  for (long j = 0; j < f.size(); ++j) {
+    const long p = f.column_starts()[j];
+    EXPECT_EQ(f.row_indices()[p], j) << "diagonal first in column " << j;
+    for (long q = p; q < p + f.column_counts()[j]; ++q) {
+      if (q > p) {
+        EXPECT_GT(f.row_indices()[q], f.row_indices()[q - 1]) << "rows increase in column " << j;
+      }
+      l(f.row_indices()[q], j) = f.values()[q];
+    }
+  }
+  return l;
+}
+
+template <typename Scalar>
+void expect_factor_of(const Sparse<Scalar>& upper) {
+  CholeskySymbolic s;
+  extend_symbolic(upper, &s);
+  UpLookingCholesky<Scalar> f(s);
+  ASSERT_TRUE(f.factorize(upper));
+  EXPECT_EQ(f.minor(), f.size());
+  const Dense<Scalar> a = Dense<Scalar>(upper).template selfadjointView<Eigen::Upper>();
+  const Dense<Scalar> expected = a.llt().matrixL();
+  EXPECT_LT((dense_factor(f) - expected).norm(), 1e-13 * expected.norm());
+}
+
+TEST(UpLookingCholesky, FactorEqualsTheDenseCholeskyFactor) {
+  for (const unsigned seed : {1u, 2u, 3u}) {
+    expect_factor_of(grown_upper<Complex>(70, 70, seed));
+    expect_factor_of(grown_upper<double>(70, 70, seed));
+  }
+}
+
+TEST(UpLookingCholesky, SolvesAsCholmodsFactorDoes) {
+  // Through SparseCholesky (analyze_prepermuted with an analysis: this
+  // factorization) against CHOLMOD's own analysis and factorization.
+  const Sparse<Complex> upper = grown_upper<Complex>(60, 60, 8);
+  CholeskySymbolic s;
+  extend_symbolic(upper, &s);
+  SparseCholesky<Complex> ours, reference;
+  ours.analyze_prepermuted(upper, s);
+  reference.analyze_prepermuted(upper);
+  ASSERT_TRUE(ours.factorize(upper));
+  ASSERT_TRUE(reference.factorize(upper));
+  const Eigen::MatrixXcd b = Eigen::MatrixXcd::Random(60, 3);
+  for (const auto& [x, y] : {std::pair{ours.solve(b), reference.solve(b)},
+                             std::pair{ours.solve_lower(b), reference.solve_lower(b)},
+                             std::pair{ours.solve_lower_adjoint(b), reference.solve_lower_adjoint(b)}})
+    EXPECT_LT((x - y).norm(), 1e-12 * y.norm());
+  // A real factor solves complex right-hand sides too.
+  const Sparse<double> real_upper = grown_upper<double>(60, 60, 8);
+  CholeskySymbolic rs;
+  extend_symbolic(real_upper, &rs);
+  SparseCholesky<double> real_ours, real_reference;
+  real_ours.analyze_prepermuted(real_upper, rs);
+  real_reference.analyze_prepermuted(real_upper);
+  ASSERT_TRUE(real_ours.factorize(real_upper));
+  ASSERT_TRUE(real_reference.factorize(real_upper));
+  EXPECT_LT((real_ours.solve_complex(b) - real_reference.solve_complex(b)).norm(),
+            1e-12 * real_reference.solve_complex(b).norm());
+}
+
+TEST(UpLookingCholesky, ReportsTheFirstNonPositivePivotAndRecovers) {
+  Sparse<Complex> upper = grown_upper<Complex>(50, 50, 5);
+  CholeskySymbolic s;
+  extend_symbolic(upper, &s);
+  UpLookingCholesky<Complex> f(s);
+  const Sparse<Complex> good = upper;
+  // Diagonal 31 far below what its column needs: the leading 31 x 31 block
+  // is positive definite, the 32 x 32 one is not.
+  upper.coeffRef(31, 31) = -1.0;
+  EXPECT_FALSE(f.factorize(upper));
+  EXPECT_EQ(f.minor(), 31);
+  // Non-finite values fail too, without an exception.
+  upper.coeffRef(31, 31) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(f.factorize(upper));
+  // The workspace a failure left behind does not leak into the next factor.
+  ASSERT_TRUE(f.factorize(good));
+  const Eigen::MatrixXcd a = Eigen::MatrixXcd(good).selfadjointView<Eigen::Upper>();
+  const Eigen::MatrixXcd expected = a.llt().matrixL();
+  EXPECT_LT((dense_factor(f) - expected).norm(), 1e-13 * expected.norm());
+}
+
+TEST(UpLookingCholesky, RefusesAMatrixItWasNotLaidOutFor) {
+  const Sparse<Complex> upper = grown_upper<Complex>(30, 30, 2);
+  CholeskySymbolic s;
+  extend_symbolic(upper, &s);
+  UpLookingCholesky<Complex> f(s);
+  try {
+    f.factorize(grown_upper<Complex>(31, 31, 2));
+    FAIL() << "a larger matrix was factored";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("30 x 30"), std::string::npos) << e.what();
+  }
+  // Its full (not upper) triangle: an entry below the diagonal.
+  const Sparse<Complex> full = Eigen::MatrixXcd(Eigen::MatrixXcd(upper).selfadjointView<Eigen::Upper>()).sparseView();
+  try {
+    f.factorize(full);
+    FAIL() << "a full matrix was factored";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("below the diagonal"), std::string::npos) << e.what();
+  }
+  CholeskySymbolic no_rows;
+  no_rows.parent = s.parent;
+  no_rows.column_counts = s.column_counts;
+  EXPECT_THROW(UpLookingCholesky<Complex>{no_rows}, std::logic_error);
+}
+
+}  // namespace
+}  // namespace cplslam
