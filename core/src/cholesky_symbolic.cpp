@@ -1,10 +1,11 @@
 #include "cholesky_symbolic.h"
 
 #include <complex>
+#include <cstddef>
 #include <limits>
-#include <utility>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace cplslam {
 
@@ -33,31 +34,38 @@ void extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& u
   // seen for this row; a root met on the way gets k as its parent.
   std::vector<long> seen(static_cast<std::size_t>(n), -1);
   // Row k's pattern in topological order (each column before its ancestors,
-  // as the factorization needs): every walk's path is pushed reversed on a
-  // stack that grows down from the end, so a later path, which joins an
-  // earlier one below the node it stopped at, comes before it.
-  std::vector<std::pair<int, int>> path, stack(static_cast<std::size_t>(n));  // (column, offset)
+  // as the factorization needs): each walk's path runs from a node towards
+  // the root, and a later path stops below a node of an earlier one, so the
+  // paths are listed last one first, each in the order walked.
+  std::vector<int> path_columns(static_cast<std::size_t>(n)), path_offsets(static_cast<std::size_t>(n));
+  std::vector<int> row_columns(static_cast<std::size_t>(n)), row_offsets(static_cast<std::size_t>(n));
+  std::vector<std::size_t> path_start;
   for (long k = n0; k < n; ++k) {
     seen[static_cast<std::size_t>(k)] = k;
-    std::size_t top = stack.size();
+    std::size_t walked = 0;
+    path_start.clear();
     for (long p = outer[k]; p < outer[k + 1]; ++p) {
-      path.clear();
+      path_start.push_back(walked);
       for (long j = inner[p]; j < k && seen[static_cast<std::size_t>(j)] != k;) {
         const std::size_t sj = static_cast<std::size_t>(j);
         seen[sj] = k;
-        path.emplace_back(static_cast<int>(j), static_cast<int>(count[sj]));
+        path_columns[walked] = static_cast<int>(j);
+        path_offsets[walked++] = static_cast<int>(count[sj]);
         ++count[sj];  // L(k, j) != 0
         if (parent[sj] < 0) parent[sj] = k;
         j = parent[sj];
       }
-      for (auto it = path.rbegin(); it != path.rend(); ++it) stack[--top] = *it;
     }
-    if (static_cast<long>(columns.size() + stack.size() - top) > std::numeric_limits<int>::max())
+    if (columns.size() + walked > static_cast<std::size_t>(std::numeric_limits<int>::max()))
       throw std::invalid_argument("extend_symbolic: L has 2^31 nonzeros or more");
-    for (std::size_t t = top; t < stack.size(); ++t) {
-      columns.push_back(stack[t].first);
-      offsets.push_back(stack[t].second);
-    }
+    std::size_t out = 0;
+    for (std::size_t end = walked, q = path_start.size(); q-- > 0; end = path_start[q])
+      for (std::size_t t = path_start[q]; t < end; ++t, ++out) {
+        row_columns[out] = path_columns[t];
+        row_offsets[out] = path_offsets[t];
+      }
+    columns.insert(columns.end(), row_columns.begin(), row_columns.begin() + static_cast<std::ptrdiff_t>(walked));
+    offsets.insert(offsets.end(), row_offsets.begin(), row_offsets.begin() + static_cast<std::ptrdiff_t>(walked));
     row_start.push_back(static_cast<int>(columns.size()));
   }
   symbolic->flops = 0;
