@@ -11,7 +11,10 @@ bool AugmentedSystem::factorize(const Eigen::VectorXd& d, const void* owner) {
   matrix_.set_shift(d);
   ++factorizations_;
   owner_ = owner;
-  ok_ = factor_.factorize(matrix_.permuted_upper());
+  // A kept analysis's factorization takes the shift apart; CHOLMOD's needs
+  // it written into a copy.
+  ok_ = factor_.takes_diagonal_shift() ? factor_.factorize(matrix_.permuted_upper(), &matrix_.diagonal_shift())
+                                       : factor_.factorize(matrix_.shifted_upper());
   return ok_;
 }
 

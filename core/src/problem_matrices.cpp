@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -28,7 +29,7 @@ class Terms {
   }
 
   // Structural zeros for a new pose k: on z_k's diagonal, so that every
-  // rotation's diagonal entry exists (AugmentedMatrix::set_shift writes it),
+  // rotation's diagonal entry exists (AugmentedMatrix::shifted_upper writes it),
   // and at Theta(c_k, z_k), which a measurement from k fills. Without the
   // latter the first such measurement (the next pose's odometry) grows an old
   // column of K and the incremental symbolic analysis must start over (it
@@ -359,25 +360,30 @@ void ProblemMatrices::swap(ProblemMatrices& other) noexcept {
 }
 
 AugmentedMatrix::AugmentedMatrix(const ProblemMatrices& p)
-    : upper_(p.augmented_upper), pinv_(p.augmented_pinv), num_beta_(p.num_beta) {
-  const std::size_t n = p.num_poses;
-  q_diagonal_.resize(static_cast<Eigen::Index>(n));
-  z_diagonal_positions_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    // Upper triangle, sorted: the diagonal is the last entry of its column
-    // (every rotation has one, see Terms::add_pose_structure).
-    const SpIndex col = rotation_row(k);
-    const SpIndex at = upper_.outerIndexPtr()[col + 1] - 1;
-    if (upper_.innerIndexPtr()[at] != col) throw std::logic_error("AugmentedMatrix: a rotation has no diagonal entry");
-    z_diagonal_positions_[k] = at;
-    q_diagonal_(static_cast<Eigen::Index>(k)) = upper_.valuePtr()[at].real();
-  }
-}
+    : upper_(&p.augmented_upper),
+      pinv_(p.augmented_pinv),
+      num_beta_(p.num_beta),
+      row_shift_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(p.num_beta + p.num_poses))) {}
 
 void AugmentedMatrix::set_shift(const Eigen::VectorXd& d) {
-  Complex* values = upper_.valuePtr();
-  for (std::size_t k = 0; k < z_diagonal_positions_.size(); ++k)
-    values[z_diagonal_positions_[k]] = q_diagonal_(static_cast<Eigen::Index>(k)) + d(static_cast<Eigen::Index>(k));
+  if (static_cast<std::size_t>(d.size()) + num_beta_ != pinv_.size())
+    throw std::logic_error("AugmentedMatrix::set_shift: " + std::to_string(d.size()) + " shifts for " +
+                           std::to_string(pinv_.size() - num_beta_) + " rotations");
+  for (Eigen::Index k = 0; k < d.size(); ++k) row_shift_(rotation_row(static_cast<std::size_t>(k))) = d(k);
+}
+
+ComplexSparse AugmentedMatrix::shifted_upper() const {
+  ComplexSparse out = *upper_;
+  for (SpIndex col = 0; col < out.outerSize(); ++col) {
+    if (row_shift_(col) == 0) continue;
+    // Upper triangle, sorted: the diagonal is the last entry of its column
+    // (every rotation has one, see Terms::add_pose_structure).
+    const SpIndex at = out.outerIndexPtr()[col + 1] - 1;
+    if (at < out.outerIndexPtr()[col] || out.innerIndexPtr()[at] != col)
+      throw std::logic_error("AugmentedMatrix: a rotation has no diagonal entry");
+    out.valuePtr()[at] += row_shift_(col);
+  }
+  return out;
 }
 
 }  // namespace cplslam

@@ -99,25 +99,30 @@ ProblemMatrices reordered_problem_matrices(const ProblemMatrices& p, const NodeO
 //   K = [[Lambda, Theta], [Theta^H, Q + diag(d)]]     (size N + n)
 // whose Schur complement onto z is M + diag(d) (Eq. 14 with a shifted
 // rotation block). Used by the Appendix C preconditioner (d = delta) and by the
-// certificate (d = eta - lambda). A copy of ProblemMatrices::augmented_upper
-// (ready for SparseCholesky::analyze_prepermuted) that set_shift() rewrites on
-// the rotations' diagonal only.
+// certificate (d = eta - lambda). ProblemMatrices::augmented_upper (ready for
+// SparseCholesky::analyze_prepermuted) with the shift kept apart, as the
+// factorizations of kept analyses take it (no copy of the matrix per solve);
+// shifted_upper() writes it in for CHOLMOD's. Refers to `p`'s matrix: `p`
+// must outlive permuted_upper() / shifted_upper() (row() and rotation_row()
+// need only this object).
 class AugmentedMatrix {
  public:
   explicit AugmentedMatrix(const ProblemMatrices& p);
   void set_shift(const Eigen::VectorXd& d);
-  const ComplexSparse& permuted_upper() const { return upper_; }
+  const ComplexSparse& permuted_upper() const { return *upper_; }  // without the shift
+  // The shift of every row of P K P^T (d on the rotations', 0 elsewhere).
+  const Eigen::VectorXd& diagonal_shift() const { return row_shift_; }
+  ComplexSparse shifted_upper() const;  // the upper triangle of P K P^T with the shift
   // Row of P K P^T holding variable i of K ([beta, z]) / z_k.
   SpIndex row(std::size_t i) const { return pinv_[i]; }
   SpIndex rotation_row(std::size_t k) const { return pinv_[num_beta_ + k]; }
   std::size_t num_beta() const { return num_beta_; }
 
  private:
-  ComplexSparse upper_;
+  const ComplexSparse* upper_;
   std::vector<SpIndex> pinv_;  // row of variable i of K in P K P^T (ProblemMatrices::augmented_pinv)
   std::size_t num_beta_;
-  Eigen::VectorXd q_diagonal_;                 // diag(Q)
-  std::vector<SpIndex> z_diagonal_positions_;  // value index of each z diagonal
+  Eigen::VectorXd row_shift_;
 };
 
 }  // namespace cplslam

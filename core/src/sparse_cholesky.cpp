@@ -129,11 +129,13 @@ void SparseCholesky<Scalar>::analyze_prepermuted(const SparseMatrix& upper, cons
 }
 
 template <typename Scalar>
-bool SparseCholesky<Scalar>::factorize(const SparseMatrix& lower) {
+bool SparseCholesky<Scalar>::factorize(const SparseMatrix& lower, const Eigen::VectorXd* diagonal_shift) {
   if (up_looking_ != nullptr) {
-    factorized_ = up_looking_->factorize(lower);
+    factorized_ = up_looking_->factorize(lower, diagonal_shift);
     return factorized_;
   }
+  if (diagonal_shift != nullptr)
+    throw std::logic_error("SparseCholesky::factorize: a diagonal shift needs a factor from a kept analysis");
   if (factor_ == nullptr || factor_->n != static_cast<size_t>(lower.rows())) {
     if (stype_ > 0) throw std::logic_error("SparseCholesky: analyze_prepermuted() the new pattern first");
     analyze(lower);

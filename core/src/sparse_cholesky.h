@@ -48,14 +48,20 @@ class SparseCholesky {
   // The same from a symbolic analysis computed elsewhere (cholesky_symbolic.h,
   // kept across the incremental solver's updates) instead of CHOLMOD's: no
   // work beyond laying out L. factorize() then runs UpLookingCholesky on that
-  // pattern, not CHOLMOD. If CHOLMOD would factor supernodally (flops per
-  // nonzero of L at least its supernodal_switch), it analyzes as above.
+  // pattern, not CHOLMOD (`symbolic` must outlive the factorizations). If
+  // CHOLMOD would factor supernodally (flops per nonzero of L at least its
+  // supernodal_switch), it analyzes as above.
   void analyze_prepermuted(const SparseMatrix& upper, const CholeskySymbolic& symbolic);
   bool is_simplicial() const { return up_looking_ != nullptr || (factor_ != nullptr && !factor_->is_super); }
   // Numeric factorization of `lower` (same pattern as analyzed). Returns true
   // iff the matrix is numerically positive definite (CHOLMOD reached the last
-  // column). Analyzes first if needed.
-  bool factorize(const SparseMatrix& lower);
+  // column). Analyzes first if needed. With `diagonal_shift`, of `lower` +
+  // diag(shift): only where takes_diagonal_shift() (else std::logic_error).
+  bool factorize(const SparseMatrix& lower, const Eigen::VectorXd* diagonal_shift = nullptr);
+  // Whether factorize() takes a diagonal shift: a factor laid out from a kept
+  // analysis (analyze_prepermuted with a CholeskySymbolic), factored by
+  // UpLookingCholesky, which must outlive that analysis's factorizations.
+  bool takes_diagonal_shift() const { return up_looking_ != nullptr; }
   bool is_factorized() const { return factorized_; }
   Index rows() const;
 

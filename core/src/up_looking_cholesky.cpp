@@ -31,10 +31,14 @@ UpLookingCholesky<Scalar>::UpLookingCholesky(const CholeskySymbolic& symbolic)
 }
 
 template <typename Scalar>
-bool UpLookingCholesky<Scalar>::factorize(const SparseMatrix& upper) {
+bool UpLookingCholesky<Scalar>::factorize(const SparseMatrix& upper, const Eigen::VectorXd* diagonal_shift) {
   if (upper.rows() != n_ || upper.cols() != n_ || !upper.isCompressed())
     throw std::logic_error("UpLookingCholesky: a compressed " + std::to_string(n_) + " x " + std::to_string(n_) +
                            " matrix is needed");
+  if (diagonal_shift != nullptr && diagonal_shift->size() != n_)
+    throw std::logic_error("UpLookingCholesky: " + std::to_string(diagonal_shift->size()) + " diagonal shifts for " +
+                           std::to_string(n_) + " columns");
+  const double* shift = diagonal_shift != nullptr ? diagonal_shift->data() : nullptr;
   const Index* a_outer = upper.outerIndexPtr();
   const Index* a_inner = upper.innerIndexPtr();
   const Scalar* a_value = upper.valuePtr();
@@ -54,7 +58,7 @@ bool UpLookingCholesky<Scalar>::factorize(const SparseMatrix& upper) {
     // Row k of A's upper part (rows <= k of column k) into x; every row it
     // touches is in row k's pattern, so the loop below clears them all.
     for (Index q = a_outer[k]; q < a_outer[k + 1]; ++q) x[a_inner[q]] = a_value[q];
-    double d = std::real(x[k]);
+    double d = std::real(x[k]) + (shift != nullptr ? shift[k] : 0.0);
     x[k] = Scalar(0);
     for (int q = row_start[k]; q < row_start[k + 1]; ++q) {
       const Index j = columns[q];

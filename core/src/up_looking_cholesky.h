@@ -33,9 +33,10 @@ class UpLookingCholesky {
   explicit UpLookingCholesky(const CholeskySymbolic& symbolic);
 
   // Factors `upper` (the upper triangle, compressed, rows sorted, of the
-  // pattern analyzed). Returns true iff every pivot was positive; otherwise
-  // minor() is the first column that was not, and the factor is incomplete.
-  bool factorize(const SparseMatrix& upper);
+  // pattern analyzed) plus diag(*diagonal_shift) if given. Returns true iff
+  // every pivot was positive; otherwise minor() is the first column that was
+  // not, and the factor is incomplete.
+  bool factorize(const SparseMatrix& upper, const Eigen::VectorXd* diagonal_shift = nullptr);
 
   Index size() const { return n_; }
   Index minor() const { return minor_; }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "test_graphs.h"
@@ -46,6 +47,12 @@ void expect_same(const ProblemMatrices& a, const ProblemMatrices& b) {
   EXPECT_EQ(a.augmented_symbolic.parent, b.augmented_symbolic.parent);
   EXPECT_EQ(a.augmented_symbolic.column_counts, b.augmented_symbolic.column_counts);
   EXPECT_DOUBLE_EQ(a.augmented_symbolic.flops, b.augmented_symbolic.flops);
+  for (const auto* sym : {&a.lambda_symbolic, &a.augmented_symbolic}) {
+    const CholeskySymbolic& other = sym == &a.lambda_symbolic ? b.lambda_symbolic : b.augmented_symbolic;
+    EXPECT_EQ(sym->row_start, other.row_start);
+    EXPECT_EQ(sym->row_columns, other.row_columns);
+    EXPECT_EQ(sym->row_offsets, other.row_offsets);
+  }
 }
 
 // The graph of `s` as an online front-end sends it: pose by pose, each step
@@ -201,6 +208,32 @@ TEST(ProblemMatrices, AmdOrderFromTheMatricesIsTheGraphsAndReorderingMovesTheEnt
     const ProblemMatrices reordered = reordered_problem_matrices(kept, amd);
     expect_same(reordered, build_problem_matrices(g));
     EXPECT_FALSE(reordered.symbolic_extended);
+  }
+}
+
+TEST(AugmentedMatrix, KeepsTheShiftApartAndWritesItIntoACopy) {
+  // shifted_upper() (CHOLMOD's input) is K's upper triangle plus the shift on
+  // the rotations' diagonal; diagonal_shift() has it row by row, zero on the
+  // translations and landmarks.
+  const auto s = testing::square_loops(6, 2, 0.05, 0.02, true);
+  const ProblemMatrices p = build_problem_matrices(s.graph);
+  AugmentedMatrix k(p);
+  Eigen::VectorXd d(static_cast<Eigen::Index>(p.num_poses));
+  for (Eigen::Index i = 0; i < d.size(); ++i) d(i) = 0.5 + static_cast<double>(i);
+  k.set_shift(d);
+  const Eigen::VectorXd& shift = k.diagonal_shift();
+  ASSERT_EQ(static_cast<std::size_t>(shift.size()), p.num_beta + p.num_poses);
+  for (std::size_t i = 0; i < p.num_beta; ++i) EXPECT_EQ(shift(k.row(i)), 0.0) << i;
+  for (std::size_t z = 0; z < p.num_poses; ++z) EXPECT_EQ(shift(k.rotation_row(z)), d(static_cast<Eigen::Index>(z))) << z;
+  Eigen::MatrixXcd expected = Eigen::MatrixXcd(p.augmented_upper);
+  expected.diagonal() += shift.cast<std::complex<double>>();
+  EXPECT_EQ(Eigen::MatrixXcd(k.shifted_upper()), expected);
+  EXPECT_EQ(&k.permuted_upper(), &p.augmented_upper);  // no copy
+  try {
+    k.set_shift(Eigen::VectorXd::Zero(3));
+    FAIL() << "a shift of the wrong size was taken";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("3 shifts for"), std::string::npos) << e.what();
   }
 }
 
