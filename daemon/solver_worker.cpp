@@ -205,7 +205,11 @@ bool SolverWorker::refine() {
 bool SolverWorker::prepare() {
   log_prepare_error();  // of the last background re-ordering, before trying again
   try {
-    return prepare_mode_ == PrepareMode::kBackground ? solver_.prepare_in_background() : solver_.prepare();
+    // Idle: stop between the re-ordering's steps once a measurement waits
+    // (the rest at the next idle moment; that solve keeps the current order).
+    return prepare_mode_ == PrepareMode::kBackground
+               ? solver_.prepare_in_background()
+               : solver_.prepare([this] { return abandon_ || queue_.size() > 0; });
   } catch (const std::exception& e) {
     log_.log_event("prepare_error", e.what());
     return false;

@@ -10,15 +10,49 @@
 
 namespace cplslam {
 
-BackgroundReordering::Result BackgroundReordering::reorder(const ProblemMatrices& snapshot) {
+StepwiseReordering::StepwiseReordering(std::shared_ptr<const ProblemMatrices> snapshot)
+    : snapshot_(std::move(snapshot)) {
+  if (snapshot_ == nullptr) throw std::logic_error("StepwiseReordering without matrices");
+}
+
+void StepwiseReordering::step() {
   const auto t0 = std::chrono::steady_clock::now();
-  auto problem = std::make_shared<ProblemMatrices>();
-  ProblemMatrices reordered = reordered_problem_matrices(snapshot, amd_node_order(snapshot));
-  problem->swap(reordered);
-  Result r;
-  r.problem = std::move(problem);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  switch (step_) {
+    case 0:
+      order_ = amd_node_order(*snapshot_);
+      break;
+    case 1: {
+      auto p = std::make_shared<ProblemMatrices>();
+      ProblemMatrices moved = reordered_problem_matrices(*snapshot_, order_, false);
+      p->swap(moved);
+      reordered_ = std::move(p);
+      break;
+    }
+    case 2:
+      extend_symbolic(reordered_->lambda_upper, &reordered_->lambda_symbolic);
+      break;
+    case 3:
+      extend_symbolic(reordered_->augmented_upper, &reordered_->augmented_symbolic);
+      break;
+    default:
+      throw std::logic_error("StepwiseReordering::step after the last step");
+  }
+  ++step_;
+  seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+ReorderingResult StepwiseReordering::take() {
+  if (!done() || reordered_ == nullptr) throw std::logic_error("StepwiseReordering::take before the last step, or twice");
+  ReorderingResult r;
+  r.problem = std::move(reordered_);
+  r.seconds = seconds_;
   return r;
+}
+
+BackgroundReordering::Result BackgroundReordering::reorder(std::shared_ptr<const ProblemMatrices> snapshot) {
+  StepwiseReordering steps(std::move(snapshot));
+  while (!steps.done()) steps.step();
+  return steps.take();
 }
 
 void BackgroundReordering::run_when_idle() {
@@ -45,7 +79,7 @@ void BackgroundReordering::start(std::shared_ptr<const ProblemMatrices> snapshot
   // The lambda owns the snapshot: the job outlives no caller's data.
   job_ = std::async(std::launch::async, [snapshot = std::move(snapshot)] {
     run_when_idle();
-    return reorder(*snapshot);
+    return reorder(snapshot);
   });
 }
 

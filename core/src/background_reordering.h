@@ -1,5 +1,7 @@
 // A fresh AMD elimination order for the incremental solver's kept matrices,
-// computed on another thread while solves go on with the current order
+// computed in steps that an idle thread can stop between when work arrives
+// (StepwiseReordering, IncrementalSolver::prepare), or on another thread
+// while solves go on with the current order
 // (IncrementalSolver::prepare_in_background). The job reads only its own
 // snapshot of the matrices, which nobody modifies any more (they are shared
 // const: the next solve grows them into new ones, grow_problem_matrices), so
@@ -15,16 +17,42 @@
 
 namespace cplslam {
 
+struct ReorderingResult {
+  // The snapshot in AMD's order of its own node graph (reordered_problem_matrices).
+  std::shared_ptr<const ProblemMatrices> problem;
+  double seconds = 0;  // the job's time (its steps', on the thread that ran them)
+};
+
+// The re-ordering of a snapshot in four steps of a few hundred microseconds
+// each at intel's size (AMD on the node graph; the entries moved into the
+// new order; Lambda's symbolic analysis; the augmented matrix's), so that
+// cplslamd's solver thread, which re-orders while its queue is empty, is at
+// most one step late for the next measurement. Holds the snapshot: it may be
+// resumed after solves of a newer graph (the result is of the snapshot's).
+class StepwiseReordering {
+ public:
+  explicit StepwiseReordering(std::shared_ptr<const ProblemMatrices> snapshot);
+  bool done() const { return step_ == kSteps; }
+  // Does the next step (std::logic_error once done()).
+  void step();
+  // The result once done() (std::logic_error before), once.
+  ReorderingResult take();
+
+ private:
+  static constexpr int kSteps = 4;
+  std::shared_ptr<const ProblemMatrices> snapshot_;
+  int step_ = 0;
+  NodeOrder order_;
+  std::shared_ptr<ProblemMatrices> reordered_;
+  double seconds_ = 0;
+};
+
 class BackgroundReordering {
  public:
-  struct Result {
-    // The snapshot in AMD's order of its own node graph (reordered_problem_matrices).
-    std::shared_ptr<const ProblemMatrices> problem;
-    double seconds = 0;  // the job's time on its own thread
-  };
+  using Result = ReorderingResult;
 
-  // The job itself, on the calling thread.
-  static Result reorder(const ProblemMatrices& snapshot);
+  // The job itself, on the calling thread (all of StepwiseReordering's steps).
+  static Result reorder(std::shared_ptr<const ProblemMatrices> snapshot);
 
   BackgroundReordering() = default;
   BackgroundReordering(const BackgroundReordering&) = delete;

@@ -36,6 +36,7 @@ struct IncrementalSolver::WarmStart {
   double fill_at_amd = 0;  // factorization flops per graph entry right after AMD ordered
   bool reorder = true;
   BackgroundReordering reordering;  // of an older `problem` (prepare_in_background)
+  std::optional<StepwiseReordering> stepwise;  // one prepare() stopped part way
   double prepare_seconds = 0;       // re-ordering time adopted since the last solve
   std::string prepare_error;        // of the last background re-ordering that failed
 
@@ -48,6 +49,9 @@ struct IncrementalSolver::WarmStart {
       m->row(k) = m->row(static_cast<Eigen::Index>(parent[static_cast<std::size_t>(k)])) *
                   rel[static_cast<std::size_t>(k)];
   }
+  // Whether a re-ordering is under way (on another thread, or stopped
+  // between steps): solves go on with the current order meanwhile.
+  bool reordering_under_way() const { return reordering.running() || stepwise.has_value(); }
   void adopt(BackgroundReordering::Result r) {
     // The re-ordered matrices are of a prefix of the graph (maybe older than
     // `problem`'s): the next solve extends their order by the nodes since
@@ -218,23 +222,37 @@ bool IncrementalSolver::reorder_due() const {
   return warm_->reorder && warm_->problem != nullptr && options_.reorder_fill_growth > 0;
 }
 
-bool IncrementalSolver::prepare() {
+bool IncrementalSolver::prepare(const std::function<bool()>& interrupted) {
   if (warm_->reordering.running()) {
     adopt_reordering(true);
     return true;
   }
-  if (!reorder_due()) return false;
-  warm_->adopt(BackgroundReordering::reorder(*warm_->problem));
+  if (!warm_->stepwise) {
+    if (!reorder_due()) return false;
+    warm_->stepwise.emplace(warm_->problem);
+  }
+  while (!warm_->stepwise->done()) {
+    if (interrupted && interrupted()) return true;  // the rest at the next call
+    try {
+      warm_->stepwise->step();
+    } catch (...) {
+      warm_->stepwise.reset();  // still due: the next call starts over
+      throw;
+    }
+  }
+  warm_->adopt(warm_->stepwise->take());
+  warm_->stepwise.reset();
   return true;
 }
 
 bool IncrementalSolver::prepare_in_background() {
   if (warm_->reordering.running() || !reorder_due()) return false;
+  warm_->stepwise.reset();  // the job starts from the newest matrices instead
   warm_->reordering.start(warm_->problem);
   return true;
 }
 
-bool IncrementalSolver::preparing() const { return warm_->reordering.running(); }
+bool IncrementalSolver::preparing() const { return warm_->reordering_under_way(); }
 
 void IncrementalSolver::adopt_reordering(bool wait) {
   std::optional<BackgroundReordering::Result> r;
@@ -265,10 +283,10 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   // a new pose's row of the factor is the etree path of its neighbours, the
   // old rows keep their pattern (no AMD, a fill that grows slowly). Also
   // when a re-ordering is due but running in the background: this solve does
-  // not wait for it.
+  // not wait for it, nor finish one that prepare() stopped part way.
   SolveHints hints;
   NodeOrder extended;
-  if ((!warm_->reorder || warm_->reordering.running()) && options.reorder_fill_growth > 0 &&
+  if ((!warm_->reorder || warm_->reordering_under_way()) && options.reorder_fill_growth > 0 &&
       warm_->problem != nullptr) {
     extended = warm_->problem->node_order;
     for (std::size_t l = warm_->problem->num_landmarks; l < graph_.num_landmarks(); ++l)

@@ -325,7 +325,7 @@ NodeOrder amd_node_order(const ProblemMatrices& p) {
   return amd_node_order(p.num_poses, p.num_landmarks, edges);
 }
 
-ProblemMatrices reordered_problem_matrices(const ProblemMatrices& old, const NodeOrder& order) {
+ProblemMatrices reordered_problem_matrices(const ProblemMatrices& old, const NodeOrder& order, bool analyze) {
   ProblemMatrices p;
   static_cast<GraphPrefix&>(p) = old;
   p.num_beta = old.num_beta;
@@ -335,8 +335,10 @@ ProblemMatrices reordered_problem_matrices(const ProblemMatrices& old, const Nod
   p.augmented_pinv = inverse_permutation(p.orderings.augmented);
   move_kept_entries(old, p, &p.lambda_upper, &p.theta, &p.augmented_upper);
   p.q = old.q;
-  extend_symbolic(p.lambda_upper, &p.lambda_symbolic);
-  extend_symbolic(p.augmented_upper, &p.augmented_symbolic);
+  if (analyze) {
+    extend_symbolic(p.lambda_upper, &p.lambda_symbolic);
+    extend_symbolic(p.augmented_upper, &p.augmented_symbolic);
+  }
   p.scale = old.scale;
   return p;
 }

@@ -93,7 +93,9 @@ NodeOrder amd_node_order(const ProblemMatrices& p);
 // symbolic analyses are redone; what update_problem_matrices gives for that
 // order when the graph has nothing new. Reads only `p`, so it can run on
 // another thread while the graph grows.
-ProblemMatrices reordered_problem_matrices(const ProblemMatrices& p, const NodeOrder& order);
+// With analyze = false both symbolic analyses are left empty: the caller
+// runs extend_symbolic on lambda_upper and augmented_upper (StepwiseReordering).
+ProblemMatrices reordered_problem_matrices(const ProblemMatrices& p, const NodeOrder& order, bool analyze = true);
 
 // The augmented Hermitian matrix
 //   K = [[Lambda, Theta], [Theta^H, Q + diag(d)]]     (size N + n)

@@ -18,7 +18,7 @@ TEST(BackgroundReordering, TheThreadsResultIsTheJobOnTheCallingThread) {
   for (std::size_t k = s.graph.num_poses(); k-- > 0;) reversed.push_back(static_cast<long>(k));
   for (std::size_t l = s.graph.num_landmarks(); l-- > 0;) reversed.push_back(landmark_node(l));
   auto snapshot = std::make_shared<const ProblemMatrices>(build_problem_matrices(s.graph, &reversed));
-  const BackgroundReordering::Result here = BackgroundReordering::reorder(*snapshot);
+  const BackgroundReordering::Result here = BackgroundReordering::reorder(snapshot);
   EXPECT_EQ(here.problem->node_order, amd_node_order(s.graph));
   EXPECT_GE(here.seconds, 0);
 
@@ -37,6 +37,29 @@ TEST(BackgroundReordering, TheThreadsResultIsTheJobOnTheCallingThread) {
   EXPECT_EQ(there->problem->augmented_symbolic.column_counts, here.problem->augmented_symbolic.column_counts);
   EXPECT_EQ(there->problem->augmented_upper.nonZeros(), here.problem->augmented_upper.nonZeros());
   EXPECT_EQ(snapshot->node_order, reversed);  // the snapshot is left as it was
+}
+
+TEST(StepwiseReordering, StepByStepIsTheWholeJob) {
+  const auto s = testing::square_loops(12, 3, 0.05, 0.02, true);
+  NodeOrder reversed;
+  for (std::size_t k = s.graph.num_poses(); k-- > 0;) reversed.push_back(static_cast<long>(k));
+  for (std::size_t l = s.graph.num_landmarks(); l-- > 0;) reversed.push_back(landmark_node(l));
+  auto snapshot = std::make_shared<const ProblemMatrices>(build_problem_matrices(s.graph, &reversed));
+  StepwiseReordering steps(snapshot);
+  EXPECT_THROW(steps.take(), std::logic_error);  // not done
+  int n = 0;
+  for (; !steps.done(); ++n) steps.step();
+  EXPECT_EQ(n, 4);
+  EXPECT_THROW(steps.step(), std::logic_error);
+  const ReorderingResult r = steps.take();
+  EXPECT_THROW(steps.take(), std::logic_error);  // once
+  const ProblemMatrices whole = reordered_problem_matrices(*snapshot, amd_node_order(*snapshot));
+  EXPECT_EQ(r.problem->node_order, whole.node_order);
+  EXPECT_EQ(r.problem->augmented_symbolic.column_counts, whole.augmented_symbolic.column_counts);
+  EXPECT_EQ(r.problem->augmented_symbolic.row_columns, whole.augmented_symbolic.row_columns);
+  EXPECT_EQ(r.problem->lambda_symbolic.row_offsets, whole.lambda_symbolic.row_offsets);
+  EXPECT_GE(r.seconds, 0);
+  EXPECT_THROW(StepwiseReordering{nullptr}, std::logic_error);
 }
 
 TEST(BackgroundReordering, NeedsMatricesToStart) {

@@ -115,11 +115,13 @@ struct StreamCounts {
   int solves = 0, reordered = 0, shifted = 0, certified = 0;
   int prepared = 0;  // prepare() calls that re-ordered / background re-orderings started
   int adopted = 0;   // solves that started from a re-ordering done in the background
+  int stopped = 0;   // prepare() calls that stopped part way (kPrepareOneStepAtATime)
   double refined_objective = 0;
 };
-// What runs after every solve: nothing, prepare(), or prepare_in_background()
-// (as cplslamd does when idle).
-enum class Idle { kNothing, kPrepare, kPrepareInBackground };
+// What runs after every solve: nothing, prepare(), prepare_in_background()
+// (as cplslamd does when idle), or prepare() told after every step that a
+// measurement arrived (cplslamd when the next one comes quickly).
+enum class Idle { kNothing, kPrepare, kPrepareInBackground, kPrepareOneStepAtATime };
 StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& options, bool prepare = false,
                            Idle idle = Idle::kNothing) {
   if (prepare) idle = Idle::kPrepare;
@@ -145,6 +147,13 @@ StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& optio
         EXPECT_FALSE(inc.prepare_in_background());  // one at a time
       }
       EXPECT_EQ(inc.solution().certificate.objective, f);
+    }
+    if (idle == Idle::kPrepareOneStepAtATime) {
+      int asked = 0;
+      if (inc.prepare([&asked] { return asked++ > 0; })) {  // one step per call
+        ++c.prepared;
+        c.stopped += inc.preparing() ? 1 : 0;
+      }
     }
     if (idle == Idle::kPrepare) {
       const double f = s.certificate.objective;
@@ -190,6 +199,20 @@ TEST(IncrementalSolver, PrepareReordersWhileIdleSoThatNoLaterSolveHasTo) {
   EXPECT_EQ(idle_amd.reordered, 1);  // the first solve orders; prepare() all the later ones
   EXPECT_EQ(idle_amd.certified, idle_amd.solves);
   EXPECT_NEAR(idle_amd.refined_objective, batch, 1e-8 * batch);
+}
+
+TEST(IncrementalSolver, APrepareThatStopsBetweenStepsGoesOnAtTheNextCall) {
+  // One step per idle moment: the re-ordering spans several solves, which
+  // keep the current order meanwhile (none runs AMD itself), and a later one
+  // starts from it.
+  const auto s = testing::square_loops(20, 4, 0.05, 0.02, true);
+  const double batch = solve(s.graph).certificate.objective;
+  const StreamCounts steps = stream_counts(s.graph, SolverOptions{}, false, Idle::kPrepareOneStepAtATime);
+  EXPECT_GE(steps.stopped, 3);  // four steps: at least three calls stop part way
+  EXPECT_GE(steps.adopted, 1);
+  EXPECT_EQ(steps.reordered, 1);
+  EXPECT_EQ(steps.certified, steps.solves);
+  EXPECT_NEAR(steps.refined_objective, batch, 1e-8 * batch);
 }
 
 TEST(IncrementalSolver, PrepareInBackgroundReordersWhileSolvesGoOnWithTheCurrentOrder) {

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <string>
 #include <variant>
@@ -62,8 +63,13 @@ class IncrementalSolver {
   // reorder_fill_growth), a fresh AMD order, the kept matrices moved into it
   // and their symbolic analyses. Returns whether there was such work (also
   // when it waited for prepare_in_background's). The solution, and what the
-  // next solve() returns, are unchanged by it.
-  bool prepare();
+  // next solve() returns, are unchanged by it. With `interrupted`, asked
+  // between the re-ordering's steps (a few hundred microseconds each at
+  // intel's size), it stops as soon as that returns true and goes on at the
+  // next call; solves meanwhile keep the current order (cplslamd passes
+  // "a measurement is queued", so that an idle re-ordering delays the next
+  // solve by at most one step).
+  bool prepare(const std::function<bool()>& interrupted = {});
   // The same on another thread, returning at once (true if it started one):
   // cplslamd calls it once the queue is empty after a map. A solve() while it
   // runs does not wait: it goes on with the current order and takes the
@@ -72,7 +78,8 @@ class IncrementalSolver {
   // into them then, as after any solve). A failure (an exception on that
   // thread) is kept for take_prepare_error() and leaves the re-ordering due.
   bool prepare_in_background();
-  // A background re-ordering was started and not yet taken by a solve.
+  // A re-ordering was started (in the background, or by a prepare() that
+  // stopped part way) and not yet taken by a solve.
   bool preparing() const;
   // The message of the last background re-ordering that failed since the
   // last call ("" if none), and forgets it.
