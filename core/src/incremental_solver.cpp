@@ -295,8 +295,13 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
     hints.node_order = &extended;
   }
   // Only the new measurements are assembled into the kept matrices (with the
-  // extended order; anew with AMD's).
-  hints.problem = warm_->problem;
+  // extended order; anew with AMD's): in place if nothing else holds them (a
+  // re-ordering under way reads its snapshot), so they are handed over and
+  // come back with the solve's internals; a solve that throws drops them.
+  if (warm_->problem != nullptr && warm_->problem.use_count() == 1 && !warm_->reordering_under_way())
+    hints.own_problem = std::const_pointer_cast<ProblemMatrices>(std::move(warm_->problem));
+  else
+    hints.problem = warm_->problem;
   hints.connected = true;  // see try_apply
   // Precondition with the last certified solve's S + eta I (plus what is new).
   if (warm_->certified.shift.size() > 0) hints.previous = &warm_->certified;

@@ -306,6 +306,77 @@ bool grow_problem_matrices(const ProblemMatrices& old_problem, const Measurement
   return reuse;
 }
 
+bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& graph, const NodeOrder* node_order) {
+  if (p->num_poses == 0 || node_order == nullptr || !is_prefix(*p, graph) || !extends(*p, *node_order))
+    return false;
+  const auto& pm = graph.pose_measurements();
+  const auto& lm = graph.landmark_measurements();
+  const std::size_t n = graph.num_poses();
+  const std::size_t nl = graph.num_landmarks();
+  // The grown layout (sizes and orderings, O(n)): the new terms' coordinates.
+  ProblemMatrices layout;
+  layout.num_poses = n;
+  layout.num_landmarks = nl;
+  layout.num_beta = nl + n - 1;
+  layout.node_order = *node_order;
+  layout.orderings = fill_orderings(graph, layout.node_order);
+  layout.beta_pinv = inverse_permutation(layout.orderings.beta);
+  layout.augmented_pinv = inverse_permutation(layout.orderings.augmented);
+  Terms terms(layout, pm.size() - p->num_pose_measurements, lm.size() - p->num_landmark_measurements);
+  for (std::size_t k = p->num_poses; k < n; ++k) terms.add_pose_structure(k);
+  for (std::size_t e = p->num_pose_measurements; e < pm.size(); ++e)
+    terms.add(pm[e], *graph.pose_index(pm[e].from), *graph.pose_index(pm[e].to));
+  for (std::size_t e = p->num_landmark_measurements; e < lm.size(); ++e)
+    terms.add(lm[e], *graph.pose_index(lm[e].pose), *graph.landmark_index(lm[e].landmark));
+  const SpIndex big_n = static_cast<SpIndex>(layout.num_beta);
+  const SpIndex sn = static_cast<SpIndex>(n);
+  RealSparse added_lambda;
+  ComplexSparse added_augmented;
+  assemble_columns(big_n, big_n, terms.lambda(), &added_lambda);
+  assemble_columns(big_n + sn, big_n + sn, terms.augmented(), &added_augmented);
+  // A measurement between two old nodes adds to an old column's pattern: the
+  // copying grow then (it also starts the symbolic analyses over).
+  if (!fits_in_place(p->lambda_upper, added_lambda) || !fits_in_place(p->augmented_upper, added_augmented))
+    return false;
+  // Theta and Q gain entries in old columns (an old pose's rotation with a
+  // new translation or rotation): merged into new arrays.
+  ComplexSparse theta, q;
+  add_terms(p->theta, big_n, sn, terms.theta(), &theta);
+  add_terms(p->q, sn, sn, terms.q(), &q);
+  add_in_place(&p->lambda_upper, added_lambda);
+  add_in_place(&p->augmented_upper, added_augmented);
+  p->theta.swap(theta);
+  p->q.swap(q);
+  p->num_poses = n;
+  p->num_landmarks = nl;
+  p->num_beta = layout.num_beta;
+  p->num_pose_measurements = pm.size();
+  p->num_landmark_measurements = lm.size();
+  p->node_order.swap(layout.node_order);
+  p->orderings.beta.swap(layout.orderings.beta);
+  p->orderings.augmented.swap(layout.orderings.augmented);
+  p->beta_pinv.swap(layout.beta_pinv);
+  p->augmented_pinv.swap(layout.augmented_pinv);
+  // The old columns kept their pattern: only the new rows of L are traced.
+  extend_symbolic(p->lambda_upper, &p->lambda_symbolic);
+  extend_symbolic(p->augmented_upper, &p->augmented_symbolic);
+  p->symbolic_extended = true;
+  // Diagonals only grow (every weight is positive): the scale is the old one
+  // or a diagonal the new terms touched.
+  auto touched_diagonal_max = [](const auto& m, const auto& added) {
+    double most = 0;
+    for (SpIndex c = 0; c < added.outerSize(); ++c)
+      for (typename std::decay_t<decltype(added)>::InnerIterator it(added, c); it; ++it)
+        if (it.row() == c) most = std::max(most, std::real(m.coeff(c, c)));
+    return most;
+  };
+  double most = touched_diagonal_max(p->lambda_upper, added_lambda);
+  for (const auto& t : terms.q())
+    if (t.row() == t.col()) most = std::max(most, std::real(p->q.coeff(t.row(), t.col())));
+  p->scale = std::max(p->scale, most);
+  return true;
+}
+
 NodeOrder amd_node_order(const ProblemMatrices& p) {
   // The node graph of amd_node_order(graph) (pose k is node k, landmark l
   // node n + l, an edge per measured pair), from Q (every pose pair: the

@@ -80,6 +80,16 @@ bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* nod
 bool grow_problem_matrices(const ProblemMatrices& old, const MeasurementGraph& graph, const NodeOrder* node_order,
                            ProblemMatrices* grown);
 
+// What grow_problem_matrices gives, into `p` itself, when it can be done in
+// place: `p` was assembled for a prefix of `graph`, `node_order` extends its
+// order, and no new measurement joins two old nodes (so Lambda's and the
+// augmented matrix's old columns keep their pattern: their new entries are
+// appended as new columns, and both symbolic analyses extend in place).
+// Returns false, `p` unchanged, otherwise (the caller then grows a copy). For
+// matrices nobody else reads (IncrementalSolver's, when no re-ordering holds
+// them); an exception may leave `p` half grown, to be dropped.
+bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& graph, const NodeOrder* node_order);
+
 // Whether update_problem_matrices(graph, node_order, &problem) has nothing to
 // do: `problem` was assembled for all of `graph` in `node_order`.
 bool is_up_to_date(const ProblemMatrices& problem, const MeasurementGraph& graph, const NodeOrder* node_order);

@@ -37,6 +37,10 @@ struct SolveHints {
   // stay as they are), so that with a node_order that extends theirs only
   // the new measurements are assembled.
   std::shared_ptr<const ProblemMatrices> problem;
+  // Instead of `problem`: matrices nobody else reads, which the solve may
+  // grow in place (grow_problem_matrices_in_place) rather than into a copy.
+  // If the solve throws they may be half grown: the caller drops them.
+  std::shared_ptr<ProblemMatrices> own_problem;
   // A certified solve of a prefix of the graph: its eta - lambda shifts the
   // preconditioner's rotation block for those poses, and if the update since
   // is small the preconditioner updates that solve's factorization

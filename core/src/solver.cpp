@@ -38,9 +38,15 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   if (!hints.connected || graph.num_poses() == 0) graph.check_solvable();
   Solution sol;
   auto t0 = std::chrono::steady_clock::now();
-  // The hinted matrices are never modified (a re-ordering on another thread
-  // may be reading them): grown into a new object unless already current.
+  // The hinted matrices are never modified (a re-ordering may be reading
+  // them): grown into a new object unless already current, or in place if
+  // the caller owns them alone (SolveHints::own_problem).
   std::shared_ptr<const ProblemMatrices> kept = hints.problem;
+  if (hints.own_problem != nullptr) {
+    kept = hints.own_problem;
+    if (!is_up_to_date(*kept, graph, hints.node_order))
+      grow_problem_matrices_in_place(hints.own_problem.get(), graph, hints.node_order);
+  }
   if (kept == nullptr || !is_up_to_date(*kept, graph, hints.node_order)) {
     auto grown = std::make_shared<ProblemMatrices>();
     const ProblemMatrices none;

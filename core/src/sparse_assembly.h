@@ -121,4 +121,53 @@ Index add_compressed(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& 
   return first_grown;
 }
 
+// Whether add_in_place(a, b) can add b to a: a and b compressed with sorted
+// rows, b at least a's size, and every entry b has in a's columns one that a
+// has too (only values change there; anything in the columns beyond is
+// appended).
+template <typename Scalar, typename Index>
+bool fits_in_place(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& a,
+                   const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& b) {
+  if (a.rows() > b.rows() || a.cols() > b.cols() || !a.isCompressed() || !b.isCompressed()) return false;
+  const Index *ao = a.outerIndexPtr(), *ai = a.innerIndexPtr(), *bo = b.outerIndexPtr(), *bi = b.innerIndexPtr();
+  for (Index c = 0; c < a.cols(); ++c) {
+    Index p = ao[c];
+    for (Index q = bo[c]; q < bo[c + 1]; ++q) {
+      while (p < ao[c + 1] && ai[p] < bi[q]) ++p;
+      if (p == ao[c + 1] || ai[p] != bi[q]) return false;
+    }
+  }
+  return true;
+}
+
+// *a += b in place where fits_in_place(*a, b) (else std::logic_error, a
+// unchanged): the kept augmented matrix and Lambda as an online step grows
+// them (new variables last, so new entries land in new columns and the old
+// columns only change values). New columns are appended with room to spare,
+// so a stream of steps copies the arrays a logarithmic number of times.
+template <typename Scalar, typename Index>
+void add_in_place(Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>* a,
+                  const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& b) {
+  if (!fits_in_place(*a, b)) throw std::logic_error("add_in_place: the sum changes the pattern of an old column");
+  const Index old_cols = a->cols();
+  const Index *ao = a->outerIndexPtr(), *ai = a->innerIndexPtr(), *bo = b.outerIndexPtr(), *bi = b.innerIndexPtr();
+  const Scalar* bv = b.valuePtr();
+  Scalar* av = a->valuePtr();
+  for (Index c = 0; c < old_cols; ++c) {
+    Index p = ao[c];
+    for (Index q = bo[c]; q < bo[c + 1]; ++q) {
+      while (ai[p] < bi[q]) ++p;  // (found: fits_in_place)
+      av[p] += bv[q];
+    }
+  }
+  auto& data = a->data();
+  const Index grown = static_cast<Index>(data.size()) + (bo[b.cols()] - bo[old_cols]);
+  if (static_cast<Index>(data.allocatedSize()) < grown) data.reserve(grown - static_cast<Index>(data.size()) + grown / 2);
+  a->conservativeResize(b.rows(), b.cols());  // (compressed: the new columns empty)
+  for (Index c = old_cols; c < b.cols(); ++c) {
+    for (Index q = bo[c]; q < bo[c + 1]; ++q) data.append(bv[q], bi[q]);
+    a->outerIndexPtr()[c + 1] = static_cast<Index>(data.size());
+  }
+}
+
 }  // namespace cplslam

@@ -108,6 +108,35 @@ TEST(ProblemMatrices, AnOnlineStreamOnlyEverExtendsTheSymbolicAnalyses) {
   EXPECT_GT(kept.num_landmarks, 0u);
 }
 
+TEST(ProblemMatrices, GrowingInPlaceEqualsGrowingACopy) {
+  // Pose by pose in the extended order, in place: the same matrices and
+  // analyses as assembling the grown graph (or growing a copy).
+  const auto s = testing::square_loops(12, 3, 0.05, 0.02, true);
+  ProblemMatrices kept = build_problem_matrices(online_prefix(s.graph, 5));
+  for (std::size_t last = 6; last < 36; ++last) {
+    const MeasurementGraph g = online_prefix(s.graph, last);
+    const NodeOrder order = extended(kept.node_order, kept, g);
+    ASSERT_TRUE(grow_problem_matrices_in_place(&kept, g, &order)) << last;
+    EXPECT_TRUE(kept.symbolic_extended) << last;
+    expect_same(kept, build_problem_matrices(g, &order));
+  }
+  // Not in place (false, unchanged): without an order that extends the kept
+  // one, and for a measurement between two old poses (an old column grows).
+  MeasurementGraph g = online_prefix(s.graph, 35);
+  const ProblemMatrices copy = kept;
+  EXPECT_FALSE(grow_problem_matrices_in_place(&kept, g, nullptr));
+  PoseMeasurement late = g.pose_measurements().front();
+  late.from = g.pose_ids()[2];
+  late.to = g.pose_ids()[30];
+  g.add_pose_measurement(late);
+  const NodeOrder same = kept.node_order;
+  EXPECT_FALSE(grow_problem_matrices_in_place(&kept, g, &same));
+  expect_same(kept, copy);
+  EXPECT_FALSE(grow_problem_matrices_in_place(&kept, online_prefix(s.graph, 4), &same));  // not a prefix
+  ProblemMatrices empty;
+  EXPECT_FALSE(grow_problem_matrices_in_place(&empty, g, &same));
+}
+
 TEST(ProblemMatrices, AMeasurementBetweenOldPosesIsAddedToTheKeptColumns) {
   const auto s = testing::square_loops(10, 2, 0.05, 0.02, true);
   MeasurementGraph g = online_prefix(s.graph, 19);
