@@ -330,21 +330,20 @@ bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& 
     terms.add(lm[e], *graph.pose_index(lm[e].pose), *graph.landmark_index(lm[e].landmark));
   const SpIndex big_n = static_cast<SpIndex>(layout.num_beta);
   const SpIndex sn = static_cast<SpIndex>(n);
-  RealSparse added_lambda;
-  ComplexSparse added_augmented;
-  assemble_columns(big_n, big_n, terms.lambda(), &added_lambda);
-  assemble_columns(big_n + sn, big_n + sn, terms.augmented(), &added_augmented);
+  const auto lambda_terms = summed_terms(terms.lambda());
+  const auto augmented_terms = summed_terms(terms.augmented());
   // A measurement between two old nodes adds to an old column's pattern: the
   // copying grow then (it also starts the symbolic analyses over).
-  if (!fits_in_place(p->lambda_upper, added_lambda) || !fits_in_place(p->augmented_upper, added_augmented))
+  if (!fits_in_place(p->lambda_upper, big_n, big_n, lambda_terms) ||
+      !fits_in_place(p->augmented_upper, big_n + sn, big_n + sn, augmented_terms))
     return false;
   // Theta and Q gain entries in old columns (an old pose's rotation with a
   // new translation or rotation): merged into new arrays.
   ComplexSparse theta, q;
   add_terms(p->theta, big_n, sn, terms.theta(), &theta);
   add_terms(p->q, sn, sn, terms.q(), &q);
-  add_in_place(&p->lambda_upper, added_lambda);
-  add_in_place(&p->augmented_upper, added_augmented);
+  add_in_place(&p->lambda_upper, big_n, big_n, lambda_terms);
+  add_in_place(&p->augmented_upper, big_n + sn, big_n + sn, augmented_terms);
   p->theta.swap(theta);
   p->q.swap(q);
   p->num_poses = n;
@@ -363,14 +362,9 @@ bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& 
   p->symbolic_extended = true;
   // Diagonals only grow (every weight is positive): the scale is the old one
   // or a diagonal the new terms touched.
-  auto touched_diagonal_max = [](const auto& m, const auto& added) {
-    double most = 0;
-    for (SpIndex c = 0; c < added.outerSize(); ++c)
-      for (typename std::decay_t<decltype(added)>::InnerIterator it(added, c); it; ++it)
-        if (it.row() == c) most = std::max(most, std::real(m.coeff(c, c)));
-    return most;
-  };
-  double most = touched_diagonal_max(p->lambda_upper, added_lambda);
+  double most = 0;
+  for (const auto& t : lambda_terms)
+    if (t.row() == t.col()) most = std::max(most, p->lambda_upper.coeff(t.row(), t.col()));
   for (const auto& t : terms.q())
     if (t.row() == t.col()) most = std::max(most, std::real(p->q.coeff(t.row(), t.col())));
   p->scale = std::max(p->scale, most);

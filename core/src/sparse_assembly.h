@@ -121,52 +121,69 @@ Index add_compressed(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& 
   return first_grown;
 }
 
-// Whether add_in_place(a, b) can add b to a: a and b compressed with sorted
-// rows, b at least a's size, and every entry b has in a's columns one that a
-// has too (only values change there; anything in the columns beyond is
-// appended).
+// Terms sorted by column, then row, with duplicates summed: what
+// add_in_place takes (a handful per online step, so no O(columns) arrays).
 template <typename Scalar, typename Index>
-bool fits_in_place(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& a,
-                   const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& b) {
-  if (a.rows() > b.rows() || a.cols() > b.cols() || !a.isCompressed() || !b.isCompressed()) return false;
-  const Index *ao = a.outerIndexPtr(), *ai = a.innerIndexPtr(), *bo = b.outerIndexPtr(), *bi = b.innerIndexPtr();
-  for (Index c = 0; c < a.cols(); ++c) {
-    Index p = ao[c];
-    for (Index q = bo[c]; q < bo[c + 1]; ++q) {
-      while (p < ao[c + 1] && ai[p] < bi[q]) ++p;
-      if (p == ao[c + 1] || ai[p] != bi[q]) return false;
-    }
+std::vector<Eigen::Triplet<Scalar, Index>> summed_terms(std::vector<Eigen::Triplet<Scalar, Index>> terms) {
+  std::sort(terms.begin(), terms.end(), [](const auto& x, const auto& y) {
+    return x.col() != y.col() ? x.col() < y.col() : x.row() < y.row();
+  });
+  std::vector<Eigen::Triplet<Scalar, Index>> out;
+  out.reserve(terms.size());
+  for (const auto& t : terms) {
+    if (!out.empty() && out.back().col() == t.col() && out.back().row() == t.row())
+      out.back() = Eigen::Triplet<Scalar, Index>(t.row(), t.col(), out.back().value() + t.value());
+    else
+      out.push_back(t);
+  }
+  return out;
+}
+
+// Whether add_in_place(a, rows, cols, terms) can add `terms` (summed_terms)
+// to the compressed matrix a (sorted rows): the result is rows x cols, at
+// least a's size, and every term in one of a's columns is at an entry a has
+// (only values change there; the columns beyond are new).
+template <typename Scalar, typename Index>
+bool fits_in_place(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& a, Index rows, Index cols,
+                   const std::vector<Eigen::Triplet<Scalar, Index>>& terms) {
+  if (a.rows() > rows || a.cols() > cols || !a.isCompressed()) return false;
+  const Index *ao = a.outerIndexPtr(), *ai = a.innerIndexPtr();
+  for (const auto& t : terms) {
+    if (t.row() < 0 || t.row() >= rows || t.col() < 0 || t.col() >= cols) return false;
+    if (t.col() >= a.cols()) continue;
+    const Index* end = ai + ao[t.col() + 1];
+    const Index* at = std::lower_bound(ai + ao[t.col()], end, t.row());
+    if (at == end || *at != t.row()) return false;
   }
   return true;
 }
 
-// *a += b in place where fits_in_place(*a, b) (else std::logic_error, a
-// unchanged): the kept augmented matrix and Lambda as an online step grows
-// them (new variables last, so new entries land in new columns and the old
-// columns only change values). New columns are appended with room to spare,
-// so a stream of steps copies the arrays a logarithmic number of times.
+// a += terms in place, a becoming rows x cols, where fits_in_place (else
+// std::logic_error, a unchanged): the kept augmented matrix and Lambda as an
+// online step grows them (new variables last, so new entries land in new
+// columns and the old columns only change values). New columns are appended
+// with room to spare, so a stream of steps copies the arrays a logarithmic
+// number of times.
 template <typename Scalar, typename Index>
-void add_in_place(Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>* a,
-                  const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>& b) {
-  if (!fits_in_place(*a, b)) throw std::logic_error("add_in_place: the sum changes the pattern of an old column");
+void add_in_place(Eigen::SparseMatrix<Scalar, Eigen::ColMajor, Index>* a, Index rows, Index cols,
+                  const std::vector<Eigen::Triplet<Scalar, Index>>& terms) {
+  if (!fits_in_place(*a, rows, cols, terms))
+    throw std::logic_error("add_in_place: the sum changes the pattern of an old column, or is smaller");
   const Index old_cols = a->cols();
-  const Index *ao = a->outerIndexPtr(), *ai = a->innerIndexPtr(), *bo = b.outerIndexPtr(), *bi = b.innerIndexPtr();
-  const Scalar* bv = b.valuePtr();
-  Scalar* av = a->valuePtr();
-  for (Index c = 0; c < old_cols; ++c) {
-    Index p = ao[c];
-    for (Index q = bo[c]; q < bo[c + 1]; ++q) {
-      while (ai[p] < bi[q]) ++p;  // (found: fits_in_place)
-      av[p] += bv[q];
-    }
+  auto t = terms.begin();
+  for (; t != terms.end() && t->col() < old_cols; ++t) {
+    const Index* ai = a->innerIndexPtr();
+    const Index* at = std::lower_bound(ai + a->outerIndexPtr()[t->col()], ai + a->outerIndexPtr()[t->col() + 1], t->row());
+    a->valuePtr()[at - ai] += t->value();
   }
   auto& data = a->data();
-  const Index grown = static_cast<Index>(data.size()) + (bo[b.cols()] - bo[old_cols]);
+  const Index grown = static_cast<Index>(data.size()) + static_cast<Index>(terms.end() - t);
   if (static_cast<Index>(data.allocatedSize()) < grown) data.reserve(grown - static_cast<Index>(data.size()) + grown / 2);
-  a->conservativeResize(b.rows(), b.cols());  // (compressed: the new columns empty)
-  for (Index c = old_cols; c < b.cols(); ++c) {
-    for (Index q = bo[c]; q < bo[c + 1]; ++q) data.append(bv[q], bi[q]);
-    a->outerIndexPtr()[c + 1] = static_cast<Index>(data.size());
+  a->conservativeResize(rows, cols);  // (compressed: the new columns empty)
+  Index* outer = a->outerIndexPtr();
+  for (Index c = old_cols; c < cols; ++c) {
+    for (; t != terms.end() && t->col() == c; ++t) data.append(t->value(), t->row());
+    outer[c + 1] = static_cast<Index>(data.size());
   }
 }
 

@@ -74,22 +74,27 @@ TEST(SparseAssembly, AddCompressedEqualsTheSumWithTheSmallerMatrixLeading) {
 }
 
 TEST(SparseAssembly, AddInPlaceAddsToOldEntriesAndAppendsNewColumns) {
-  // b adds to a's entries in a's columns and has anything in the columns
-  // beyond (and rows beyond): a += b in place equals add_compressed's sum.
+  // Terms on a's entries in a's columns, anything in the columns beyond (and
+  // rows beyond), duplicates among them: a += terms in place equals
+  // add_compressed's sum.
   using Matrix = Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, long>;
+  using Terms = std::vector<Eigen::Triplet<std::complex<double>, long>>;
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> v(-1, 1);
-  std::vector<Eigen::Triplet<std::complex<double>, long>> ta, tb;
+  Terms ta, tb;
   std::uniform_int_distribution<long> ra(0, 19), ca(0, 14), rb(0, 29), cb(15, 24);
   for (int k = 0; k < 80; ++k) ta.emplace_back(ra(rng), ca(rng), std::complex<double>(v(rng), v(rng)));
   for (std::size_t k = 0; k < ta.size(); k += 3) tb.emplace_back(ta[k].row(), ta[k].col(), 0.5);
   for (int k = 0; k < 40; ++k) tb.emplace_back(rb(rng), cb(rng), std::complex<double>(v(rng), v(rng)));
+  tb.push_back(tb.back());  // a duplicate
   Matrix a, b, expected;
   assemble_columns(20L, 15L, ta, &a);
   assemble_columns(30L, 25L, tb, &b);
   add_compressed(a, b, &expected);
-  ASSERT_TRUE(fits_in_place(a, b));
-  add_in_place(&a, b);
+  const Terms summed = summed_terms(tb);
+  EXPECT_LT(summed.size(), tb.size());
+  ASSERT_TRUE(fits_in_place(a, 30L, 25L, summed));
+  add_in_place(&a, 30L, 25L, summed);
   ASSERT_TRUE(a.isCompressed());
   ASSERT_EQ(a.rows(), 30);
   ASSERT_EQ(a.cols(), 25);
@@ -99,12 +104,13 @@ TEST(SparseAssembly, AddInPlaceAddsToOldEntriesAndAppendsNewColumns) {
     EXPECT_EQ(a.innerIndexPtr()[k], expected.innerIndexPtr()[k]) << k;
     EXPECT_NEAR(std::abs(a.valuePtr()[k] - expected.valuePtr()[k]), 0.0, 1e-12) << k;
   }
-  // A new entry in an old column does not fit: refused, a unchanged.
-  Matrix before = a, c;
-  std::vector<Eigen::Triplet<std::complex<double>, long>> tc{{29, 3, 1.0}};
-  assemble_columns(30L, 26L, tc, &c);
-  EXPECT_FALSE(fits_in_place(a, c));
-  EXPECT_THROW(add_in_place(&a, c), std::logic_error);
+  // A new entry in an old column, or a smaller result, does not fit:
+  // refused, a unchanged.
+  const Matrix before = a;
+  const Terms old_column{{29, 3, 1.0}};
+  EXPECT_FALSE(fits_in_place(a, 30L, 26L, old_column));
+  EXPECT_THROW(add_in_place(&a, 30L, 26L, old_column), std::logic_error);
+  EXPECT_FALSE(fits_in_place(a, 30L, 24L, Terms{}));
   EXPECT_EQ(Eigen::MatrixXcd(a), Eigen::MatrixXcd(before));
 }
 
