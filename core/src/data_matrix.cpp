@@ -23,6 +23,28 @@ void add_product(const ComplexSparse& a, const Eigen::MatrixXcd& y, Eigen::Matri
   }
 }
 
+// out += A Y for a Hermitian A given by its upper triangle (compressed,
+// column-major): each entry off the diagonal serves both triangles.
+void add_hermitian_product(const ComplexSparse& upper, const Eigen::MatrixXcd& y, Eigen::MatrixXcd& out) {
+  const SpIndex* outer = upper.outerIndexPtr();
+  const SpIndex* inner = upper.innerIndexPtr();
+  const Complex* value = upper.valuePtr();
+  for (Eigen::Index j = 0; j < y.cols(); ++j) {
+    Complex* o = out.col(j).data();
+    const Complex* yj = y.col(j).data();
+    for (SpIndex c = 0; c < upper.outerSize(); ++c) {
+      const Complex yc = yj[c];
+      Complex sum = 0;
+      for (SpIndex p = outer[c]; p < outer[c + 1]; ++p) {
+        const SpIndex r = inner[p];
+        o[r] += value[p] * yc;
+        if (r != c) sum += std::conj(value[p]) * yj[r];
+      }
+      o[c] += sum;
+    }
+  }
+}
+
 // The same into K = y.cols() columns stored row by row (out[i * K + j]): one
 // pass over A for all columns.
 template <int K>
@@ -111,7 +133,7 @@ DataMatrix::DataMatrix(const ProblemMatrices& problem) : problem_(problem) {
 Eigen::MatrixXcd DataMatrix::apply(const Eigen::MatrixXcd& y) const {
   ++products_;
   Eigen::MatrixXcd out = Eigen::MatrixXcd::Zero(y.rows(), y.cols());
-  add_product(problem_.q, y, out);
+  add_hermitian_product(problem_.q, y, out);
   if (problem_.num_beta == 0) return out;
   if (lambda_factor_.is_simplicial()) {
     if (y.cols() == 1) subtract_schur_term<1>(problem_.theta, lambda_factor_, y, &work_, out);

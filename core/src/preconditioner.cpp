@@ -21,7 +21,7 @@ ComplexSparse lower_triangle(const ComplexSparse& full) {
 double preconditioner_regularization(const ProblemMatrices& problem) { return kRegularization * problem.scale; }
 
 RotationBlockPreconditioner::RotationBlockPreconditioner(const ProblemMatrices& problem) {
-  ComplexSparse q = problem.q;
+  ComplexSparse q = problem.q.selfadjointView<Eigen::Upper>();
   for (SpIndex k = 0; k < q.outerSize(); ++k) q.coeffRef(k, k) += kRegularization * problem.scale;
   if (!factor_.factorize(lower_triangle(q)))
     throw std::runtime_error("rotation-block preconditioner is not positive definite");

@@ -102,10 +102,10 @@ class Terms {
     theta_.emplace_back(beta_position(b), static_cast<SpIndex>(k), v);
     add_augmented(augmented_position(b), rotation(k), v);
   }
-  // Q(a, b) = v and, off the diagonal, Q(b, a) = conj(v).
+  // Q(a, b) = v (and Q(b, a) = conj(v)), kept in Q's upper triangle.
   void add_q(std::size_t a, std::size_t b, Complex v) {
-    q_.emplace_back(static_cast<SpIndex>(a), static_cast<SpIndex>(b), v);
-    if (a != b) q_.emplace_back(static_cast<SpIndex>(b), static_cast<SpIndex>(a), std::conj(v));
+    if (a <= b) q_.emplace_back(static_cast<SpIndex>(a), static_cast<SpIndex>(b), v);
+    else q_.emplace_back(static_cast<SpIndex>(b), static_cast<SpIndex>(a), std::conj(v));
     add_augmented(rotation(a), rotation(b), v);
   }
 
@@ -332,20 +332,21 @@ bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& 
   const SpIndex sn = static_cast<SpIndex>(n);
   const auto lambda_terms = summed_terms(terms.lambda());
   const auto augmented_terms = summed_terms(terms.augmented());
+  const auto q_terms = summed_terms(terms.q());
   // A measurement between two old nodes adds to an old column's pattern: the
   // copying grow then (it also starts the symbolic analyses over).
   if (!fits_in_place(p->lambda_upper, big_n, big_n, lambda_terms) ||
-      !fits_in_place(p->augmented_upper, big_n + sn, big_n + sn, augmented_terms))
+      !fits_in_place(p->augmented_upper, big_n + sn, big_n + sn, augmented_terms) ||
+      !fits_in_place(p->q, sn, sn, q_terms))
     return false;
-  // Theta and Q gain entries in old columns (an old pose's rotation with a
-  // new translation or rotation): merged into new arrays.
-  ComplexSparse theta, q;
+  // Theta gains entries in old columns (an old pose's rotation with a new
+  // translation): merged into new arrays.
+  ComplexSparse theta;
   add_terms(p->theta, big_n, sn, terms.theta(), &theta);
-  add_terms(p->q, sn, sn, terms.q(), &q);
   add_in_place(&p->lambda_upper, big_n, big_n, lambda_terms);
   add_in_place(&p->augmented_upper, big_n + sn, big_n + sn, augmented_terms);
+  add_in_place(&p->q, sn, sn, q_terms);
   p->theta.swap(theta);
-  p->q.swap(q);
   p->num_poses = n;
   p->num_landmarks = nl;
   p->num_beta = layout.num_beta;
@@ -365,7 +366,7 @@ bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& 
   double most = 0;
   for (const auto& t : lambda_terms)
     if (t.row() == t.col()) most = std::max(most, p->lambda_upper.coeff(t.row(), t.col()));
-  for (const auto& t : terms.q())
+  for (const auto& t : q_terms)
     if (t.row() == t.col()) most = std::max(most, std::real(p->q.coeff(t.row(), t.col())));
   p->scale = std::max(p->scale, most);
   return true;
@@ -378,10 +379,10 @@ NodeOrder amd_node_order(const ProblemMatrices& p) {
   const SpIndex n = static_cast<SpIndex>(p.num_poses);
   const SpIndex nl = static_cast<SpIndex>(p.num_landmarks);
   NodeEdges edges;
-  edges.reserve(static_cast<std::size_t>(p.q.nonZeros() / 2 + p.theta.nonZeros()));
+  edges.reserve(static_cast<std::size_t>(p.q.nonZeros() + p.theta.nonZeros()));
   for (SpIndex c = 0; c < p.q.outerSize(); ++c)
     for (ComplexSparse::InnerIterator it(p.q, c); it; ++it)
-      if (it.row() > c) edges.emplace_back(it.row(), c);
+      if (it.row() < c) edges.emplace_back(c, it.row());
   for (SpIndex c = 0; c < p.theta.outerSize(); ++c)
     for (ComplexSparse::InnerIterator it(p.theta, c); it; ++it) {
       const SpIndex beta = p.orderings.beta[static_cast<std::size_t>(it.row())];

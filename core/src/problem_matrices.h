@@ -41,7 +41,7 @@ struct ProblemMatrices : GraphPrefix {
 
   RealSparse lambda_upper;        // N x N, upper triangle of P Lambda P^T (Lambda reduced)
   ComplexSparse theta;            // N x n, P Theta
-  ComplexSparse q;                // n x n, full Hermitian Q = L(G~z) + Sigma~z (rotations unpermuted)
+  ComplexSparse q;                // n x n, upper triangle of Q = L(G~z) + Sigma~z (rotations unpermuted)
   ComplexSparse augmented_upper;  // upper triangle of P K P^T, K = [[Lambda, Theta], [Theta^H, Q]]
   // Symbolic analyses of lambda_upper and augmented_upper (their factors'
   // column counts), extended rather than redone as the graph grows.
@@ -82,9 +82,10 @@ bool grow_problem_matrices(const ProblemMatrices& old, const MeasurementGraph& g
 
 // What grow_problem_matrices gives, into `p` itself, when it can be done in
 // place: `p` was assembled for a prefix of `graph`, `node_order` extends its
-// order, and no new measurement joins two old nodes (so Lambda's and the
-// augmented matrix's old columns keep their pattern: their new entries are
-// appended as new columns, and both symbolic analyses extend in place).
+// order, and no new measurement joins two old nodes (so the old columns of
+// Lambda, Q and the augmented matrix, all upper triangles with new nodes
+// last, keep their pattern: their new entries are appended as new columns,
+// and both symbolic analyses extend in place).
 // Returns false, `p` unchanged, otherwise (the caller then grows a copy). For
 // matrices nobody else reads (IncrementalSolver's, when no re-ordering holds
 // them); an exception may leave `p` half grown, to be dropped.

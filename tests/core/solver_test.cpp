@@ -62,7 +62,7 @@ TEST(DataMatrix, IsHermitianPsdAndMatchesGammaSchurComplement) {
   const Eigen::MatrixXd lambda = Eigen::MatrixXd(p.lambda_upper).selfadjointView<Eigen::Upper>();
   const Eigen::MatrixXcd theta = Eigen::MatrixXcd(p.theta);
   const Eigen::MatrixXcd direct =
-      Eigen::MatrixXcd(p.q) - theta.adjoint() * lambda.cast<Complex>().inverse() * theta;
+      Eigen::MatrixXcd(Eigen::MatrixXcd(p.q).selfadjointView<Eigen::Upper>()) - theta.adjoint() * lambda.cast<Complex>().inverse() * theta;
   EXPECT_LT((md - direct).norm(), 1e-9 * md.norm());
 }
 
