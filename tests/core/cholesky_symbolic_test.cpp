@@ -1,6 +1,6 @@
 // extend_symbolic() computes what CHOLMOD's analysis of a pre-permuted matrix
 // computes (column counts, flops, nonzeros of L), in one go or extended as the
-// matrix grows; and a factor made from it solves like one CHOLMOD analyzed.
+// matrix grows, with L's row pattern (a factor from it: up_looking_cholesky_test).
 #include "cholesky_symbolic.h"
 
 #include <gtest/gtest.h>
@@ -85,22 +85,6 @@ TEST(CholeskySymbolic, RowPatternIsLsRowsInTopologicalOrder) {
     EXPECT_EQ(listed, expected) << "row " << k;
   }
   for (int j = 0; j < 45; ++j) EXPECT_EQ(filled[j], s.column_counts[j]);
-}
-
-TEST(CholeskySymbolic, AFactorFromItSolvesAsCholmodsDoes) {
-  const ComplexSparse upper = grown_upper(50, 50, 4);
-  CholeskySymbolic s;
-  extend_symbolic(upper, &s);
-  SparseCholesky<Complex> ours, reference;
-  ours.analyze_prepermuted(upper, s);
-  reference.analyze_prepermuted(upper);
-  ASSERT_TRUE(ours.factorize(upper));
-  ASSERT_TRUE(reference.factorize(upper));
-  EXPECT_TRUE(ours.is_simplicial());
-  const Eigen::MatrixXcd b = Eigen::MatrixXcd::Random(50, 2);
-  EXPECT_LT((ours.solve(b) - reference.solve(b)).norm(), 1e-12 * reference.solve(b).norm());
-  const Eigen::MatrixXcd a = Eigen::MatrixXcd(upper).selfadjointView<Eigen::Upper>();
-  EXPECT_LT((a * ours.solve(b) - b).norm(), 1e-10 * b.norm());
 }
 
 }  // namespace

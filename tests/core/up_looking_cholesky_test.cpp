@@ -62,33 +62,53 @@ TEST(UpLookingCholesky, FactorEqualsTheDenseCholeskyFactor) {
   }
 }
 
-TEST(UpLookingCholesky, SolvesAsCholmodsFactorDoes) {
-  // Through SparseCholesky (analyze_prepermuted with an analysis: this
-  // factorization) against CHOLMOD's own analysis and factorization.
-  const Sparse<Complex> upper = grown_upper<Complex>(60, 60, 8);
+// Through SparseCholesky (analyze_prepermuted with an analysis: this
+// factorization) against CHOLMOD's own analysis and factorization; complex
+// right-hand sides also for a real factor.
+template <typename Scalar>
+void expect_solves_as_cholmod(const Sparse<Scalar>& upper) {
   CholeskySymbolic s;
   extend_symbolic(upper, &s);
-  SparseCholesky<Complex> ours, reference;
+  SparseCholesky<Scalar> ours, reference;
   ours.analyze_prepermuted(upper, s);
   reference.analyze_prepermuted(upper);
   ASSERT_TRUE(ours.factorize(upper));
   ASSERT_TRUE(reference.factorize(upper));
-  const Eigen::MatrixXcd b = Eigen::MatrixXcd::Random(60, 3);
+  EXPECT_TRUE(ours.is_simplicial());
+  EXPECT_TRUE(ours.takes_diagonal_shift());
+  const Dense<Scalar> b = Dense<Scalar>::Random(upper.rows(), 3);
   for (const auto& [x, y] : {std::pair{ours.solve(b), reference.solve(b)},
                              std::pair{ours.solve_lower(b), reference.solve_lower(b)},
                              std::pair{ours.solve_lower_adjoint(b), reference.solve_lower_adjoint(b)}})
     EXPECT_LT((x - y).norm(), 1e-12 * y.norm());
-  // A real factor solves complex right-hand sides too.
-  const Sparse<double> real_upper = grown_upper<double>(60, 60, 8);
-  CholeskySymbolic rs;
-  extend_symbolic(real_upper, &rs);
-  SparseCholesky<double> real_ours, real_reference;
-  real_ours.analyze_prepermuted(real_upper, rs);
-  real_reference.analyze_prepermuted(real_upper);
-  ASSERT_TRUE(real_ours.factorize(real_upper));
-  ASSERT_TRUE(real_reference.factorize(real_upper));
-  EXPECT_LT((real_ours.solve_complex(b) - real_reference.solve_complex(b)).norm(),
-            1e-12 * real_reference.solve_complex(b).norm());
+  const Eigen::MatrixXcd c = Eigen::MatrixXcd::Random(upper.rows(), 2);
+  EXPECT_LT((ours.solve_complex(c) - reference.solve_complex(c)).norm(), 1e-12 * reference.solve_complex(c).norm());
+}
+
+TEST(UpLookingCholesky, SolvesAsCholmodsFactorDoes) {
+  expect_solves_as_cholmod(grown_upper<Complex>(60, 60, 8));
+  expect_solves_as_cholmod(grown_upper<double>(60, 60, 8));
+}
+
+TEST(UpLookingCholesky, FactorsWithADiagonalShiftAsWithItWrittenIn) {
+  const Sparse<Complex> upper = grown_upper<Complex>(40, 40, 3);
+  CholeskySymbolic s;
+  extend_symbolic(upper, &s);
+  Eigen::VectorXd shift = Eigen::VectorXd::Zero(40);
+  for (int k = 0; k < 40; k += 3) shift(k) = 7.5;
+  Sparse<Complex> written = upper;
+  for (int k = 0; k < 40; ++k) written.coeffRef(k, k) += shift(k);
+  UpLookingCholesky<Complex> apart(s), in(s);
+  ASSERT_TRUE(apart.factorize(upper, &shift));
+  ASSERT_TRUE(in.factorize(written));
+  EXPECT_LT((dense_factor(apart) - dense_factor(in)).norm(), 1e-14 * dense_factor(in).norm());
+  const Eigen::VectorXd short_shift = Eigen::VectorXd::Zero(39);
+  EXPECT_THROW(apart.factorize(upper, &short_shift), std::logic_error);
+  // CHOLMOD's own factors take no shift apart.
+  SparseCholesky<Complex> cholmod;
+  cholmod.analyze_prepermuted(upper);
+  EXPECT_FALSE(cholmod.takes_diagonal_shift());
+  EXPECT_THROW(cholmod.factorize(upper, &shift), std::logic_error);
 }
 
 TEST(UpLookingCholesky, ReportsTheFirstNonPositivePivotAndRecovers) {
