@@ -11,15 +11,20 @@
 namespace cplslam {
 namespace {
 
-TEST(BackgroundReordering, TheThreadsResultIsTheJobOnTheCallingThread) {
+// Kept matrices of a small graph with landmarks in an order that is not
+// AMD's: every node in reverse (*order).
+std::shared_ptr<const ProblemMatrices> reversed_snapshot(NodeOrder* order) {
   const auto s = testing::square_loops(12, 3, 0.05, 0.02, true);
-  // Kept matrices in an order that is not AMD's: every node in reverse.
+  for (std::size_t k = s.graph.num_poses(); k-- > 0;) order->push_back(static_cast<long>(k));
+  for (std::size_t l = s.graph.num_landmarks(); l-- > 0;) order->push_back(landmark_node(l));
+  return std::make_shared<const ProblemMatrices>(build_problem_matrices(s.graph, order));
+}
+
+TEST(BackgroundReordering, TheThreadsResultIsTheJobOnTheCallingThread) {
   NodeOrder reversed;
-  for (std::size_t k = s.graph.num_poses(); k-- > 0;) reversed.push_back(static_cast<long>(k));
-  for (std::size_t l = s.graph.num_landmarks(); l-- > 0;) reversed.push_back(landmark_node(l));
-  auto snapshot = std::make_shared<const ProblemMatrices>(build_problem_matrices(s.graph, &reversed));
+  const auto snapshot = reversed_snapshot(&reversed);
   const BackgroundReordering::Result here = BackgroundReordering::reorder(snapshot);
-  EXPECT_EQ(here.problem->node_order, amd_node_order(s.graph));
+  EXPECT_EQ(here.problem->node_order, amd_node_order(*snapshot));
   EXPECT_GE(here.seconds, 0);
 
   BackgroundReordering job;
@@ -40,11 +45,8 @@ TEST(BackgroundReordering, TheThreadsResultIsTheJobOnTheCallingThread) {
 }
 
 TEST(StepwiseReordering, StepByStepIsTheWholeJob) {
-  const auto s = testing::square_loops(12, 3, 0.05, 0.02, true);
   NodeOrder reversed;
-  for (std::size_t k = s.graph.num_poses(); k-- > 0;) reversed.push_back(static_cast<long>(k));
-  for (std::size_t l = s.graph.num_landmarks(); l-- > 0;) reversed.push_back(landmark_node(l));
-  auto snapshot = std::make_shared<const ProblemMatrices>(build_problem_matrices(s.graph, &reversed));
+  const auto snapshot = reversed_snapshot(&reversed);
   StepwiseReordering steps(snapshot);
   EXPECT_THROW(steps.take(), std::logic_error);  // not done
   int n = 0;

@@ -29,6 +29,20 @@ void expect_same_as_eigen(long rows, long cols, const std::vector<Eigen::Triplet
   }
 }
 
+// The same compressed arrays (values to round-off).
+void expect_same_compressed(const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, long>& a,
+                            const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, long>& expected) {
+  ASSERT_TRUE(a.isCompressed());
+  ASSERT_EQ(a.rows(), expected.rows());
+  ASSERT_EQ(a.cols(), expected.cols());
+  ASSERT_EQ(a.nonZeros(), expected.nonZeros());
+  for (long c = 0; c <= a.cols(); ++c) EXPECT_EQ(a.outerIndexPtr()[c], expected.outerIndexPtr()[c]) << c;
+  for (long k = 0; k < a.nonZeros(); ++k) {
+    EXPECT_EQ(a.innerIndexPtr()[k], expected.innerIndexPtr()[k]) << k;
+    EXPECT_NEAR(std::abs(a.valuePtr()[k] - expected.valuePtr()[k]), 0.0, 1e-12) << k;
+  }
+}
+
 TEST(SparseAssembly, SumsDuplicatesAndSortsRowsAsEigenDoes) {
   std::mt19937 rng(3);
   std::uniform_int_distribution<long> row(0, 39), col(0, 29);
@@ -62,14 +76,7 @@ TEST(SparseAssembly, AddCompressedEqualsTheSumWithTheSmallerMatrixLeading) {
   both.insert(both.end(), tb.begin(), tb.end());
   Matrix expected;
   assemble_columns(30L, 25L, both, &expected);
-  ASSERT_EQ(sum.rows(), 30);
-  ASSERT_EQ(sum.cols(), 25);
-  ASSERT_EQ(sum.nonZeros(), expected.nonZeros());
-  for (long c = 0; c <= 25; ++c) EXPECT_EQ(sum.outerIndexPtr()[c], expected.outerIndexPtr()[c]) << c;
-  for (long k = 0; k < sum.nonZeros(); ++k) {
-    EXPECT_EQ(sum.innerIndexPtr()[k], expected.innerIndexPtr()[k]) << k;
-    EXPECT_NEAR(std::abs(sum.valuePtr()[k] - expected.valuePtr()[k]), 0.0, 1e-12) << k;
-  }
+  expect_same_compressed(sum, expected);
   EXPECT_THROW(add_compressed(b, a, &sum), std::logic_error);
 }
 
@@ -95,15 +102,7 @@ TEST(SparseAssembly, AddInPlaceAddsToOldEntriesAndAppendsNewColumns) {
   EXPECT_LT(summed.size(), tb.size());
   ASSERT_TRUE(fits_in_place(a, 30L, 25L, summed));
   add_in_place(&a, 30L, 25L, summed);
-  ASSERT_TRUE(a.isCompressed());
-  ASSERT_EQ(a.rows(), 30);
-  ASSERT_EQ(a.cols(), 25);
-  ASSERT_EQ(a.nonZeros(), expected.nonZeros());
-  for (long c = 0; c <= 25; ++c) EXPECT_EQ(a.outerIndexPtr()[c], expected.outerIndexPtr()[c]) << c;
-  for (long k = 0; k < a.nonZeros(); ++k) {
-    EXPECT_EQ(a.innerIndexPtr()[k], expected.innerIndexPtr()[k]) << k;
-    EXPECT_NEAR(std::abs(a.valuePtr()[k] - expected.valuePtr()[k]), 0.0, 1e-12) << k;
-  }
+  expect_same_compressed(a, expected);
   // A new entry in an old column, or a smaller result, does not fit:
   // refused, a unchanged.
   const Matrix before = a;
