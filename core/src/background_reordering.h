@@ -4,7 +4,8 @@
 // while solves go on with the current order
 // (IncrementalSolver::prepare_in_background). The job reads only its own
 // snapshot of the matrices, which nobody modifies any more (they are shared
-// const: the next solve grows them into new ones, grow_problem_matrices), so
+// const, and a solve grows matrices in place only if nothing else holds them:
+// else into new ones, grow_problem_matrices), so
 // it needs no lock; the solver takes the result when it is ready and never
 // waits for it.
 #pragma once
