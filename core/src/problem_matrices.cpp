@@ -217,6 +217,34 @@ double diagonal_scale(const ProblemMatrices& p) {
   return scale > 0 ? scale : 1.0;
 }
 
+// p's sizes, measurement counts and orderings for `graph` eliminated in
+// `order` (no matrices): what the new terms' coordinates depend on.
+void lay_out(const MeasurementGraph& graph, NodeOrder order, ProblemMatrices* p) {
+  p->num_poses = graph.num_poses();
+  p->num_landmarks = graph.num_landmarks();
+  p->num_beta = p->num_landmarks + p->num_poses - 1;
+  p->num_pose_measurements = graph.pose_measurements().size();
+  p->num_landmark_measurements = graph.landmark_measurements().size();
+  p->node_order = std::move(order);
+  p->orderings = fill_orderings(graph, p->node_order);
+  p->beta_pinv = inverse_permutation(p->orderings.beta);
+  p->augmented_pinv = inverse_permutation(p->orderings.augmented);
+}
+
+// The terms of what `graph` has beyond its prefix `old` (new poses'
+// structural zeros, new measurements), in `layout`'s coordinates.
+Terms new_terms(const GraphPrefix& old, const MeasurementGraph& graph, const ProblemMatrices& layout) {
+  const auto& pm = graph.pose_measurements();
+  const auto& lm = graph.landmark_measurements();
+  Terms terms(layout, pm.size() - old.num_pose_measurements, lm.size() - old.num_landmark_measurements);
+  for (std::size_t k = old.num_poses; k < graph.num_poses(); ++k) terms.add_pose_structure(k);
+  for (std::size_t e = old.num_pose_measurements; e < pm.size(); ++e)
+    terms.add(pm[e], *graph.pose_index(pm[e].from), *graph.pose_index(pm[e].to));
+  for (std::size_t e = old.num_landmark_measurements; e < lm.size(); ++e)
+    terms.add(lm[e], *graph.pose_index(lm[e].pose), *graph.landmark_index(lm[e].landmark));
+  return terms;
+}
+
 }  // namespace
 
 ProblemMatrices build_problem_matrices(const MeasurementGraph& graph, const NodeOrder* node_order) {
@@ -246,24 +274,10 @@ bool grow_problem_matrices(const ProblemMatrices& old_problem, const Measurement
   if (grown == &old_problem) throw std::logic_error("grow_problem_matrices: `grown` must be another object");
   const bool reuse = is_prefix(old_problem, graph);
   const bool extend = reuse && node_order != nullptr && extends(old_problem, *node_order);
-  const auto& pm = graph.pose_measurements();
-  const auto& lm = graph.landmark_measurements();
-
   ProblemMatrices p;
-  const std::size_t n = graph.num_poses();
-  const std::size_t nl = graph.num_landmarks();
-  p.num_poses = n;
-  p.num_landmarks = nl;
-  p.num_beta = nl + n - 1;
-  p.num_pose_measurements = pm.size();
-  p.num_landmark_measurements = lm.size();
-  p.node_order = node_order != nullptr ? *node_order : amd_node_order(graph);
-  p.orderings = fill_orderings(graph, p.node_order);
-  p.beta_pinv = inverse_permutation(p.orderings.beta);
-  p.augmented_pinv = inverse_permutation(p.orderings.augmented);
-
+  lay_out(graph, node_order != nullptr ? *node_order : amd_node_order(graph), &p);
   const SpIndex big_n = static_cast<SpIndex>(p.num_beta);
-  const SpIndex sn = static_cast<SpIndex>(n);
+  const SpIndex sn = static_cast<SpIndex>(p.num_poses);
   const ProblemMatrices empty;
   const ProblemMatrices& old = reuse ? old_problem : empty;
   // The kept entries, in the new order's rows: as they are if it extends
@@ -280,13 +294,7 @@ bool grow_problem_matrices(const ProblemMatrices& old_problem, const Measurement
     augmented0 = &moved_augmented;
   }
 
-  Terms terms(p, pm.size() - old.num_pose_measurements, lm.size() - old.num_landmark_measurements);
-  for (std::size_t k = old.num_poses; k < n; ++k) terms.add_pose_structure(k);
-  for (std::size_t e = old.num_pose_measurements; e < pm.size(); ++e)
-    terms.add(pm[e], *graph.pose_index(pm[e].from), *graph.pose_index(pm[e].to));
-  for (std::size_t e = old.num_landmark_measurements; e < lm.size(); ++e)
-    terms.add(lm[e], *graph.pose_index(lm[e].pose), *graph.landmark_index(lm[e].landmark));
-
+  Terms terms = new_terms(old, graph, p);
   const SpIndex lambda_unchanged = add_terms(*lambda0, big_n, big_n, terms.lambda(), &p.lambda_upper);
   add_terms(*theta0, big_n, sn, terms.theta(), &p.theta);
   add_terms(old.q, sn, sn, terms.q(), &p.q);
@@ -309,27 +317,12 @@ bool grow_problem_matrices(const ProblemMatrices& old_problem, const Measurement
 bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& graph, const NodeOrder* node_order) {
   if (p->num_poses == 0 || node_order == nullptr || !is_prefix(*p, graph) || !extends(*p, *node_order))
     return false;
-  const auto& pm = graph.pose_measurements();
-  const auto& lm = graph.landmark_measurements();
-  const std::size_t n = graph.num_poses();
-  const std::size_t nl = graph.num_landmarks();
   // The grown layout (sizes and orderings, O(n)): the new terms' coordinates.
   ProblemMatrices layout;
-  layout.num_poses = n;
-  layout.num_landmarks = nl;
-  layout.num_beta = nl + n - 1;
-  layout.node_order = *node_order;
-  layout.orderings = fill_orderings(graph, layout.node_order);
-  layout.beta_pinv = inverse_permutation(layout.orderings.beta);
-  layout.augmented_pinv = inverse_permutation(layout.orderings.augmented);
-  Terms terms(layout, pm.size() - p->num_pose_measurements, lm.size() - p->num_landmark_measurements);
-  for (std::size_t k = p->num_poses; k < n; ++k) terms.add_pose_structure(k);
-  for (std::size_t e = p->num_pose_measurements; e < pm.size(); ++e)
-    terms.add(pm[e], *graph.pose_index(pm[e].from), *graph.pose_index(pm[e].to));
-  for (std::size_t e = p->num_landmark_measurements; e < lm.size(); ++e)
-    terms.add(lm[e], *graph.pose_index(lm[e].pose), *graph.landmark_index(lm[e].landmark));
+  lay_out(graph, *node_order, &layout);
+  Terms terms = new_terms(*p, graph, layout);
   const SpIndex big_n = static_cast<SpIndex>(layout.num_beta);
-  const SpIndex sn = static_cast<SpIndex>(n);
+  const SpIndex sn = static_cast<SpIndex>(layout.num_poses);
   const auto lambda_terms = summed_terms(terms.lambda());
   const auto augmented_terms = summed_terms(terms.augmented());
   const auto q_terms = summed_terms(terms.q());
@@ -347,11 +340,8 @@ bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& 
   add_in_place(&p->augmented_upper, big_n + sn, big_n + sn, augmented_terms);
   add_in_place(&p->q, sn, sn, q_terms);
   p->theta.swap(theta);
-  p->num_poses = n;
-  p->num_landmarks = nl;
+  static_cast<GraphPrefix&>(*p) = layout;
   p->num_beta = layout.num_beta;
-  p->num_pose_measurements = pm.size();
-  p->num_landmark_measurements = lm.size();
   p->node_order.swap(layout.node_order);
   p->orderings.beta.swap(layout.orderings.beta);
   p->orderings.augmented.swap(layout.orderings.augmented);
