@@ -8,7 +8,7 @@
 //        reorder_fill_growth, CPLSLAM_SHIFTED_PRECON=0|1, CPLSLAM_UPDATE_RATIO=x, CPLSLAM_SLEEP_US=us idle
 //        before each step, as between lock-step updates, CPLSLAM_SPIN_US=us polling
 //        before each step, as cplslamd --spin-us, CPLSLAM_ETA_REL=x, CPLSLAM_STREAM_POLISH_TOL=x,
-//        CPLSLAM_STREAM_KAPPA=x,
+//        CPLSLAM_STREAM_KAPPA=x, CPLSLAM_STREAM_MIN_TCG=k,
 //        CPLSLAM_PREPARE=0 not to call prepare() after each step as cplslamd does when
 //        idle, CPLSLAM_PREPARE=bg to call prepare_in_background() instead (cplslamd
 //        --prepare background; the next step then overlaps it); final F is after refine())
@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
     if (const char* g = std::getenv("CPLSLAM_ETA_REL")) options.eta_rel = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_STREAM_POLISH_TOL")) options.streaming_polish_grad_tol_rel = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_STREAM_KAPPA")) options.streaming_tcg_kappa = std::atof(g);
+    if (const char* g = std::getenv("CPLSLAM_STREAM_MIN_TCG")) options.streaming_min_tcg_iterations = std::atoi(g);
     cplslam::IncrementalSolver inc(options);
     std::vector<double> ms;
     int trivial = 0, certified = 0, shifted = 0, reordered = 0, updated = 0;

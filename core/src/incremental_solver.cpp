@@ -203,6 +203,7 @@ const Solution& IncrementalSolver::solve() {
   if (solution_ && solution_->certificate.certified) {
     streaming.grad_tol_rel = std::max(options_.grad_tol_rel, options_.streaming_grad_tol_rel);
     streaming.tcg_kappa = options_.streaming_tcg_kappa;
+    streaming.min_tcg_iterations = std::max(options_.min_tcg_iterations, options_.streaming_min_tcg_iterations);
   }
   const Solution& sol = solve_warm(streaming);
   refined_ = streaming.grad_tol_rel <= options_.grad_tol_rel &&

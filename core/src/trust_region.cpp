@@ -61,7 +61,7 @@ InnerResult truncated_cg(const DataMatrix& m, const Preconditioner& precon, cons
     e_e = e_e_new;
     r += alpha * hdelta;
     r = project(y, r);  // stay tangent despite round-off
-    if (norm(r) <= target) return out;
+    if (norm(r) <= target && out.iterations >= opt.min_inner_iterations) return out;
     z = project(y, precon.apply(r));
     const double z_r_old = z_r;
     z_r = inner(z, r);

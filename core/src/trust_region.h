@@ -14,6 +14,7 @@ struct TrustRegionOptions {
   double grad_tol = 1e-6;       // stop when ||grad F(Y)|| <= grad_tol
   int max_iterations = 500;     // outer iterations
   int max_inner_iterations = 1000;
+  int min_inner_iterations = 1;  // before the residual target may stop tCG
   double kappa = 0.1;           // tCG linear convergence target
   double theta = 1.0;           // tCG superlinear exponent (1: quadratic)
   double initial_radius = 0;    // 0: automatic

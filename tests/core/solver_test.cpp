@@ -17,6 +17,7 @@
 #include "rounding.h"
 #include "staircase.h"
 #include "test_graphs.h"
+#include "trust_region.h"
 
 namespace cplslam {
 namespace {
@@ -96,6 +97,31 @@ TEST(ObliqueManifold, GradientAndHessianMatchFiniteDifferences) {
                                   oblique::gradient(y_minus, my_m, oblique::multipliers(y_minus, my_m))) /
                                  (2 * t);
   EXPECT_LT((oblique::project(y, dgrad) - hv).norm(), 1e-5 * hv.norm());
+}
+
+TEST(TrustRegion, TruncatedCgTakesAtLeastTheMinimumInnerIterations) {
+  const auto s = square_loops(12, 2, 0.05, 0.02, true);
+  const ProblemMatrices p = build_problem_matrices(s.graph);
+  const DataMatrix m(p);
+  AugmentedSystem system(p);
+  const auto precon = make_preconditioner(p, PreconditionerKind::kAugmented, &system);
+  // From the true rotations: near the optimum, where the Hessian is positive
+  // definite (at a random point tCG may stop at negative curvature).
+  Eigen::MatrixXcd y0(static_cast<Eigen::Index>(p.num_poses), 1);
+  for (Eigen::Index k = 0; k < y0.rows(); ++k) y0(k, 0) = std::polar(1.0, s.truth[static_cast<std::size_t>(k)].theta);
+  TrustRegionOptions opt;
+  opt.max_iterations = 1;
+  opt.kappa = 0.9;  // residual target 0.9 ||grad||: one preconditioned step meets it
+  opt.theta = 0;
+  opt.initial_radius = 1e6;  // no boundary in the way
+  const TrustRegionResult one = minimize_trust_region(m, *precon, y0, opt);
+  ASSERT_EQ(one.iterations, 1);
+  ASSERT_EQ(one.inner_iterations, 1);  // the premise: the target alone stops it at once
+  opt.min_inner_iterations = 3;
+  const TrustRegionResult three = minimize_trust_region(m, *precon, y0, opt);
+  EXPECT_EQ(three.iterations, 1);
+  EXPECT_EQ(three.inner_iterations, 3);
+  EXPECT_LT(three.f, one.f);  // the longer inner solve models the step better
 }
 
 TEST(Solver, ObjectiveEqualsDirectSumAndQuadraticForm) {

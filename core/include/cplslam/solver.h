@@ -64,6 +64,15 @@ struct SolverOptions {
   // poses, +57%.
   double tcg_kappa = 0.1;
   double streaming_tcg_kappa = 1e-3;
+  // Inner iterations truncated CG takes before its residual target may stop
+  // it (and its streaming value after a certified map). Warm-started next to
+  // a certified optimum, one preconditioned step often meets the loose
+  // streaming gradient tolerance but leaves multipliers too inexact for
+  // S + eta I > 0: on intel, 13 of the 72 one-step solves failed their first
+  // certificate (a factorization and a refining RTR iteration wasted); with
+  // at least two steps 1 of 788 solves did (streamed instructions +0.2%).
+  int min_tcg_iterations = 1;
+  int streaming_min_tcg_iterations = 2;
   double streaming_polish_grad_tol_rel = 1e-4;
   // IncrementalSolver: keep the previous solve's fill-reducing elimination
   // order, with the nodes added since eliminated last (the old part of the

@@ -247,7 +247,9 @@ void SolverWorkerTest::stream_with_idle_prepares(SolverWorker::PrepareMode mode)
   // On its own thread (SCHED_IDLE) the re-ordering may not get a core
   // during the pauses when other tests load the machine: only the idle mode
   // must have used one (IncrementalSolver's tests check the adoption itself).
-  if (mode == SolverWorker::PrepareMode::kIdle) EXPECT_GE(prepared, 1) << log_text_.str();
+  if (mode == SolverWorker::PrepareMode::kIdle) {
+    EXPECT_GE(prepared, 1) << log_text_.str();
+  }
   for (const auto& m : out) EXPECT_TRUE(m.certified) << "map " << m.map_sequence;
   EXPECT_EQ(out.back().num_poses, 30);
 }
