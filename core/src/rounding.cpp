@@ -13,7 +13,8 @@ Eigen::VectorXcd round_solution(const Eigen::MatrixXcd& y) {
   const Eigen::VectorXcd v = eig.eigenvectors().col(gram.cols() - 1);
   Eigen::VectorXcd z = y * v;
   for (Eigen::Index k = 0; k < z.size(); ++k) {
-    const double a = std::abs(z(k));
+    // |z_k| without hypot's overflow guard: entries of Y v are at most ||v|| = 1.
+    const double a = std::sqrt(std::norm(z(k)));
     z(k) = a > 0 ? z(k) / a : std::complex<double>(1.0);
   }
   // Global phase: F is invariant under z -> z e^{i phi}; fix heading 0 at pose 0.

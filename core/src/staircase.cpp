@@ -122,18 +122,23 @@ StaircaseResult riemannian_staircase(const DataMatrix& m, const Preconditioner& 
     }
     refinements = 0;
   }
-  // Pad back to the staircase level's rank.
+  if (res.certified) {
+    // lambda_min(S) lies in (-eta, z^H S z / n] for any unit-modulus z; report
+    // the Rayleigh quotient of the leading column direction as the estimate.
+    const auto z = y.col(0);
+    const auto mz = my.col(0);
+    res.lambda_min = (z.dot(mz) - z.dot(res.lambda.asDiagonal() * z)).real() / z.squaredNorm();
+  }
+  // Padded back to the staircase level's rank.
+  if (y.cols() == res.rank) {
+    res.y = std::move(y);
+    res.my = std::move(my);
+    return res;
+  }
   res.y = Eigen::MatrixXcd::Zero(y.rows(), res.rank);
   res.y.leftCols(y.cols()) = y;
   res.my = Eigen::MatrixXcd::Zero(y.rows(), res.rank);
   res.my.leftCols(y.cols()) = my;
-  if (res.certified) {
-    // lambda_min(S) lies in (-eta, z^H S z / n] for any unit-modulus z; report
-    // the Rayleigh quotient of the leading column direction as the estimate.
-    const Eigen::VectorXcd z = y.col(0);
-    const Eigen::VectorXcd mz = my.col(0);
-    res.lambda_min = (z.dot(mz) - z.dot(res.lambda.asDiagonal() * z)).real() / z.squaredNorm();
-  }
   return res;
 }
 
