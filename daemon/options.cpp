@@ -75,6 +75,9 @@ std::string usage() {
          "                           (a measurement arriving meanwhile waits for it), or\n"
          "                           'background' on another thread (nothing waits; solves\n"
          "                           share the cores with it meanwhile) (default idle)\n"
+         "  --reorder-fill-growth G  re-order (AMD) once the certificate's factorization has\n"
+         "                           grown by this fraction in flops per graph entry since the\n"
+         "                           last ordering (default 0.1)\n"
          "  --r0 R                   initial staircase rank (default 2)\n"
          "  --max-rank R             give up (uncertified) above this rank (default 10)\n"
          "  -h, --help               show this help\n"
@@ -151,6 +154,10 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       if (mode != "idle" && mode != "background")
         throw std::invalid_argument("--prepare: must be 'idle' or 'background', not '" + mode + "'");
       o.prepare_in_background = mode == "background";
+    } else if (flag == "--reorder-fill-growth") {
+      o.solver.reorder_fill_growth = parse_double(flag, next());
+      if (!(o.solver.reorder_fill_growth > 0) || o.solver.reorder_fill_growth > 1e3)
+        throw std::invalid_argument("--reorder-fill-growth: must be in (0, 1000]");
     } else if (flag == "--r0") {
       o.solver.r0 = parse_int(flag, next());
       if (o.solver.r0 < 1) throw std::invalid_argument("--r0: must be >= 1");

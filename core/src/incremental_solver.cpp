@@ -37,6 +37,8 @@ struct IncrementalSolver::WarmStart {
   bool reorder = true;
   BackgroundReordering reordering;  // of an older `problem` (prepare_in_background)
   std::optional<StepwiseReordering> stepwise;  // one prepare() stopped part way
+  bool stepwise_interrupted = false;  // ... which prepare() had to stop at least once
+  bool busy = false;  // the last re-ordering adopted was interrupted (busy_reorder_fill_growth)
   double prepare_seconds = 0;       // re-ordering time adopted since the last solve
   std::string prepare_error;        // of the last background re-ordering that failed
 
@@ -231,9 +233,13 @@ bool IncrementalSolver::prepare(const std::function<bool()>& interrupted) {
   if (!warm_->stepwise) {
     if (!reorder_due()) return false;
     warm_->stepwise.emplace(warm_->problem);
+    warm_->stepwise_interrupted = false;
   }
   while (!warm_->stepwise->done()) {
-    if (interrupted && interrupted()) return true;  // the rest at the next call
+    if (interrupted && interrupted()) {
+      warm_->stepwise_interrupted = true;
+      return true;  // the rest at the next call
+    }
     try {
       warm_->stepwise->step();
     } catch (...) {
@@ -242,6 +248,7 @@ bool IncrementalSolver::prepare(const std::function<bool()>& interrupted) {
     }
   }
   warm_->adopt(warm_->stepwise->take());
+  warm_->busy = warm_->stepwise_interrupted;
   warm_->stepwise.reset();
   return true;
 }
@@ -326,7 +333,9 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   // Factorization cost per graph entry: re-order with AMD once it has grown.
   const double fill = internals.augmented_factor_flops / static_cast<double>(GraphPrefix::of(graph_).entries());
   if (hints.node_order == nullptr) warm_->fill_at_amd = fill;
-  warm_->reorder = fill > (1 + options.reorder_fill_growth) * warm_->fill_at_amd;
+  const double growth = warm_->busy ? std::max(options.reorder_fill_growth, options.busy_reorder_fill_growth)
+                                    : options.reorder_fill_growth;
+  warm_->reorder = fill > (1 + growth) * warm_->fill_at_amd;
   warm_->problem = std::move(internals.problem);
   // Return to the lowest rank for the next warm start: keep the leading r0
   // right-singular directions of Y (exact when the relaxation is tight).

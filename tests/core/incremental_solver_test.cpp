@@ -215,6 +215,24 @@ TEST(IncrementalSolver, APrepareThatStopsBetweenStepsGoesOnAtTheNextCall) {
   EXPECT_NEAR(steps.refined_objective, batch, 1e-8 * batch);
 }
 
+TEST(IncrementalSolver, AfterAnInterruptedReorderingTheNextWaitsForTheBusyFillGrowth) {
+  // Measurements that keep stopping prepare() between its steps mean idle
+  // time is scarce: the next re-ordering waits for busy_reorder_fill_growth.
+  // Uninterrupted ones keep reorder_fill_growth.
+  const auto s = testing::square_loops(40, 6, 0.05, 0.02, true);
+  const double batch = solve(s.graph).certificate.objective;
+  SolverOptions eager;
+  eager.busy_reorder_fill_growth = eager.reorder_fill_growth;
+  const StreamCounts eager_steps = stream_counts(s.graph, eager, false, Idle::kPrepareOneStepAtATime);
+  const StreamCounts busy_steps = stream_counts(s.graph, SolverOptions{}, false, Idle::kPrepareOneStepAtATime);
+  ASSERT_GE(eager_steps.adopted, 3) << "too few re-orderings to tell";
+  EXPECT_LT(busy_steps.adopted, eager_steps.adopted);
+  EXPECT_EQ(busy_steps.certified, busy_steps.solves);
+  EXPECT_NEAR(busy_steps.refined_objective, batch, 1e-8 * batch);
+  // Never interrupted: the busy growth does not apply.
+  EXPECT_EQ(stream_counts(s.graph, SolverOptions{}, true).adopted, stream_counts(s.graph, eager, true).adopted);
+}
+
 TEST(IncrementalSolver, PrepareInBackgroundReordersWhileSolvesGoOnWithTheCurrentOrder) {
   // Solves right after the start do not wait for the re-ordering (their own
   // order then is the old one, extended); whichever solve finds it ready

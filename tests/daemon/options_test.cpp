@@ -33,7 +33,7 @@ TEST(CommandLine, ParsesEveryFlag) {
   const CommandLine cl = parse_command_line(
       {"--lcm-url", "memq://", "--pose-channel", "P", "--landmark-channel=L", "--batch-channel",
        "B", "--map-channel", "M", "--status-channel", "S", "--log", "/tmp/x.jsonl",
-       "--status-period", "0.25", "--refine-idle-ms", "50", "--spin-us", "250", "--prepare", "background", "--r0", "3", "--max-rank=5"});
+       "--status-period", "0.25", "--refine-idle-ms", "50", "--spin-us", "250", "--prepare", "background", "--reorder-fill-growth", "0.3", "--r0", "3", "--max-rank=5"});
   EXPECT_EQ(cl.options.lcm_url, "memq://");
   EXPECT_EQ(cl.options.channels.pose, "P");
   EXPECT_EQ(cl.options.channels.landmark, "L");
@@ -48,6 +48,7 @@ TEST(CommandLine, ParsesEveryFlag) {
   EXPECT_DOUBLE_EQ(parse_command_line({"--spin-us", "0"}).options.spin_after_update_s, 0);
   EXPECT_TRUE(cl.options.prepare_in_background);
   EXPECT_FALSE(parse_command_line({"--prepare=idle"}).options.prepare_in_background);
+  EXPECT_DOUBLE_EQ(cl.options.solver.reorder_fill_growth, 0.3);
   EXPECT_EQ(cl.options.solver.r0, 3);
   EXPECT_EQ(cl.options.solver.max_rank, 5);
   EXPECT_TRUE(parse_command_line({"--help"}).help);
@@ -70,6 +71,7 @@ TEST(CommandLine, BadInputIsAClearError) {
   EXPECT_EQ(message({"--refine-idle-ms", "-5"}), "--refine-idle-ms: must be >= 0, or -1 for never");
   EXPECT_EQ(message({"--spin-us", "-1"}), "--spin-us: must be in [0, 1000000]");
   EXPECT_EQ(message({"--prepare", "later"}), "--prepare: must be 'idle' or 'background', not 'later'");
+  EXPECT_EQ(message({"--reorder-fill-growth", "0"}), "--reorder-fill-growth: must be in (0, 1000]");
   EXPECT_EQ(message({"--r0", "2x"}), "--r0: expected an integer, got '2x'");
   EXPECT_EQ(message({"--map-channel="}), "--map-channel: channel name must not be empty");
   EXPECT_EQ(message({"--r0", "4", "--max-rank", "3"}), "--max-rank (3) must be >= --r0 (4)");

@@ -82,6 +82,13 @@ struct SolverOptions {
   // (Measured: 0.1 saves 4% of intel's streamed instructions; 0.5 lets the
   // certificate's factorization grow 2x on M3500.)
   double reorder_fill_growth = 0.1;
+  // ... and the growth awaited instead after a re-ordering that
+  // IncrementalSolver::prepare() had to stop between its steps because a
+  // measurement arrived (idle time is scarce then: each step delays one).
+  // Measured, cplslamd lock-step (every map's round trip is all the idle
+  // time there is), 8 interleaved runs: intel p50 0.322 -> 0.260 ms with a
+  // fixed 0.5, p99 3.25 -> 3.11; M3500 p50 0.403 -> 0.306, waits 326 -> 109 ms.
+  double busy_reorder_fill_growth = 0.5;
   // IncrementalSolver: after a certified solve, precondition the next with
   // its S + eta I plus the new measurements (the previous multipliers shift
   // the rotation block) rather than M + delta I; see preconditioner.h.
