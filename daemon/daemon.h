@@ -40,7 +40,7 @@ struct DaemonOptions {
   double refine_idle_s = 0.2;
   // After each update the solver thread polls for the next measurement this
   // long before it sleeps (a core that went idle runs the next solve slower).
-  double spin_after_update_s = 1e-3;
+  double spin_after_update_s = 3e-3;
   // Where the solver's idle-time re-ordering runs (SolverWorker::PrepareMode).
   bool prepare_in_background = false;
   SolverOptions solver;

@@ -69,7 +69,7 @@ std::string usage() {
          "                           shutdown all the same) (default 200)\n"
          "  --spin-us US             after each map, poll for the next measurement for US\n"
          "                           microseconds before sleeping: a solve right after the\n"
-         "                           core slept runs slower; 0 sleeps at once (default 1000)\n"
+         "                           core slept runs slower; 0 sleeps at once (default 3000)\n"
          "  --prepare MODE           where the re-ordering the next solve needs runs once the\n"
          "                           queue is empty after a map: 'idle' on the solver thread\n"
          "                           (a measurement arriving meanwhile waits for it), or\n"

@@ -19,12 +19,14 @@ TEST(CommandLine, DefaultsAreDocumented) {
   EXPECT_EQ(cl.options.log_path, "");
   EXPECT_DOUBLE_EQ(cl.options.status_period, 1.0);
   EXPECT_DOUBLE_EQ(cl.options.refine_idle_s, 0.2);
-  EXPECT_DOUBLE_EQ(cl.options.spin_after_update_s, 1e-3);
+  EXPECT_DOUBLE_EQ(cl.options.spin_after_update_s, 3e-3);
+  EXPECT_DOUBLE_EQ(cl.options.solver.reorder_fill_growth, 0.1);
   EXPECT_FALSE(cl.options.prepare_in_background);
   const std::string help = usage();
   for (const char* s : {"CPLSLAM_POSE", "CPLSLAM_LANDMARK", "CPLSLAM_BATCH", "CPLSLAM_MAP",
                         "CPLSLAM_STATUS", "LCM_DEFAULT_URL", "--lcm-url", "--log",
-                        "--status-period", "--refine-idle-ms", "--spin-us", "--prepare", "SIGTERM"}) {
+                        "--status-period", "--refine-idle-ms", "--spin-us", "(default 3000)", "--prepare",
+                        "--reorder-fill-growth", "(default 0.1)", "SIGTERM"}) {
     EXPECT_NE(help.find(s), std::string::npos) << s;
   }
 }
