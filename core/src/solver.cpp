@@ -41,13 +41,14 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   // The hinted matrices are never modified (a re-ordering may be reading
   // them): grown into a new object unless already current, or in place if
   // the caller owns them alone (SolveHints::own_problem).
-  std::shared_ptr<const ProblemMatrices> kept = hints.problem;
-  if (hints.own_problem != nullptr) {
-    kept = hints.own_problem;
-    if (!is_up_to_date(*kept, graph, hints.node_order))
-      grow_problem_matrices_in_place(hints.own_problem.get(), graph, hints.node_order);
-  }
-  if (kept == nullptr || !is_up_to_date(*kept, graph, hints.node_order)) {
+  std::shared_ptr<const ProblemMatrices> kept =
+      hints.own_problem != nullptr ? std::shared_ptr<const ProblemMatrices>(hints.own_problem) : hints.problem;
+  // (is_up_to_date compares the whole node order: asked once)
+  const bool current =
+      kept != nullptr && (is_up_to_date(*kept, graph, hints.node_order) ||
+                          (hints.own_problem != nullptr &&
+                           grow_problem_matrices_in_place(hints.own_problem.get(), graph, hints.node_order)));
+  if (!current) {
     auto grown = std::make_shared<ProblemMatrices>();
     const ProblemMatrices none;
     grow_problem_matrices(kept != nullptr ? *kept : none, graph, hints.node_order, grown.get());
