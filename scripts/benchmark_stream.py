@@ -7,8 +7,9 @@ Prints per dataset: end-to-end latency p50/p90/p99/max per step (each the median
 over --runs runs), the share of maps certified (the lowest of the runs), the final F
 (the last map: refined at shutdown) against the batch optimum (cplslam-solve), next
 to the iSAM2 anchor measured on this machine (GTSAM 4.3, lock-step, from issue 3)
-and, with --isam2, iSAM2 measured again in this run, interleaved with ours (the
-machine's speed drifts by tens of percent between runs: compare within one run).
+and, with --isam2, iSAM2 measured again in this run, interleaved with ours, and the
+ratios of our p50 and p99 to its (the machine's speed drifts by tens of percent
+between runs, up to 2x between hours: compare within one run).
 
 Usage (with the venv's Python, for the lcm module):
   build/venv/bin/python scripts/benchmark_stream.py [--build-dir build]
@@ -82,7 +83,9 @@ def main():
         sys.exit("benchmark_stream: --runs must be >= 1")
     cols = ["dataset", "n", "steps", "p50 ms", "p90 ms", "p99 ms", "max ms", "certified", "final F", "batch F"]
     if args.isam2:
-        cols += ["live iSAM2 p50", "live iSAM2 p99", "live iSAM2 F"]
+        # ours / live iSAM2's: the comparison that the machine's drift between
+        # runs does not move (both measured in the same minutes).
+        cols += ["live iSAM2 p50", "live iSAM2 p99", "live iSAM2 F", "p50 ratio", "p99 ratio"]
     cols += ["iSAM2 p50", "iSAM2 p99", "iSAM2 F"]
     print(" | ".join(cols))
     for name in args.names:
@@ -105,7 +108,8 @@ def main():
                f"{stat(ours, 0.99):.2f}", f"{stat(ours, 1.0):.1f}", f"{100 * cert:.1f}%",
                f"{last['objective']:.10g}", f"{batch_objective(args.build_dir, path):.10g}"]
         if args.isam2:
-            row += [f"{stat(theirs, 0.5):.3f}", f"{stat(theirs, 0.99):.2f}", f"{theirs[-1][1]:.6g}"]
+            row += [f"{stat(theirs, 0.5):.3f}", f"{stat(theirs, 0.99):.2f}", f"{theirs[-1][1]:.6g}",
+                    f"{stat(ours, 0.5) / stat(theirs, 0.5):.2f}", f"{stat(ours, 0.99) / stat(theirs, 0.99):.2f}"]
         row += list(ref)
         print(" | ".join(str(x) for x in row), flush=True)
 
