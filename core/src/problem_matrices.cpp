@@ -231,6 +231,18 @@ void lay_out(const MeasurementGraph& graph, NodeOrder order, ProblemMatrices* p)
   p->augmented_pinv = inverse_permutation(p->orderings.augmented);
 }
 
+// Moves what lay_out() set in `layout` into `p` (the same fields: keep both
+// lists in step), leaving p's matrices and symbolic analyses as they are.
+void take_layout(ProblemMatrices* layout, ProblemMatrices* p) {
+  static_cast<GraphPrefix&>(*p) = *layout;
+  p->num_beta = layout->num_beta;
+  p->node_order.swap(layout->node_order);
+  p->orderings.beta.swap(layout->orderings.beta);
+  p->orderings.augmented.swap(layout->orderings.augmented);
+  p->beta_pinv.swap(layout->beta_pinv);
+  p->augmented_pinv.swap(layout->augmented_pinv);
+}
+
 // The terms of what `graph` has beyond its prefix `old` (new poses'
 // structural zeros, new measurements), in `layout`'s coordinates.
 Terms new_terms(const GraphPrefix& old, const MeasurementGraph& graph, const ProblemMatrices& layout) {
@@ -340,13 +352,7 @@ bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& 
   add_in_place(&p->augmented_upper, big_n + sn, big_n + sn, augmented_terms);
   add_in_place(&p->q, sn, sn, q_terms);
   p->theta.swap(theta);
-  static_cast<GraphPrefix&>(*p) = layout;
-  p->num_beta = layout.num_beta;
-  p->node_order.swap(layout.node_order);
-  p->orderings.beta.swap(layout.orderings.beta);
-  p->orderings.augmented.swap(layout.orderings.augmented);
-  p->beta_pinv.swap(layout.beta_pinv);
-  p->augmented_pinv.swap(layout.augmented_pinv);
+  take_layout(&layout, p);
   // The old columns kept their pattern: only the new rows of L are traced.
   extend_symbolic(p->lambda_upper, &p->lambda_symbolic);
   extend_symbolic(p->augmented_upper, &p->augmented_symbolic);
