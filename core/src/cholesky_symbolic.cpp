@@ -38,7 +38,6 @@ void extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& u
   // the root, and a later path stops below a node of an earlier one, so the
   // paths are listed last one first, each in the order walked.
   std::vector<int> path_columns(static_cast<std::size_t>(n)), path_offsets(static_cast<std::size_t>(n));
-  std::vector<int> row_columns(static_cast<std::size_t>(n)), row_offsets(static_cast<std::size_t>(n));
   std::vector<std::size_t> path_start;
   for (long k = n0; k < n; ++k) {
     seen[static_cast<std::size_t>(k)] = k;
@@ -56,16 +55,21 @@ void extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& u
         j = parent[sj];
       }
     }
-    if (columns.size() + walked > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    const std::size_t at = columns.size();
+    if (at + walked > static_cast<std::size_t>(std::numeric_limits<int>::max()))
       throw std::invalid_argument("extend_symbolic: L has 2^31 nonzeros or more");
+    // Written in place (resize grows geometrically; a range insert per row
+    // was 40 % of a whole analysis's instructions).
+    columns.resize(at + walked);
+    offsets.resize(at + walked);
+    int* row_columns = columns.data() + at;
+    int* row_offsets = offsets.data() + at;
     std::size_t out = 0;
     for (std::size_t end = walked, q = path_start.size(); q-- > 0; end = path_start[q])
       for (std::size_t t = path_start[q]; t < end; ++t, ++out) {
         row_columns[out] = path_columns[t];
         row_offsets[out] = path_offsets[t];
       }
-    columns.insert(columns.end(), row_columns.begin(), row_columns.begin() + static_cast<std::ptrdiff_t>(walked));
-    offsets.insert(offsets.end(), row_offsets.begin(), row_offsets.begin() + static_cast<std::ptrdiff_t>(walked));
     row_start.push_back(static_cast<int>(columns.size()));
   }
   symbolic->flops = 0;
