@@ -1,7 +1,11 @@
 #include "data_matrix.h"
 
+#include <cstdio>
 #include <stdexcept>
+#include <string>
 #include <vector>
+
+#include "cplslam/errors.h"
 
 namespace cplslam {
 namespace {
@@ -126,8 +130,15 @@ void subtract_adjoint_product(const ComplexSparse& a, const Eigen::MatrixXcd& x,
 DataMatrix::DataMatrix(const ProblemMatrices& problem) : problem_(problem) {
   if (problem.num_beta == 0) return;
   lambda_factor_.analyze_prepermuted(problem.lambda_upper, problem.lambda_symbolic);
-  if (!lambda_factor_.factorize(problem.lambda_upper))
-    throw std::runtime_error("translation block Lambda is not positive definite (graph not connected?)");
+  if (!lambda_factor_.factorize(problem.lambda_upper)) {
+    // A connected graph's Lambda is positive definite (solve_from checks
+    // connectivity first): this one is only numerically singular.
+    char range[96];
+    std::snprintf(range, sizeof range, "largest diagonal entry %.3g, median %.3g", problem.scale,
+                  typical_diagonal(problem));
+    throw IllConditionedGraphError(std::string("translation block Lambda is numerically singular (") + range +
+                                   "): measurement weights too far apart for double precision");
+  }
 }
 
 Eigen::MatrixXcd DataMatrix::apply(const Eigen::MatrixXcd& y) const {

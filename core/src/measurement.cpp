@@ -2,6 +2,7 @@
 #include "cplslam/measurement.h"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "cplslam/errors.h"
@@ -38,6 +39,19 @@ double pd_det2(double a, double b, double d) {
 
 }  // namespace
 
+void require_weight_in_range(double weight, const char* name) {
+  if (weight >= kMinWeight && weight <= kMaxWeight) return;  // (false for NaN)
+  if (!std::isfinite(weight) || !(weight > 0))
+    throw InvalidMeasurementError(std::string("weight ") + name + " must be positive and finite, got " +
+                                  std::to_string(weight));
+  char text[200];
+  std::snprintf(text, sizeof text,
+                "weight %s = %.3g is outside [%.0e, %.0e]: an information this %s cannot be solved in double "
+                "precision next to ordinary measurements",
+                name, weight, kMinWeight, kMaxWeight, weight > kMaxWeight ? "large" : "small");
+  throw InvalidMeasurementError(text);
+}
+
 PoseWeights pose_weights_from_information(const std::array<double, 6>& info) {
   require_finite(info);
   // g2o order: I11 I12 I13 I22 I23 I33 over (x, y, theta).
@@ -52,6 +66,8 @@ PoseWeights pose_weights_from_information(const std::array<double, 6>& info) {
   if (!std::isfinite(w.kappa) || !std::isfinite(w.tau) || !(w.kappa > 0) || !(w.tau > 0)) {
     throw InvalidMeasurementError("information matrix gives non-finite or zero weights");
   }
+  require_weight_in_range(w.tau, "tau");
+  require_weight_in_range(w.kappa, "kappa");
   return w;
 }
 
@@ -63,6 +79,7 @@ double landmark_weight_from_information(const std::array<double, 3>& info) {
   if (!std::isfinite(nu) || !(nu > 0)) {
     throw InvalidMeasurementError("information matrix gives a non-finite or zero weight");
   }
+  require_weight_in_range(nu, "nu");
   return nu;
 }
 

@@ -17,13 +17,6 @@ void require_finite(double value, const char* name) {
   }
 }
 
-void require_positive_weight(double value, const char* name) {
-  if (!std::isfinite(value) || !(value > 0)) {
-    throw InvalidMeasurementError(std::string("weight ") + name +
-                                  " must be positive and finite, got " + std::to_string(value));
-  }
-}
-
 // Capacity for one more element, growing geometrically (reserve(size + 1)
 // would reallocate on every append).
 template <typename T>
@@ -90,8 +83,8 @@ void MeasurementGraph::add_pose_measurement(const PoseMeasurement& m) {
   require_finite(m.dx, "dx");
   require_finite(m.dy, "dy");
   require_finite(m.dtheta, "dtheta");
-  require_positive_weight(m.kappa, "kappa");
-  require_positive_weight(m.tau, "tau");
+  require_weight_in_range(m.kappa, "kappa");
+  require_weight_in_range(m.tau, "tau");
   make_room(&pose_meas_);  // (no throw after interning)
   make_room(&pose_edges_);
   const std::size_t from = intern_pose(m.from);
@@ -103,7 +96,7 @@ void MeasurementGraph::add_pose_measurement(const PoseMeasurement& m) {
 void MeasurementGraph::add_landmark_measurement(const LandmarkMeasurement& m) {
   require_finite(m.dx, "dx");
   require_finite(m.dy, "dy");
-  require_positive_weight(m.nu, "nu");
+  require_weight_in_range(m.nu, "nu");
   make_room(&landmark_meas_);
   make_room(&landmark_edges_);
   const std::size_t pose = intern_pose(m.pose);

@@ -259,6 +259,24 @@ Terms new_terms(const GraphPrefix& old, const MeasurementGraph& graph, const Pro
 
 }  // namespace
 
+double typical_diagonal(const ProblemMatrices& p) {
+  // Upper triangles with sorted rows: a column's diagonal entry is its last.
+  std::vector<double> d;
+  d.reserve(static_cast<std::size_t>(p.lambda_upper.cols() + p.q.cols()));
+  auto diagonals = [&d](const auto& m) {
+    const SpIndex* outer = m.outerIndexPtr();
+    for (SpIndex c = 0; c < m.cols(); ++c)
+      if (outer[c + 1] > outer[c] && m.innerIndexPtr()[outer[c + 1] - 1] == c)
+        d.push_back(std::real(m.valuePtr()[outer[c + 1] - 1]));
+  };
+  diagonals(p.lambda_upper);
+  diagonals(p.q);
+  if (d.empty()) return p.scale;
+  const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
+  std::nth_element(d.begin(), mid, d.end());
+  return *mid > 0 ? *mid : p.scale;
+}
+
 ProblemMatrices build_problem_matrices(const MeasurementGraph& graph, const NodeOrder* node_order) {
   ProblemMatrices p;
   update_problem_matrices(graph, node_order, &p);

@@ -91,6 +91,12 @@ bool grow_problem_matrices(const ProblemMatrices& old, const MeasurementGraph& g
 // them); an exception may leave `p` half grown, to be dropped.
 bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& graph, const NodeOrder* node_order);
 
+// The median diagonal entry of Gamma~ (Lambda's and Q's): the size of a
+// typical variable's weight, which one heavy measurement does not move (the
+// largest, ProblemMatrices::scale, follows the heaviest). For the gap's
+// resolution (solve_from).
+double typical_diagonal(const ProblemMatrices& p);
+
 // Whether update_problem_matrices(graph, node_order, &problem) has nothing to
 // do: `problem` was assembled for all of `graph` in `node_order`.
 bool is_up_to_date(const ProblemMatrices& problem, const MeasurementGraph& graph, const NodeOrder* node_order);

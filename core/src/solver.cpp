@@ -120,9 +120,11 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   // M >= 0 (F is a sum of squares), so 0 is a lower bound too.
   const double lower_bound = std::max(0.0, st.relaxed_objective - static_cast<double>(n) * st.eta);
   // Gaps are relative to F; for a (nearly) noiseless graph F ~ 0 is round-off,
-  // so the denominator is at least a resolution of 1e-10 n scale(Gamma~)
-  // (scale * n is the size of F for unit residuals).
-  const double resolution = 1e-10 * static_cast<double>(n) * problem.scale;
+  // so the denominator is at least a resolution of 1e-10 n d, d a typical
+  // diagonal entry of Gamma~ (n d is the size of F for unit residuals). The
+  // median, not the largest: one measurement weighted 1e12 times the others
+  // made a real F (3.65, bound 0) look like round-off, "certified".
+  const double resolution = 1e-10 * static_cast<double>(n) * typical_diagonal(problem);
   // Poses and landmarks for rotations z (Eq. 13), and F evaluated directly
   // (= z^H M z: beta is optimal for z).
   sol.pose_ids = graph.pose_ids();

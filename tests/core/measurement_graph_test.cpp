@@ -101,6 +101,17 @@ TEST(MeasurementGraph, RejectsInvalidMeasurementsAndStaysUnchanged) {
   bad.tau = -1;
   EXPECT_EQ(message_of<InvalidMeasurementError>([&] { g.add_pose_measurement(bad); }),
             "weight tau must be positive and finite, got -1.000000");
+  bad = pose_edge(1, 2);
+  bad.tau = 2e12;  // a "fixed" constraint: beyond what double precision solves next to the rest
+  EXPECT_EQ(message_of<InvalidMeasurementError>([&] { g.add_pose_measurement(bad); }),
+            "weight tau = 2e+12 is outside [1e-09, 1e+12]: an information this large cannot be solved in double "
+            "precision next to ordinary measurements");
+  bad = pose_edge(1, 2);
+  bad.kappa = 1e-10;
+  EXPECT_NE(message_of<InvalidMeasurementError>([&] { g.add_pose_measurement(bad); }).find("this small"),
+            std::string::npos);
+  bad.kappa = kMinWeight;  // the range is inclusive
+  EXPECT_NO_THROW(MeasurementGraph{}.add_pose_measurement(bad));
 
   LandmarkMeasurement lbad = landmark_edge(1, 2);
   lbad.nu = kNaN;

@@ -247,6 +247,53 @@ TEST(Solver, RankOneStartEscalatesOnHardNoiseAndStillCertifies) {
   EXPECT_NEAR(a.certificate.objective, b.certificate.objective, 1e-6 * b.certificate.objective);
 }
 
+TEST(Solver, OneHeavyMeasurementDoesNotMakeAVacuousBoundLookCertified) {
+  // A single measurement 1e12 times heavier than the rest (a front-end's
+  // "fixed" constraint): the certificate's round-off floor grows with the
+  // largest weight, and so the bound may prove little. Whatever the solver
+  // reaches, "certified" must mean a bound within max_relative_gap of F,
+  // not a gap measured against a resolution set by that one weight.
+  for (const double heavy : {1e8, 1e10, 1e12}) {
+    auto s = square_loops(20, 3, 0.05, 0.02, false, 5);
+    MeasurementGraph g;
+    std::size_t e = 0;
+    for (PoseMeasurement m : s.graph.pose_measurements()) {
+      if (e++ == 45) m.kappa = m.tau = heavy;  // a loop closure of the second lap
+      g.add_pose_measurement(m);
+    }
+    const SolverOptions options;
+    const Solution sol = solve(g, options);
+    const Certificate& c = sol.certificate;
+    EXPECT_GT(c.objective, 1e-3) << heavy;  // a noisy graph: F is not round-off
+    if (c.certified) {
+      EXPECT_GE(c.lower_bound, c.objective * (1 - options.max_relative_gap)) << heavy;
+    }
+    EXPECT_NEAR(c.relative_gap, (c.objective - c.lower_bound) / c.objective, 1e-12) << heavy;
+  }
+}
+
+TEST(Solver, WeightsTooFarApartAreATypedErrorNotADisconnectedGraph) {
+  // The extremes MeasurementGraph accepts, 1e12 against 1e-9: Lambda is
+  // singular in double precision although the graph is connected; the error
+  // says so and gives the diagonal's range.
+  auto s = square_loops(20, 3, 0.05, 0.02, false, 5);
+  MeasurementGraph g;
+  std::size_t e = 0;
+  for (PoseMeasurement m : s.graph.pose_measurements()) {
+    m.kappa = m.tau = e++ == 45 ? kMaxWeight : kMinWeight;
+    g.add_pose_measurement(m);
+  }
+  try {
+    solve(g);
+    FAIL() << "expected IllConditionedGraphError";
+  } catch (const IllConditionedGraphError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("numerically singular"), std::string::npos) << what;
+    EXPECT_NE(what.find("e+12, median "), std::string::npos) << what;  // heavy vs typical
+    EXPECT_EQ(what.find("not connected"), std::string::npos) << what;
+  }
+}
+
 TEST(Solver, DisconnectedGraphIsATypedErrorNamingComponentSizes) {
   MeasurementGraph g;
   PoseMeasurement m;

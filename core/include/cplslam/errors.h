@@ -50,6 +50,14 @@ class DisconnectedGraphError : public InputError {
   std::vector<std::size_t> sizes_;
 };
 
+// The graph is connected but its translation block is singular in double
+// precision: its measurements' weights are too far apart (the largest and
+// the median diagonal entry of Gamma~ are in the message).
+class IllConditionedGraphError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 // The graph is empty or otherwise has nothing to solve.
 class EmptyGraphError : public InputError {
  public:

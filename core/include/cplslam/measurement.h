@@ -29,12 +29,26 @@ struct LandmarkMeasurement {
   double nu = 0;  // positional weight (Eq. 10c)
 };
 
+// The weights a measurement may have. Double precision solves and certifies
+// a graph only while its weights stay within ~1e12 of each other (one loop
+// closure weighted 1e16 times the rest left Lambda numerically singular,
+// 1e10 times left the bound 7.7e-4 below F); a weight 2 / sigma^2 outside
+// this range means sigma below about a micrometre / microradian or above
+// 45 km: a front-end's "fixed" or "unknown" rather than a measurement.
+constexpr double kMinWeight = 1e-9;
+constexpr double kMaxWeight = 1e12;
+
+// Throws InvalidMeasurementError naming `name` unless kMinWeight <= weight
+// <= kMaxWeight (a non-finite or non-positive weight included).
+void require_weight_in_range(double weight, const char* name);
+
 // The paper's isotropic reduction of a g2o information matrix. The 3x3
 // pose information is in g2o upper-triangular order (xx, xy, xt, yy, yt, tt);
 // the 2x2 landmark information is (xx, xy, yy).
 //   kappa = 2 I_tt,  tau = 2 / trace(I_xy^-1),  nu = 2 / trace(I^-1).
 // Throw InvalidMeasurementError if the matrix is not finite or not positive
-// definite (Sylvester's criterion on the full matrix).
+// definite (Sylvester's criterion on the full matrix), or if a weight is out
+// of range (require_weight_in_range).
 struct PoseWeights {
   double kappa, tau;
 };

@@ -16,8 +16,9 @@ namespace cplslam {
 class MeasurementGraph {
  public:
   // Appends a measurement; unseen ids get the next compact index (in order of
-  // first appearance). Validates (finite, positive weights, no self-loop) and
-  // throws InvalidMeasurementError otherwise.
+  // first appearance). Validates (finite, no self-loop, weights within
+  // [kMinWeight, kMaxWeight], measurement.h) and throws
+  // InvalidMeasurementError otherwise.
   void add_pose_measurement(const PoseMeasurement& m);
   void add_landmark_measurement(const LandmarkMeasurement& m);
 

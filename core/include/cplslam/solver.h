@@ -113,7 +113,7 @@ struct Certificate {
   double objective = 0;      // F of the rounded solution (the paper's objective)
   double relaxed_objective = 0;  // tr(M Y Y^H) = tr(Lambda) at the final Y
   double lower_bound = 0;    // tr(Lambda) - n eta: no feasible point has smaller F
-  double relative_gap = 0;   // (objective - lower_bound) / max(objective, 1e-10 n scale)
+  double relative_gap = 0;   // (objective - lower_bound) / max(objective, 1e-10 n d), d the median diagonal of Gamma~
   double eta = 0;
   double lambda_min = 0;     // estimate of lambda_min(S); >= -eta when certified
   int rank = 0;              // rank r of the final staircase level

@@ -125,6 +125,9 @@ int main(int argc, char** argv) {
   p = pose(5, 0, 1);
   p.information[0] = p.information[3] = p.information[5] = 1e308;
   write("pose_information_overflows_weight", encode(p));
+  p = pose(5, 0, 1);
+  p.information[0] = p.information[3] = 1e13;  // a "fixed" constraint: finite, beyond kMaxWeight
+  write("pose_information_too_large", encode(p));
   p = pose(6, 0, 1);
   p.dx = 1e308;
   p.dy = -1e308;
