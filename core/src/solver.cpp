@@ -124,7 +124,12 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   // diagonal entry of Gamma~ (n d is the size of F for unit residuals). The
   // median, not the largest: one measurement weighted 1e12 times the others
   // made a real F (3.65, bound 0) look like round-off, "certified".
-  const double resolution = 1e-10 * static_cast<double>(n) * typical_diagonal(problem);
+  // (The median costs O(n): only wanted when F is below the largest entry's
+  // resolution, which bounds the median's; else the gap is relative to F.)
+  auto resolution_for = [&](double f) {
+    const double coarse = 1e-10 * static_cast<double>(n) * problem.scale;
+    return coarse <= std::abs(f) ? coarse : 1e-10 * static_cast<double>(n) * typical_diagonal(problem);
+  };
   // Poses and landmarks for rotations z (Eq. 13), and F evaluated directly
   // (= z^H M z: beta is optimal for z).
   sol.pose_ids = graph.pose_ids();
@@ -147,7 +152,7 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   };
   double f_rounded = recover(z);
   Eigen::VectorXcd map_rotations;  // of the poses reported (for SolveInternals)
-  if (f_rounded - lower_bound > options.max_relative_gap * std::max(std::abs(f_rounded), resolution)) {
+  if (f_rounded - lower_bound > options.max_relative_gap * std::max(std::abs(f_rounded), resolution_for(f_rounded))) {
     // Rounding did not reach the bound (the relaxation may not be tight, or Y
     // is far from rank one): polish locally on (QP) itself, keep the better.
     // Start from the hinted rotations instead when they are better (the
@@ -183,6 +188,7 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   cert.lambda_min = st.lambda_min;
   cert.rank = st.rank;
   cert.lower_bound = lower_bound;
+  const double resolution = resolution_for(cert.objective);
   cert.relative_gap = relative_gap(cert.objective, cert.lower_bound, resolution);
   cert.certified = st.certified && cert.relative_gap <= options.max_relative_gap;
   sol.stats.time_recover = seconds_since(t0);
