@@ -398,6 +398,38 @@ TEST(IncrementalSolver, InvalidMeasurementIsRejectedAndChangesNothing) {
   EXPECT_THROW(IncrementalSolver().solve(), EmptyGraphError);
 }
 
+TEST(IncrementalSolver, ASolveThatThrowsLeavesTheLastMapAndTheSolverUsable) {
+  // Weights at both ends of the accepted range (1e21 apart, as in
+  // Solver.WeightsTooFarApartAreATypedErrorNotADisconnectedGraph): once the
+  // heavy loop closure is in, Lambda is singular in double precision and a
+  // solve throws after the kept matrices were handed to it (and grown): they
+  // are dropped. The last map stays, and the next solve rebuilds them from
+  // the graph and says the same, instead of reading dropped ones or crashing.
+  const auto s = testing::square_loops(20, 3, 0.05, 0.02, false, 5);
+  IncrementalSolver inc;
+  std::size_t e = 0, poses = 0;
+  bool threw = false;
+  for (PoseMeasurement m : s.graph.pose_measurements()) {
+    m.kappa = m.tau = e++ == 45 ? kMaxWeight : kMinWeight;
+    inc.add(m);
+    try {
+      poses = inc.solve().poses.size();
+    } catch (const IllConditionedGraphError&) {
+      threw = true;
+      break;
+    }
+  }
+  ASSERT_TRUE(threw) << "no solve of the stream found Lambda singular";
+  EXPECT_GT(e, 45u);
+  EXPECT_EQ(inc.solution().poses.size(), poses);  // the last map, as it was
+  try {
+    inc.solve();
+    FAIL() << "the second solve of the same graph succeeded";
+  } catch (const IllConditionedGraphError& err) {
+    EXPECT_NE(std::string(err.what()).find("numerically singular"), std::string::npos) << err.what();
+  }
+}
+
 TEST(IncrementalSolver, RankOneOdometryStartEscalatesAndStillCertifies) {
   // M3500c from odometry at r0 = 1 is a saddle the staircase must escape
   // (measured: one escalation to rank 2). Streamed in two batches: all but
