@@ -204,16 +204,24 @@ bool analysis_of(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& up
   return extended;
 }
 
-// The largest diagonal entry of Gamma~ (Lambda's and Q's), for tolerances.
-double diagonal_scale(const ProblemMatrices& p) {
-  double scale = 0;
-  auto diagonal_max = [&scale](const auto& m) {
+// The diagonal entries of Gamma~ (Lambda's, then Q's).
+std::vector<double> diagonal_entries(const ProblemMatrices& p) {
+  std::vector<double> d;
+  d.reserve(static_cast<std::size_t>(p.lambda_upper.cols() + p.q.cols()));
+  auto append = [&d](const auto& m) {
     for (SpIndex c = 0; c < m.outerSize(); ++c)
       for (typename std::decay_t<decltype(m)>::InnerIterator it(m, c); it; ++it)
-        if (it.row() == c) scale = std::max(scale, std::real(it.value()));
+        if (it.row() == c) d.push_back(std::real(it.value()));
   };
-  diagonal_max(p.lambda_upper);
-  diagonal_max(p.q);
+  append(p.lambda_upper);
+  append(p.q);
+  return d;
+}
+
+// The largest diagonal entry of Gamma~, for tolerances.
+double diagonal_scale(const ProblemMatrices& p) {
+  const std::vector<double> d = diagonal_entries(p);
+  const double scale = d.empty() ? 0.0 : *std::max_element(d.begin(), d.end());
   return scale > 0 ? scale : 1.0;
 }
 
@@ -260,17 +268,7 @@ Terms new_terms(const GraphPrefix& old, const MeasurementGraph& graph, const Pro
 }  // namespace
 
 double typical_diagonal(const ProblemMatrices& p) {
-  // Upper triangles with sorted rows: a column's diagonal entry is its last.
-  std::vector<double> d;
-  d.reserve(static_cast<std::size_t>(p.lambda_upper.cols() + p.q.cols()));
-  auto diagonals = [&d](const auto& m) {
-    const SpIndex* outer = m.outerIndexPtr();
-    for (SpIndex c = 0; c < m.cols(); ++c)
-      if (outer[c + 1] > outer[c] && m.innerIndexPtr()[outer[c + 1] - 1] == c)
-        d.push_back(std::real(m.valuePtr()[outer[c + 1] - 1]));
-  };
-  diagonals(p.lambda_upper);
-  diagonals(p.q);
+  std::vector<double> d = diagonal_entries(p);
   if (d.empty()) return p.scale;
   const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
   std::nth_element(d.begin(), mid, d.end());
