@@ -11,7 +11,9 @@
 //        CPLSLAM_STREAM_KAPPA=x, CPLSLAM_STREAM_MIN_TCG=k,
 //        CPLSLAM_PREPARE=0 not to call prepare() after each step as cplslamd does when
 //        idle, CPLSLAM_PREPARE=bg to call prepare_in_background() instead (cplslamd
-//        --prepare background; the next step then overlaps it); final F is after refine())
+//        --prepare background; the next step then overlaps it), CPLSLAM_PROFILE_FROM=k to
+//        call the solves from step k on through late_solve() (for a profiler's
+//        --toggle-collect); final F is after refine())
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -25,6 +27,11 @@
 #include "cplslam/incremental_solver.h"
 
 namespace {
+
+// The solves from step CPLSLAM_PROFILE_FROM on go through this function, so
+// that a profiler can collect only them (valgrind --tool=callgrind
+// --toggle-collect=late_solve): the late loop closures that make the p99.
+__attribute__((noinline)) const cplslam::Solution& late_solve(cplslam::IncrementalSolver& inc) { return inc.solve(); }
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0;
@@ -78,6 +85,9 @@ int main(int argc, char** argv) {
     int prepared = 0;
     double t_prepare = 0;
     const int sleep_us = std::getenv("CPLSLAM_SLEEP_US") != nullptr ? std::atoi(std::getenv("CPLSLAM_SLEEP_US")) : 0;
+    const std::size_t profile_from = std::getenv("CPLSLAM_PROFILE_FROM") != nullptr
+                                         ? static_cast<std::size_t>(std::atol(std::getenv("CPLSLAM_PROFILE_FROM")))
+                                         : g.num_poses();
     for (std::size_t k = 0; k < g.num_poses(); ++k) {
       if (sleep_us > 0) std::this_thread::sleep_for(std::chrono::microseconds(sleep_us));
       if (spin_us > 0) {  // as cplslamd --spin-us does between updates
@@ -88,7 +98,7 @@ int main(int argc, char** argv) {
       for (const auto* m : pose_steps[k]) inc.add(*m);
       for (const auto* m : lm_steps[k]) inc.add(*m);
       if (inc.num_unsolved() == 0) continue;
-      const cplslam::Solution& s = inc.solve();
+      const cplslam::Solution& s = k >= profile_from ? late_solve(inc) : inc.solve();
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       if (const std::string e = inc.take_prepare_error(); !e.empty()) std::fprintf(stderr, "prepare error: %s\n", e.c_str());
       if (prepare) {  // as cplslamd does once its queue is empty: timed apart from the step

@@ -117,7 +117,7 @@ void SparseCholesky<Scalar>::analyze_prepermuted(const SparseMatrix& upper, cons
   const std::size_t n = static_cast<std::size_t>(upper.cols());
   if (symbolic.size() != n || upper.rows() != upper.cols())
     throw std::logic_error("SparseCholesky: the symbolic analysis is of another size");
-  if (symbolic.flops >= common_.supernodal_switch * symbolic.nonzeros) {
+  if (symbolic.flops >= kSupernodalFlopsPerNonzero * symbolic.nonzeros) {
     analyze_prepermuted(upper);
     return;
   }

@@ -48,10 +48,22 @@ class SparseCholesky {
   // The same from a symbolic analysis computed elsewhere (cholesky_symbolic.h,
   // kept across the incremental solver's updates) instead of CHOLMOD's: no
   // work beyond laying out L. factorize() then runs UpLookingCholesky on that
-  // pattern, not CHOLMOD (`symbolic` must outlive the factorizations). If
-  // CHOLMOD would factor supernodally (flops per nonzero of L at least its
-  // supernodal_switch), it analyzes as above.
+  // pattern, not CHOLMOD (`symbolic` must outlive the factorizations). From
+  // kSupernodalFlopsPerNonzero flops per nonzero of L on, it analyzes as
+  // above (CHOLMOD then factors supernodally).
   void analyze_prepermuted(const SparseMatrix& upper, const CholeskySymbolic& symbolic);
+  // Where a kept analysis hands a factor over to CHOLMOD's supernodal
+  // factorization: flops per nonzero of L (CholeskySymbolic's flops over its
+  // nonzeros). CHOLMOD's own switch is at 40, but below ~120 its supernodal
+  // factorization did not beat UpLookingCholesky here, and the incremental
+  // solver loses more with it: a fresh analysis per solve and no updated
+  // preconditioner (updated_preconditioner.h needs a simplicial factor).
+  // Measured, 2026-12-15: batch city10000 (its augmented factor at ~55)
+  // 0.46-0.51 s at 40 against 0.32-0.40 s here, peak memory 54.4 -> 49.6
+  // MB; streamed city10000 from 7000 poses on 68-106 ms per solve against
+  // 39 ms; a 100 x 100 grid (~120) equal; a 200 x 200 grid (~200) 2.49 s
+  // supernodally against 4.30 s.
+  static constexpr double kSupernodalFlopsPerNonzero = 120;
   bool is_simplicial() const { return up_looking_ != nullptr || (factor_ != nullptr && !factor_->is_super); }
   // Numeric factorization of `lower` (same pattern as analyzed). Returns true
   // iff the matrix is numerically positive definite (CHOLMOD reached the last

@@ -90,6 +90,30 @@ TEST(UpLookingCholesky, SolvesAsCholmodsFactorDoes) {
   expect_solves_as_cholmod(grown_upper<double>(60, 60, 8));
 }
 
+// A kept analysis keeps the factor simplicial (this factorization) below
+// SparseCholesky::kSupernodalFlopsPerNonzero and hands it to CHOLMOD's
+// supernodal factorization above: a dense n x n factor has ~2n/3 flops per
+// nonzero (67 at n = 100, above CHOLMOD's own switch of 40; 134 at n = 200).
+TEST(UpLookingCholesky, KeptAnalysesGoSupernodalOnlyAboveTheirOwnSwitch) {
+  for (const int n : {100, 200}) {
+    Eigen::MatrixXcd a = Eigen::MatrixXcd::Random(n, n);
+    a = a * a.adjoint() + Eigen::MatrixXcd::Identity(n, n) * static_cast<double>(n);
+    const Sparse<Complex> upper = Eigen::MatrixXcd(a.triangularView<Eigen::Upper>()).sparseView();
+    CholeskySymbolic s;
+    extend_symbolic(upper, &s);
+    const double per_nonzero = s.flops / s.nonzeros;
+    SparseCholesky<Complex> chol;
+    chol.analyze_prepermuted(upper, s);
+    ASSERT_TRUE(chol.factorize(upper));
+    EXPECT_EQ(chol.is_simplicial(), per_nonzero < SparseCholesky<Complex>::kSupernodalFlopsPerNonzero)
+        << n << " x " << n << ": " << per_nonzero << " flops per nonzero";
+    EXPECT_EQ(chol.takes_diagonal_shift(), n == 100);
+    const Eigen::VectorXcd b = Eigen::VectorXcd::Random(n);
+    const Eigen::MatrixXcd x = chol.solve(b);
+    EXPECT_LT((a * x - b).norm(), 1e-10 * b.norm()) << n;
+  }
+}
+
 TEST(UpLookingCholesky, FactorsWithADiagonalShiftAsWithItWrittenIn) {
   const Sparse<Complex> upper = grown_upper<Complex>(40, 40, 3);
   CholeskySymbolic s;
