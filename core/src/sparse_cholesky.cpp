@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "complex_kernels.h"
+
 namespace cplslam {
 namespace {
 
@@ -160,10 +162,14 @@ void triangular_rows(Index n, const Index* p, const Index* nz, const Index* i, c
     X* xj = x + j * kk;
     const double d = std::real(l[p[j]]);
     if (Adjoint) {
-      for (Index q = p[j] + 1; q < p[j] + nz[j]; ++q) {
-        const Scalar v = conjugate(l[q]);
-        const X* xi = x + i[q] * kk;
-        for (Index c = 0; c < kk; ++c) xj[c] -= v * xi[c];
+      if constexpr (K > 0) {
+        kernels::gather_subtract_rows<K>(xj, i, l, p[j] + 1, p[j] + nz[j], x);
+      } else {
+        for (Index q = p[j] + 1; q < p[j] + nz[j]; ++q) {
+          const Scalar v = conjugate(l[q]);
+          const X* xi = x + i[q] * kk;
+          for (Index c = 0; c < kk; ++c) xj[c] -= v * xi[c];
+        }
       }
       for (Index c = 0; c < kk; ++c) xj[c] /= d;
       continue;
@@ -174,10 +180,14 @@ void triangular_rows(Index n, const Index* p, const Index* nz, const Index* i, c
       zero = zero && xj[c] == X(0);
     }
     if (zero) continue;
-    for (Index q = p[j] + 1; q < p[j] + nz[j]; ++q) {
-      const Scalar v = l[q];
-      X* xi = x + i[q] * kk;
-      for (Index c = 0; c < kk; ++c) xi[c] -= v * xj[c];
+    if constexpr (K > 0) {
+      kernels::scatter_subtract_rows<K>(x, i, l, p[j] + 1, p[j] + nz[j], xj);
+    } else {
+      for (Index q = p[j] + 1; q < p[j] + nz[j]; ++q) {
+        const Scalar v = l[q];
+        X* xi = x + i[q] * kk;
+        for (Index c = 0; c < kk; ++c) xi[c] -= v * xj[c];
+      }
     }
   }
 }

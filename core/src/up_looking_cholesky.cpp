@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "complex_kernels.h"
+
 namespace cplslam {
 namespace {
 
@@ -21,7 +23,8 @@ UpLookingCholesky<Scalar>::UpLookingCholesky(const CholeskySymbolic& symbolic)
       minor_(n_),
       p_(static_cast<std::size_t>(n_) + 1, 0),
       nz_(symbolic.column_counts.begin(), symbolic.column_counts.end()),
-      work_(static_cast<std::size_t>(n_), Scalar(0)) {
+      work_(static_cast<std::size_t>(n_), Scalar(0)),
+      inverse_diagonal_(static_cast<std::size_t>(n_), 0.0) {
   if (symbolic.row_start.size() != static_cast<std::size_t>(n_) + 1 || nz_.size() != static_cast<std::size_t>(n_))
     throw std::logic_error("UpLookingCholesky: the analysis has no row pattern for its " + std::to_string(n_) +
                            " columns");
@@ -51,6 +54,7 @@ bool UpLookingCholesky<Scalar>::factorize(const SparseMatrix& upper, const Eigen
   const int* offsets = symbolic_.row_offsets.data();
   Scalar* lx = x_.data();
   Scalar* x = work_.data();
+  double* inverse_diagonal = inverse_diagonal_.data();
   for (Index k = 0; k < n_; ++k)  // rows sorted: the last one is the largest
     if (a_outer[k + 1] > a_outer[k] && a_inner[a_outer[k + 1] - 1] > k)
       throw std::logic_error("UpLookingCholesky: an entry below the diagonal in column " + std::to_string(k));
@@ -65,9 +69,9 @@ bool UpLookingCholesky<Scalar>::factorize(const SparseMatrix& upper, const Eigen
       const Index at = p[j] + offsets[q];  // where L(k, j) goes
       // y_j = conj(L(k, j)): final once the columns of row k's pattern below
       // j in the elimination tree are subtracted (they come first).
-      const Scalar y = x[j] * (1.0 / std::real(lx[p[j]]));
+      const Scalar y = x[j] * inverse_diagonal[j];
       x[j] = Scalar(0);
-      for (Index r = p[j] + 1; r < at; ++r) x[li[r]] -= lx[r] * y;
+      kernels::scatter_subtract(x, li, lx, p[j] + 1, at, y);
       d -= abs2(y);
       lx[at] = conj_of(y);
       li[at] = k;
@@ -78,6 +82,7 @@ bool UpLookingCholesky<Scalar>::factorize(const SparseMatrix& upper, const Eigen
     }
     lx[p[k]] = Scalar(std::sqrt(d));
     li[p[k]] = k;
+    inverse_diagonal[k] = 1.0 / std::real(lx[p[k]]);  // a multiply per entry of row k' > k, not a divide
   }
   minor_ = n_;
   return true;

@@ -1,0 +1,141 @@
+// The complex multiply-subtract loops of the sparse factorization and the
+// triangular solves (UpLookingCholesky, SparseCholesky's row-by-row solves),
+// written with SSE2 (x86-64's baseline) where GCC emits scalar code: one
+// complex product is two packed multiplies and an add,
+//
+//   l * y = [lr, li] * [yr, yr] + [li, lr] * [-yi, yi],
+//
+// instead of four scalar multiplies, two adds and the loads and stores of
+// each half (measured: the factorization's inner loop 24 -> 13 instructions
+// per multiply-add). The same products in the same order as the plain loops
+// (below, and without SSE2), so results are bitwise the same.
+#pragma once
+
+#include <complex>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace cplslam {
+namespace kernels {
+
+using Complex = std::complex<double>;
+
+inline double conj_of(double v) { return v; }
+inline Complex conj_of(Complex v) { return std::conj(v); }
+
+// x[rows[q]] -= l[q] * y for q in [begin, end): a column of L scattered into
+// a dense row (the up-looking factorization's inner loop).
+template <typename Scalar, typename Index>
+inline void scatter_subtract(Scalar* x, const Index* rows, const Scalar* l, Index begin, Index end, Scalar y) {
+  for (Index q = begin; q < end; ++q) x[rows[q]] -= l[q] * y;
+}
+
+// x[i[q] * K + c] -= l[q] * y[c] for q in [begin, end), c < K: a column of
+// L times K right-hand sides stored row by row (forward substitution).
+template <int K, typename Scalar, typename X, typename Index>
+inline void scatter_subtract_rows(X* x, const Index* i, const Scalar* l, Index begin, Index end, const X* y) {
+  for (Index q = begin; q < end; ++q) {
+    const Scalar v = l[q];
+    X* xi = x + i[q] * K;
+    for (int c = 0; c < K; ++c) xi[c] -= v * y[c];
+  }
+}
+
+// y[c] -= conj(l[q]) * x[i[q] * K + c] for q in [begin, end), c < K: the
+// adjoint substitution's gather, the K sums kept in registers.
+template <int K, typename Scalar, typename X, typename Index>
+inline void gather_subtract_rows(X* y, const Index* i, const Scalar* l, Index begin, Index end, const X* x) {
+  for (Index q = begin; q < end; ++q) {
+    const Scalar v = conj_of(l[q]);
+    const X* xi = x + i[q] * K;
+    for (int c = 0; c < K; ++c) y[c] -= v * xi[c];
+  }
+}
+
+#if defined(__SSE2__)
+namespace sse2 {
+// [re, im] of a complex held in one register.
+inline __m128d load(const Complex* v) { return _mm_loadu_pd(reinterpret_cast<const double*>(v)); }
+inline void store(Complex* v, __m128d r) { _mm_storeu_pd(reinterpret_cast<double*>(v), r); }
+// (pshufd: a new register, where shufpd would first copy r)
+inline __m128d swap(__m128d r) { return _mm_castsi128_pd(_mm_shuffle_epi32(_mm_castpd_si128(r), 0x4E)); }
+// a * b with b given as [br, br] and [-bi, bi].
+inline __m128d multiply(__m128d a, __m128d b_re, __m128d b_im) {
+  return _mm_add_pd(_mm_mul_pd(a, b_re), _mm_mul_pd(swap(a), b_im));
+}
+inline __m128d real_pair(Complex b) { return _mm_set1_pd(b.real()); }
+inline __m128d imag_pair(Complex b) { return _mm_set_pd(b.imag(), -b.imag()); }
+}  // namespace sse2
+
+template <>
+inline void scatter_subtract<Complex, long>(Complex* x, const long* rows, const Complex* l, long begin, long end,
+                                            Complex y) {
+  const __m128d yr = sse2::real_pair(y), yi = sse2::imag_pair(y);
+  const long* row = rows + begin;
+  const long* const last = rows + end;
+  for (const Complex* lq = l + begin; row < last; ++row, ++lq) {
+    Complex* t = x + *row;
+    sse2::store(t, _mm_sub_pd(sse2::load(t), sse2::multiply(sse2::load(lq), yr, yi)));
+  }
+}
+
+template <int K>
+inline void scatter_subtract_complex_rows(Complex* x, const long* i, const Complex* l, long begin, long end,
+                                          const Complex* y) {
+  __m128d yr[K], yi[K];
+  for (int c = 0; c < K; ++c) {
+    yr[c] = sse2::real_pair(y[c]);
+    yi[c] = sse2::imag_pair(y[c]);
+  }
+  for (long q = begin; q < end; ++q) {
+    // v * y[c] = y[c] * v: the product commutes exactly (same two terms).
+    const __m128d v = sse2::load(l + q), vs = sse2::swap(v);
+    Complex* xi = x + i[q] * K;
+    for (int c = 0; c < K; ++c)
+      sse2::store(xi + c, _mm_sub_pd(sse2::load(xi + c), _mm_add_pd(_mm_mul_pd(v, yr[c]), _mm_mul_pd(vs, yi[c]))));
+  }
+}
+
+template <int K>
+inline void gather_subtract_complex_rows(Complex* y, const long* i, const Complex* l, long begin, long end,
+                                         const Complex* x) {
+  const __m128d sign = _mm_set_pd(-0.0, 0.0);  // flips the high half
+  __m128d sum[K];
+  for (int c = 0; c < K; ++c) sum[c] = sse2::load(y + c);
+  for (long q = begin; q < end; ++q) {
+    // conj(v) * x = x * conj(v): conj(v) = [vr, -vi] as [vr, vr], [vi, -vi].
+    const __m128d v = sse2::load(l + q);
+    const __m128d vr = _mm_unpacklo_pd(v, v);
+    const __m128d vi = _mm_xor_pd(_mm_unpackhi_pd(v, v), sign);
+    const Complex* xi = x + i[q] * K;
+    for (int c = 0; c < K; ++c) sum[c] = _mm_sub_pd(sum[c], sse2::multiply(sse2::load(xi + c), vr, vi));
+  }
+  for (int c = 0; c < K; ++c) sse2::store(y + c, sum[c]);
+}
+
+template <>
+inline void scatter_subtract_rows<1, Complex, Complex, long>(Complex* x, const long* i, const Complex* l, long begin,
+                                                             long end, const Complex* y) {
+  scatter_subtract_complex_rows<1>(x, i, l, begin, end, y);
+}
+template <>
+inline void scatter_subtract_rows<2, Complex, Complex, long>(Complex* x, const long* i, const Complex* l, long begin,
+                                                             long end, const Complex* y) {
+  scatter_subtract_complex_rows<2>(x, i, l, begin, end, y);
+}
+template <>
+inline void gather_subtract_rows<1, Complex, Complex, long>(Complex* y, const long* i, const Complex* l, long begin,
+                                                            long end, const Complex* x) {
+  gather_subtract_complex_rows<1>(y, i, l, begin, end, x);
+}
+template <>
+inline void gather_subtract_rows<2, Complex, Complex, long>(Complex* y, const long* i, const Complex* l, long begin,
+                                                            long end, const Complex* x) {
+  gather_subtract_complex_rows<2>(y, i, l, begin, end, x);
+}
+#endif
+
+}  // namespace kernels
+}  // namespace cplslam
