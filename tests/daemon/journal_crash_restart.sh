@@ -98,6 +98,11 @@ for k in $(seq 1 "$KILLS"); do
   extra_ms=$(( RANDOM % 21 ))
   now=$(stat -c %s "$J/measurements.journal" 2>/dev/null || echo 8)
   threshold=$(( now + (ref_size - now) * pct / 100 ))
+  # A journal already complete (an earlier kill came after the last record)
+  # grows no more: the recovery alone is this run's stretch to kill in. (It
+  # may even be above the reference's size by the torn record, which the
+  # restart truncates: seed 3310 waited for 69010 bytes of a 69000 journal.)
+  [ "$threshold" -le "$ref_size" ] || threshold="$ref_size"
   start_daemon "$J" "$ERR"
   # Kill during the stream, not during start-up: wait for this run's "running"
   # line (printed after the journal is replayed). Otherwise a journal that is
