@@ -1,5 +1,6 @@
 // The complex multiply-subtract loops of the sparse factorization and the
-// triangular solves (UpLookingCholesky, SparseCholesky's row-by-row solves),
+// triangular solves (UpLookingCholesky, SparseCholesky's row-by-row solves,
+// also a real factor's on complex right-hand sides),
 // written with SSE2 (x86-64's baseline) where GCC emits scalar code: one
 // complex product is two packed multiplies and an add,
 //
@@ -113,6 +114,54 @@ inline void gather_subtract_complex_rows(Complex* y, const long* i, const Comple
     for (int c = 0; c < K; ++c) sum[c] = _mm_sub_pd(sum[c], sse2::multiply(sse2::load(xi + c), vr, vi));
   }
   for (int c = 0; c < K; ++c) sse2::store(y + c, sum[c]);
+}
+
+// The same for a real factor (Lambda's) on complex right-hand sides: v real,
+// so v * y[c] is one packed multiply.
+template <int K>
+inline void scatter_subtract_real_rows(Complex* x, const long* i, const double* l, long begin, long end,
+                                       const Complex* y) {
+  __m128d yc[K];
+  for (int c = 0; c < K; ++c) yc[c] = sse2::load(y + c);
+  for (long q = begin; q < end; ++q) {
+    const __m128d v = _mm_set1_pd(l[q]);
+    Complex* xi = x + i[q] * K;
+    for (int c = 0; c < K; ++c) sse2::store(xi + c, _mm_sub_pd(sse2::load(xi + c), _mm_mul_pd(v, yc[c])));
+  }
+}
+
+template <int K>
+inline void gather_subtract_real_rows(Complex* y, const long* i, const double* l, long begin, long end,
+                                      const Complex* x) {
+  __m128d sum[K];
+  for (int c = 0; c < K; ++c) sum[c] = sse2::load(y + c);
+  for (long q = begin; q < end; ++q) {
+    const __m128d v = _mm_set1_pd(l[q]);
+    const Complex* xi = x + i[q] * K;
+    for (int c = 0; c < K; ++c) sum[c] = _mm_sub_pd(sum[c], _mm_mul_pd(v, sse2::load(xi + c)));
+  }
+  for (int c = 0; c < K; ++c) sse2::store(y + c, sum[c]);
+}
+
+template <>
+inline void scatter_subtract_rows<1, double, Complex, long>(Complex* x, const long* i, const double* l, long begin,
+                                                            long end, const Complex* y) {
+  scatter_subtract_real_rows<1>(x, i, l, begin, end, y);
+}
+template <>
+inline void scatter_subtract_rows<2, double, Complex, long>(Complex* x, const long* i, const double* l, long begin,
+                                                            long end, const Complex* y) {
+  scatter_subtract_real_rows<2>(x, i, l, begin, end, y);
+}
+template <>
+inline void gather_subtract_rows<1, double, Complex, long>(Complex* y, const long* i, const double* l, long begin,
+                                                           long end, const Complex* x) {
+  gather_subtract_real_rows<1>(y, i, l, begin, end, x);
+}
+template <>
+inline void gather_subtract_rows<2, double, Complex, long>(Complex* y, const long* i, const double* l, long begin,
+                                                           long end, const Complex* x) {
+  gather_subtract_real_rows<2>(y, i, l, begin, end, x);
 }
 
 template <>
