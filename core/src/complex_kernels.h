@@ -33,6 +33,39 @@ inline void scatter_subtract(Scalar* x, const Index* rows, const Scalar* l, Inde
   for (Index q = begin; q < end; ++q) x[rows[q]] -= l[q] * y;
 }
 
+// x[rows[q]] += l[q] * y for q in [begin, end): a sparse column times a
+// scalar added into a dense vector (M's products, data_matrix.cpp).
+template <typename Index>
+inline void scatter_add(Complex* x, const Index* rows, const Complex* l, Index begin, Index end, Complex y) {
+  for (Index q = begin; q < end; ++q) x[rows[q]] += l[q] * y;
+}
+
+// The sum of conj(l[q]) * x[rows[q]] over q in [begin, end), from 0 in
+// that order: a sparse column's adjoint times a dense vector.
+template <typename Index>
+inline Complex conj_dot(const Index* rows, const Complex* l, Index begin, Index end, const Complex* x) {
+  Complex sum = 0;
+  for (Index q = begin; q < end; ++q) sum += std::conj(l[q]) * x[rows[q]];
+  return sum;
+}
+
+// Column c of a Hermitian matrix's upper triangle (rows[q], l[q]) times y,
+// both ways: out[rows[q]] += l[q] * y[c], and the sum of conj(l[q]) *
+// y[rows[q]] over the entries off the diagonal, which is returned (the
+// lower triangle's row c).
+template <typename Index>
+inline Complex hermitian_column(Complex* out, const Index* rows, const Complex* l, Index begin, Index end, Index c,
+                                const Complex* y) {
+  const Complex yc = y[c];
+  Complex sum = 0;
+  for (Index q = begin; q < end; ++q) {
+    const Index r = rows[q];
+    out[r] += l[q] * yc;
+    if (r != c) sum += std::conj(l[q]) * y[r];
+  }
+  return sum;
+}
+
 // x[i[q] * K + c] -= l[q] * y[c] for q in [begin, end), c < K: a column of
 // L times K right-hand sides stored row by row (forward substitution).
 template <int K, typename Scalar, typename X, typename Index>
@@ -68,7 +101,52 @@ inline __m128d multiply(__m128d a, __m128d b_re, __m128d b_im) {
 }
 inline __m128d real_pair(Complex b) { return _mm_set1_pd(b.real()); }
 inline __m128d imag_pair(Complex b) { return _mm_set_pd(b.imag(), -b.imag()); }
+
+// a * b for two registers: b's halves spread first.
+inline __m128d multiply(__m128d a, __m128d b) {
+  const __m128d sign = _mm_set_pd(0.0, -0.0);  // flips the low half
+  return multiply(a, _mm_unpacklo_pd(b, b), _mm_xor_pd(_mm_unpackhi_pd(b, b), sign));
+}
+// conj(a) * b = b * conj(a).
+inline __m128d conj_multiply(__m128d a, __m128d b) {
+  const __m128d sign = _mm_set_pd(-0.0, 0.0);  // flips the high half
+  return multiply(b, _mm_unpacklo_pd(a, a), _mm_xor_pd(_mm_unpackhi_pd(a, a), sign));
+}
 }  // namespace sse2
+
+template <>
+inline void scatter_add<long>(Complex* x, const long* rows, const Complex* l, long begin, long end, Complex y) {
+  const __m128d yr = sse2::real_pair(y), yi = sse2::imag_pair(y);
+  for (long q = begin; q < end; ++q) {
+    Complex* t = x + rows[q];
+    sse2::store(t, _mm_add_pd(sse2::load(t), sse2::multiply(sse2::load(l + q), yr, yi)));
+  }
+}
+
+template <>
+inline Complex conj_dot<long>(const long* rows, const Complex* l, long begin, long end, const Complex* x) {
+  __m128d sum = _mm_setzero_pd();
+  for (long q = begin; q < end; ++q) sum = _mm_add_pd(sum, sse2::conj_multiply(sse2::load(l + q), sse2::load(x + rows[q])));
+  Complex out;
+  sse2::store(&out, sum);
+  return out;
+}
+
+template <>
+inline Complex hermitian_column<long>(Complex* out, const long* rows, const Complex* l, long begin, long end, long c,
+                                      const Complex* y) {
+  const __m128d yr = sse2::real_pair(y[c]), yi = sse2::imag_pair(y[c]);
+  __m128d sum = _mm_setzero_pd();
+  for (long q = begin; q < end; ++q) {
+    const long r = rows[q];
+    const __m128d v = sse2::load(l + q);
+    sse2::store(out + r, _mm_add_pd(sse2::load(out + r), sse2::multiply(v, yr, yi)));
+    if (r != c) sum = _mm_add_pd(sum, sse2::conj_multiply(v, sse2::load(y + r)));
+  }
+  Complex result;
+  sse2::store(&result, sum);
+  return result;
+}
 
 template <>
 inline void scatter_subtract<Complex, long>(Complex* x, const long* rows, const Complex* l, long begin, long end,

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "complex_kernels.h"
 #include "cplslam/errors.h"
 
 namespace cplslam {
@@ -20,10 +21,7 @@ void add_product(const ComplexSparse& a, const Eigen::MatrixXcd& y, Eigen::Matri
   for (Eigen::Index j = 0; j < y.cols(); ++j) {
     Complex* o = out.col(j).data();
     const Complex* yj = y.col(j).data();
-    for (SpIndex c = 0; c < a.outerSize(); ++c) {
-      const Complex yc = yj[c];
-      for (SpIndex p = outer[c]; p < outer[c + 1]; ++p) o[inner[p]] += value[p] * yc;
-    }
+    for (SpIndex c = 0; c < a.outerSize(); ++c) kernels::scatter_add(o, inner, value, outer[c], outer[c + 1], yj[c]);
   }
 }
 
@@ -36,16 +34,8 @@ void add_hermitian_product(const ComplexSparse& upper, const Eigen::MatrixXcd& y
   for (Eigen::Index j = 0; j < y.cols(); ++j) {
     Complex* o = out.col(j).data();
     const Complex* yj = y.col(j).data();
-    for (SpIndex c = 0; c < upper.outerSize(); ++c) {
-      const Complex yc = yj[c];
-      Complex sum = 0;
-      for (SpIndex p = outer[c]; p < outer[c + 1]; ++p) {
-        const SpIndex r = inner[p];
-        o[r] += value[p] * yc;
-        if (r != c) sum += std::conj(value[p]) * yj[r];
-      }
-      o[c] += sum;
-    }
+    for (SpIndex c = 0; c < upper.outerSize(); ++c)
+      o[c] += kernels::hermitian_column(o, inner, value, outer[c], outer[c + 1], c, yj);
   }
 }
 
@@ -57,6 +47,10 @@ void add_product_rows(const ComplexSparse& a, const Eigen::MatrixXcd& y, Complex
   const SpIndex* inner = a.innerIndexPtr();
   const Complex* value = a.valuePtr();
   const Eigen::Index k = K > 0 ? K : y.cols();
+  if constexpr (K == 1) {
+    for (SpIndex c = 0; c < a.outerSize(); ++c) kernels::scatter_add(out, inner, value, outer[c], outer[c + 1], y(c, 0));
+    return;
+  }
   for (SpIndex c = 0; c < a.outerSize(); ++c)
     for (SpIndex p = outer[c]; p < outer[c + 1]; ++p) {
       Complex* o = out + inner[p] * k;
@@ -72,6 +66,10 @@ void subtract_adjoint_product_rows(const ComplexSparse& a, const Complex* x, Eig
   const Complex* value = a.valuePtr();
   const Eigen::Index k = K > 0 ? K : out.cols();
   Complex sum[K > 0 ? K : 1];
+  if constexpr (K == 1) {
+    for (SpIndex c = 0; c < a.outerSize(); ++c) out(c, 0) -= kernels::conj_dot(inner, value, outer[c], outer[c + 1], x);
+    return;
+  }
   for (SpIndex c = 0; c < a.outerSize(); ++c) {
     if (K > 0) {
       for (Eigen::Index j = 0; j < k; ++j) sum[j] = 0;
@@ -117,11 +115,7 @@ void subtract_adjoint_product(const ComplexSparse& a, const Eigen::MatrixXcd& x,
   for (Eigen::Index j = 0; j < x.cols(); ++j) {
     Complex* o = out.col(j).data();
     const Complex* xj = x.col(j).data();
-    for (SpIndex c = 0; c < a.outerSize(); ++c) {
-      Complex sum = 0;
-      for (SpIndex p = outer[c]; p < outer[c + 1]; ++p) sum += std::conj(value[p]) * xj[inner[p]];
-      o[c] -= sum;
-    }
+    for (SpIndex c = 0; c < a.outerSize(); ++c) o[c] -= kernels::conj_dot(inner, value, outer[c], outer[c + 1], xj);
   }
 }
 
