@@ -25,6 +25,14 @@ if(TARGET cplslam_core)
   endif()
 endif()
 
+# The kernels' baseline (SSE2) copies on a CPU that would take the AVX ones
+# (core/src/complex_kernels.h): the factorization, solve and solver tests again.
+if(TARGET core_tests)
+  add_test(NAME core_kernels_baseline
+           COMMAND core_tests --gtest_filter=ComplexKernels.*:UpLookingCholesky.*:SparseCholesky.*:Solver.*:IncrementalSolver.*)
+  set_tests_properties(core_kernels_baseline PROPERTIES ENVIRONMENT CPLSLAM_KERNELS=baseline LABELS unit)
+endif()
+
 # Further modules add their own subfolders' CMake fragments.
 file(GLOB fragments CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/tests.cmake)
 foreach(fragment ${fragments})

@@ -13,37 +13,75 @@
 #pragma once
 
 #include <complex>
+#include <cstdlib>
+#include <cstring>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
+// Every kernel is inlined into its caller, so that a caller compiled for
+// AVX (CPLSLAM_TARGET_AVX below) gets them in AVX's three-operand encoding
+// too: the same operations, no fused multiply-adds, the same results.
+#if defined(__GNUC__)
+#define CPLSLAM_KERNEL inline __attribute__((always_inline))
+#else
+#define CPLSLAM_KERNEL inline
+#endif
+
+// The hot loops (the factorization, the triangular solves, M's products)
+// are compiled twice on x86-64: for the baseline (SSE2) and for AVX, chosen
+// at run time (cpu_has_avx). AVX's non-destructive three-operand forms save
+// the register copies SSE2 needs around each multiply (measured: intel's
+// streamed factorizations -14 % instructions).
+#if defined(__x86_64__) && defined(__GNUC__)
+#define CPLSLAM_HAS_AVX_PATH 1
+#define CPLSLAM_TARGET_AVX __attribute__((target("avx")))
+#else
+#define CPLSLAM_HAS_AVX_PATH 0
+#endif
+
 namespace cplslam {
 namespace kernels {
 
+#if CPLSLAM_HAS_AVX_PATH
+// Whether to take the AVX copies: this CPU (and its OS) runs AVX, and the
+// environment does not say CPLSLAM_KERNELS=baseline (how the tests run the
+// baseline copies on such a CPU). Asked once per process.
+inline bool cpu_has_avx() {
+  static const bool has = [] {
+    const char* forced = std::getenv("CPLSLAM_KERNELS");
+    return __builtin_cpu_supports("avx") && !(forced != nullptr && std::strcmp(forced, "baseline") == 0);
+  }();
+  return has;
+}
+#else
+inline bool cpu_has_avx() { return false; }
+#endif
+
 using Complex = std::complex<double>;
 
-inline double conj_of(double v) { return v; }
-inline Complex conj_of(Complex v) { return std::conj(v); }
+CPLSLAM_KERNEL double conj_of(double v) { return v; }
+CPLSLAM_KERNEL Complex conj_of(Complex v) { return std::conj(v); }
 
 // x[rows[q]] -= l[q] * y for q in [begin, end): a column of L scattered into
 // a dense row (the up-looking factorization's inner loop).
 template <typename Scalar, typename Index>
-inline void scatter_subtract(Scalar* x, const Index* rows, const Scalar* l, Index begin, Index end, Scalar y) {
+CPLSLAM_KERNEL void scatter_subtract(Scalar* x, const Index* rows, const Scalar* l, Index begin, Index end, Scalar y) {
   for (Index q = begin; q < end; ++q) x[rows[q]] -= l[q] * y;
 }
 
 // x[rows[q]] += l[q] * y for q in [begin, end): a sparse column times a
 // scalar added into a dense vector (M's products, data_matrix.cpp).
 template <typename Index>
-inline void scatter_add(Complex* x, const Index* rows, const Complex* l, Index begin, Index end, Complex y) {
+CPLSLAM_KERNEL void scatter_add(Complex* x, const Index* rows, const Complex* l, Index begin, Index end, Complex y) {
   for (Index q = begin; q < end; ++q) x[rows[q]] += l[q] * y;
 }
 
 // The sum of conj(l[q]) * x[rows[q]] over q in [begin, end), from 0 in
 // that order: a sparse column's adjoint times a dense vector.
 template <typename Index>
-inline Complex conj_dot(const Index* rows, const Complex* l, Index begin, Index end, const Complex* x) {
+CPLSLAM_KERNEL Complex conj_dot(const Index* rows, const Complex* l, Index begin, Index end, const Complex* x) {
   Complex sum = 0;
   for (Index q = begin; q < end; ++q) sum += std::conj(l[q]) * x[rows[q]];
   return sum;
@@ -54,7 +92,7 @@ inline Complex conj_dot(const Index* rows, const Complex* l, Index begin, Index 
 // y[rows[q]] over the entries off the diagonal, which is returned (the
 // lower triangle's row c).
 template <typename Index>
-inline Complex hermitian_column(Complex* out, const Index* rows, const Complex* l, Index begin, Index end, Index c,
+CPLSLAM_KERNEL Complex hermitian_column(Complex* out, const Index* rows, const Complex* l, Index begin, Index end, Index c,
                                 const Complex* y) {
   const Complex yc = y[c];
   Complex sum = 0;
@@ -69,7 +107,7 @@ inline Complex hermitian_column(Complex* out, const Index* rows, const Complex* 
 // x[i[q] * K + c] -= l[q] * y[c] for q in [begin, end), c < K: a column of
 // L times K right-hand sides stored row by row (forward substitution).
 template <int K, typename Scalar, typename X, typename Index>
-inline void scatter_subtract_rows(X* x, const Index* i, const Scalar* l, Index begin, Index end, const X* y) {
+CPLSLAM_KERNEL void scatter_subtract_rows(X* x, const Index* i, const Scalar* l, Index begin, Index end, const X* y) {
   for (Index q = begin; q < end; ++q) {
     const Scalar v = l[q];
     X* xi = x + i[q] * K;
@@ -80,7 +118,7 @@ inline void scatter_subtract_rows(X* x, const Index* i, const Scalar* l, Index b
 // y[c] -= conj(l[q]) * x[i[q] * K + c] for q in [begin, end), c < K: the
 // adjoint substitution's gather, the K sums kept in registers.
 template <int K, typename Scalar, typename X, typename Index>
-inline void gather_subtract_rows(X* y, const Index* i, const Scalar* l, Index begin, Index end, const X* x) {
+CPLSLAM_KERNEL void gather_subtract_rows(X* y, const Index* i, const Scalar* l, Index begin, Index end, const X* x) {
   for (Index q = begin; q < end; ++q) {
     const Scalar v = conj_of(l[q]);
     const X* xi = x + i[q] * K;
@@ -91,31 +129,31 @@ inline void gather_subtract_rows(X* y, const Index* i, const Scalar* l, Index be
 #if defined(__SSE2__)
 namespace sse2 {
 // [re, im] of a complex held in one register.
-inline __m128d load(const Complex* v) { return _mm_loadu_pd(reinterpret_cast<const double*>(v)); }
-inline void store(Complex* v, __m128d r) { _mm_storeu_pd(reinterpret_cast<double*>(v), r); }
+CPLSLAM_KERNEL __m128d load(const Complex* v) { return _mm_loadu_pd(reinterpret_cast<const double*>(v)); }
+CPLSLAM_KERNEL void store(Complex* v, __m128d r) { _mm_storeu_pd(reinterpret_cast<double*>(v), r); }
 // (pshufd: a new register, where shufpd would first copy r)
-inline __m128d swap(__m128d r) { return _mm_castsi128_pd(_mm_shuffle_epi32(_mm_castpd_si128(r), 0x4E)); }
+CPLSLAM_KERNEL __m128d swap(__m128d r) { return _mm_castsi128_pd(_mm_shuffle_epi32(_mm_castpd_si128(r), 0x4E)); }
 // a * b with b given as [br, br] and [-bi, bi].
-inline __m128d multiply(__m128d a, __m128d b_re, __m128d b_im) {
+CPLSLAM_KERNEL __m128d multiply(__m128d a, __m128d b_re, __m128d b_im) {
   return _mm_add_pd(_mm_mul_pd(a, b_re), _mm_mul_pd(swap(a), b_im));
 }
-inline __m128d real_pair(Complex b) { return _mm_set1_pd(b.real()); }
-inline __m128d imag_pair(Complex b) { return _mm_set_pd(b.imag(), -b.imag()); }
+CPLSLAM_KERNEL __m128d real_pair(Complex b) { return _mm_set1_pd(b.real()); }
+CPLSLAM_KERNEL __m128d imag_pair(Complex b) { return _mm_set_pd(b.imag(), -b.imag()); }
 
 // a * b for two registers: b's halves spread first.
-inline __m128d multiply(__m128d a, __m128d b) {
+CPLSLAM_KERNEL __m128d multiply(__m128d a, __m128d b) {
   const __m128d sign = _mm_set_pd(0.0, -0.0);  // flips the low half
   return multiply(a, _mm_unpacklo_pd(b, b), _mm_xor_pd(_mm_unpackhi_pd(b, b), sign));
 }
 // conj(a) * b = b * conj(a).
-inline __m128d conj_multiply(__m128d a, __m128d b) {
+CPLSLAM_KERNEL __m128d conj_multiply(__m128d a, __m128d b) {
   const __m128d sign = _mm_set_pd(-0.0, 0.0);  // flips the high half
   return multiply(b, _mm_unpacklo_pd(a, a), _mm_xor_pd(_mm_unpackhi_pd(a, a), sign));
 }
 }  // namespace sse2
 
 template <>
-inline void scatter_add<long>(Complex* x, const long* rows, const Complex* l, long begin, long end, Complex y) {
+CPLSLAM_KERNEL void scatter_add<long>(Complex* x, const long* rows, const Complex* l, long begin, long end, Complex y) {
   const __m128d yr = sse2::real_pair(y), yi = sse2::imag_pair(y);
   for (long q = begin; q < end; ++q) {
     Complex* t = x + rows[q];
@@ -124,7 +162,7 @@ inline void scatter_add<long>(Complex* x, const long* rows, const Complex* l, lo
 }
 
 template <>
-inline Complex conj_dot<long>(const long* rows, const Complex* l, long begin, long end, const Complex* x) {
+CPLSLAM_KERNEL Complex conj_dot<long>(const long* rows, const Complex* l, long begin, long end, const Complex* x) {
   __m128d sum = _mm_setzero_pd();
   for (long q = begin; q < end; ++q) sum = _mm_add_pd(sum, sse2::conj_multiply(sse2::load(l + q), sse2::load(x + rows[q])));
   Complex out;
@@ -133,7 +171,7 @@ inline Complex conj_dot<long>(const long* rows, const Complex* l, long begin, lo
 }
 
 template <>
-inline Complex hermitian_column<long>(Complex* out, const long* rows, const Complex* l, long begin, long end, long c,
+CPLSLAM_KERNEL Complex hermitian_column<long>(Complex* out, const long* rows, const Complex* l, long begin, long end, long c,
                                       const Complex* y) {
   const __m128d yr = sse2::real_pair(y[c]), yi = sse2::imag_pair(y[c]);
   __m128d sum = _mm_setzero_pd();
@@ -149,7 +187,7 @@ inline Complex hermitian_column<long>(Complex* out, const long* rows, const Comp
 }
 
 template <>
-inline void scatter_subtract<Complex, long>(Complex* x, const long* rows, const Complex* l, long begin, long end,
+CPLSLAM_KERNEL void scatter_subtract<Complex, long>(Complex* x, const long* rows, const Complex* l, long begin, long end,
                                             Complex y) {
   const __m128d yr = sse2::real_pair(y), yi = sse2::imag_pair(y);
   const long* row = rows + begin;
@@ -161,7 +199,7 @@ inline void scatter_subtract<Complex, long>(Complex* x, const long* rows, const 
 }
 
 template <int K>
-inline void scatter_subtract_complex_rows(Complex* x, const long* i, const Complex* l, long begin, long end,
+CPLSLAM_KERNEL void scatter_subtract_complex_rows(Complex* x, const long* i, const Complex* l, long begin, long end,
                                           const Complex* y) {
   __m128d yr[K], yi[K];
   for (int c = 0; c < K; ++c) {
@@ -178,7 +216,7 @@ inline void scatter_subtract_complex_rows(Complex* x, const long* i, const Compl
 }
 
 template <int K>
-inline void gather_subtract_complex_rows(Complex* y, const long* i, const Complex* l, long begin, long end,
+CPLSLAM_KERNEL void gather_subtract_complex_rows(Complex* y, const long* i, const Complex* l, long begin, long end,
                                          const Complex* x) {
   const __m128d sign = _mm_set_pd(-0.0, 0.0);  // flips the high half
   __m128d sum[K];
@@ -197,7 +235,7 @@ inline void gather_subtract_complex_rows(Complex* y, const long* i, const Comple
 // The same for a real factor (Lambda's) on complex right-hand sides: v real,
 // so v * y[c] is one packed multiply.
 template <int K>
-inline void scatter_subtract_real_rows(Complex* x, const long* i, const double* l, long begin, long end,
+CPLSLAM_KERNEL void scatter_subtract_real_rows(Complex* x, const long* i, const double* l, long begin, long end,
                                        const Complex* y) {
   __m128d yc[K];
   for (int c = 0; c < K; ++c) yc[c] = sse2::load(y + c);
@@ -209,7 +247,7 @@ inline void scatter_subtract_real_rows(Complex* x, const long* i, const double* 
 }
 
 template <int K>
-inline void gather_subtract_real_rows(Complex* y, const long* i, const double* l, long begin, long end,
+CPLSLAM_KERNEL void gather_subtract_real_rows(Complex* y, const long* i, const double* l, long begin, long end,
                                       const Complex* x) {
   __m128d sum[K];
   for (int c = 0; c < K; ++c) sum[c] = sse2::load(y + c);
@@ -222,43 +260,43 @@ inline void gather_subtract_real_rows(Complex* y, const long* i, const double* l
 }
 
 template <>
-inline void scatter_subtract_rows<1, double, Complex, long>(Complex* x, const long* i, const double* l, long begin,
+CPLSLAM_KERNEL void scatter_subtract_rows<1, double, Complex, long>(Complex* x, const long* i, const double* l, long begin,
                                                             long end, const Complex* y) {
   scatter_subtract_real_rows<1>(x, i, l, begin, end, y);
 }
 template <>
-inline void scatter_subtract_rows<2, double, Complex, long>(Complex* x, const long* i, const double* l, long begin,
+CPLSLAM_KERNEL void scatter_subtract_rows<2, double, Complex, long>(Complex* x, const long* i, const double* l, long begin,
                                                             long end, const Complex* y) {
   scatter_subtract_real_rows<2>(x, i, l, begin, end, y);
 }
 template <>
-inline void gather_subtract_rows<1, double, Complex, long>(Complex* y, const long* i, const double* l, long begin,
+CPLSLAM_KERNEL void gather_subtract_rows<1, double, Complex, long>(Complex* y, const long* i, const double* l, long begin,
                                                            long end, const Complex* x) {
   gather_subtract_real_rows<1>(y, i, l, begin, end, x);
 }
 template <>
-inline void gather_subtract_rows<2, double, Complex, long>(Complex* y, const long* i, const double* l, long begin,
+CPLSLAM_KERNEL void gather_subtract_rows<2, double, Complex, long>(Complex* y, const long* i, const double* l, long begin,
                                                            long end, const Complex* x) {
   gather_subtract_real_rows<2>(y, i, l, begin, end, x);
 }
 
 template <>
-inline void scatter_subtract_rows<1, Complex, Complex, long>(Complex* x, const long* i, const Complex* l, long begin,
+CPLSLAM_KERNEL void scatter_subtract_rows<1, Complex, Complex, long>(Complex* x, const long* i, const Complex* l, long begin,
                                                              long end, const Complex* y) {
   scatter_subtract_complex_rows<1>(x, i, l, begin, end, y);
 }
 template <>
-inline void scatter_subtract_rows<2, Complex, Complex, long>(Complex* x, const long* i, const Complex* l, long begin,
+CPLSLAM_KERNEL void scatter_subtract_rows<2, Complex, Complex, long>(Complex* x, const long* i, const Complex* l, long begin,
                                                              long end, const Complex* y) {
   scatter_subtract_complex_rows<2>(x, i, l, begin, end, y);
 }
 template <>
-inline void gather_subtract_rows<1, Complex, Complex, long>(Complex* y, const long* i, const Complex* l, long begin,
+CPLSLAM_KERNEL void gather_subtract_rows<1, Complex, Complex, long>(Complex* y, const long* i, const Complex* l, long begin,
                                                             long end, const Complex* x) {
   gather_subtract_complex_rows<1>(y, i, l, begin, end, x);
 }
 template <>
-inline void gather_subtract_rows<2, Complex, Complex, long>(Complex* y, const long* i, const Complex* l, long begin,
+CPLSLAM_KERNEL void gather_subtract_rows<2, Complex, Complex, long>(Complex* y, const long* i, const Complex* l, long begin,
                                                             long end, const Complex* x) {
   gather_subtract_complex_rows<2>(y, i, l, begin, end, x);
 }

@@ -27,7 +27,8 @@ void add_product(const ComplexSparse& a, const Eigen::MatrixXcd& y, Eigen::Matri
 
 // out += A Y for a Hermitian A given by its upper triangle (compressed,
 // column-major): each entry off the diagonal serves both triangles.
-void add_hermitian_product(const ComplexSparse& upper, const Eigen::MatrixXcd& y, Eigen::MatrixXcd& out) {
+CPLSLAM_KERNEL void add_hermitian_product_kernel(const ComplexSparse& upper, const Eigen::MatrixXcd& y,
+                                                 Eigen::MatrixXcd& out) {
   const SpIndex* outer = upper.outerIndexPtr();
   const SpIndex* inner = upper.innerIndexPtr();
   const Complex* value = upper.valuePtr();
@@ -42,7 +43,7 @@ void add_hermitian_product(const ComplexSparse& upper, const Eigen::MatrixXcd& y
 // The same into K = y.cols() columns stored row by row (out[i * K + j]): one
 // pass over A for all columns.
 template <int K>
-void add_product_rows(const ComplexSparse& a, const Eigen::MatrixXcd& y, Complex* out) {
+CPLSLAM_KERNEL void add_product_rows_kernel(const ComplexSparse& a, const Eigen::MatrixXcd& y, Complex* out) {
   const SpIndex* outer = a.outerIndexPtr();
   const SpIndex* inner = a.innerIndexPtr();
   const Complex* value = a.valuePtr();
@@ -60,7 +61,8 @@ void add_product_rows(const ComplexSparse& a, const Eigen::MatrixXcd& y, Complex
 
 // out -= A^H X for X stored row by row (as add_product_rows writes it).
 template <int K>
-void subtract_adjoint_product_rows(const ComplexSparse& a, const Complex* x, Eigen::MatrixXcd& out) {
+CPLSLAM_KERNEL void subtract_adjoint_product_rows_kernel(const ComplexSparse& a, const Complex* x,
+                                                         Eigen::MatrixXcd& out) {
   const SpIndex* outer = a.outerIndexPtr();
   const SpIndex* inner = a.innerIndexPtr();
   const Complex* value = a.valuePtr();
@@ -87,6 +89,45 @@ void subtract_adjoint_product_rows(const ComplexSparse& a, const Complex* x, Eig
       }
     }
   }
+}
+
+// The kernels above, each compiled for the baseline and for AVX and chosen
+// for this CPU (complex_kernels.h).
+#if CPLSLAM_HAS_AVX_PATH
+CPLSLAM_TARGET_AVX void add_hermitian_product_avx(const ComplexSparse& upper, const Eigen::MatrixXcd& y,
+                                                  Eigen::MatrixXcd& out) {
+  add_hermitian_product_kernel(upper, y, out);
+}
+template <int K>
+CPLSLAM_TARGET_AVX void add_product_rows_avx(const ComplexSparse& a, const Eigen::MatrixXcd& y, Complex* out) {
+  add_product_rows_kernel<K>(a, y, out);
+}
+template <int K>
+CPLSLAM_TARGET_AVX void subtract_adjoint_product_rows_avx(const ComplexSparse& a, const Complex* x,
+                                                          Eigen::MatrixXcd& out) {
+  subtract_adjoint_product_rows_kernel<K>(a, x, out);
+}
+#endif
+
+void add_hermitian_product(const ComplexSparse& upper, const Eigen::MatrixXcd& y, Eigen::MatrixXcd& out) {
+#if CPLSLAM_HAS_AVX_PATH
+  if (kernels::cpu_has_avx()) return add_hermitian_product_avx(upper, y, out);
+#endif
+  add_hermitian_product_kernel(upper, y, out);
+}
+template <int K>
+void add_product_rows(const ComplexSparse& a, const Eigen::MatrixXcd& y, Complex* out) {
+#if CPLSLAM_HAS_AVX_PATH
+  if (kernels::cpu_has_avx()) return add_product_rows_avx<K>(a, y, out);
+#endif
+  add_product_rows_kernel<K>(a, y, out);
+}
+template <int K>
+void subtract_adjoint_product_rows(const ComplexSparse& a, const Complex* x, Eigen::MatrixXcd& out) {
+#if CPLSLAM_HAS_AVX_PATH
+  if (kernels::cpu_has_avx()) return subtract_adjoint_product_rows_avx<K>(a, x, out);
+#endif
+  subtract_adjoint_product_rows_kernel<K>(a, x, out);
 }
 
 // *work = Lambda^-1 Theta Y, row by row (one pass over Theta and over L for

@@ -155,7 +155,8 @@ namespace {
 // L X = B (forward) or L^H X = B in place, X row by row with K columns (K = 0:
 // k at run time); the simplicial LL' layout (SparseCholesky::Simplicial).
 template <bool Adjoint, int K, typename Scalar, typename X, typename Index>
-void triangular_rows(Index n, const Index* p, const Index* nz, const Index* i, const Scalar* l, X* x, Index k) {
+CPLSLAM_KERNEL void triangular_rows(Index n, const Index* p, const Index* nz, const Index* i, const Scalar* l, X* x,
+                                    Index k) {
   const Index kk = K > 0 ? K : k;
   for (Index step = 0; step < n; ++step) {
     const Index j = Adjoint ? n - 1 - step : step;
@@ -193,10 +194,31 @@ void triangular_rows(Index n, const Index* p, const Index* nz, const Index* i, c
 }
 
 template <bool Adjoint, typename Simplicial, typename X, typename Index>
-void triangular_rows(const Simplicial& f, X* x, Index k) {
+CPLSLAM_KERNEL void triangular_rows_of(const Simplicial& f, X* x, Index k) {
   if (k == 1) triangular_rows<Adjoint, 1>(f.n, f.p, f.nz, f.i, f.x, x, k);
   else if (k == 2) triangular_rows<Adjoint, 2>(f.n, f.p, f.nz, f.i, f.x, x, k);
   else triangular_rows<Adjoint, 0>(f.n, f.p, f.nz, f.i, f.x, x, k);
+}
+
+template <bool Adjoint, typename Simplicial, typename X, typename Index>
+void triangular_rows_baseline(const Simplicial& f, X* x, Index k) {
+  triangular_rows_of<Adjoint>(f, x, k);
+}
+
+#if CPLSLAM_HAS_AVX_PATH
+template <bool Adjoint, typename Simplicial, typename X, typename Index>
+CPLSLAM_TARGET_AVX void triangular_rows_avx(const Simplicial& f, X* x, Index k) {
+  triangular_rows_of<Adjoint>(f, x, k);
+}
+#endif
+
+// Both compiled copies (complex_kernels.h), chosen for this CPU.
+template <bool Adjoint, typename Simplicial, typename X, typename Index>
+void triangular_rows(const Simplicial& f, X* x, Index k) {
+#if CPLSLAM_HAS_AVX_PATH
+  if (kernels::cpu_has_avx()) return triangular_rows_avx<Adjoint>(f, x, k);
+#endif
+  triangular_rows_baseline<Adjoint>(f, x, k);
 }
 
 }  // namespace

@@ -14,6 +14,67 @@ inline std::complex<double> conj_of(std::complex<double> v) { return std::conj(v
 inline double abs2(double v) { return v * v; }
 inline double abs2(std::complex<double> v) { return std::norm(v); }
 
+// The arrays factorize() works on.
+template <typename Scalar>
+struct Rows {
+  long n;
+  const long *a_outer, *a_inner;
+  const Scalar* a_value;
+  const double* shift;
+  const long* p;
+  long* li;
+  const int *row_start, *columns, *offsets;
+  Scalar *lx, *x;
+  double* inverse_diagonal;
+};
+
+// The rows of L, one by one (see the header); returns the first row whose
+// pivot is not positive, or n.
+template <typename Scalar>
+CPLSLAM_KERNEL long factor_rows(const Rows<Scalar>& f) {
+  const long* p = f.p;
+  long* li = f.li;
+  Scalar* lx = f.lx;
+  Scalar* x = f.x;
+  double* inverse_diagonal = f.inverse_diagonal;
+  for (long k = 0; k < f.n; ++k) {
+    // Row k of A's upper part (rows <= k of column k) into x; every row it
+    // touches is in row k's pattern, so the loop below clears them all.
+    for (long q = f.a_outer[k]; q < f.a_outer[k + 1]; ++q) x[f.a_inner[q]] = f.a_value[q];
+    double d = std::real(x[k]) + (f.shift != nullptr ? f.shift[k] : 0.0);
+    x[k] = Scalar(0);
+    for (int q = f.row_start[k]; q < f.row_start[k + 1]; ++q) {
+      const long j = f.columns[q];
+      const long at = p[j] + f.offsets[q];  // where L(k, j) goes
+      // y_j = conj(L(k, j)): final once the columns of row k's pattern below
+      // j in the elimination tree are subtracted (they come first).
+      const Scalar y = x[j] * inverse_diagonal[j];
+      x[j] = Scalar(0);
+      kernels::scatter_subtract(x, li, lx, p[j] + 1, at, y);
+      d -= abs2(y);
+      lx[at] = conj_of(y);
+      li[at] = k;
+    }
+    if (!(d > 0)) return k;  // also NaN
+    lx[p[k]] = Scalar(std::sqrt(d));
+    li[p[k]] = k;
+    inverse_diagonal[k] = 1.0 / std::real(lx[p[k]]);  // a multiply per entry of row k' > k, not a divide
+  }
+  return f.n;
+}
+
+template <typename Scalar>
+long factor_rows_baseline(const Rows<Scalar>& f) {
+  return factor_rows(f);
+}
+
+#if CPLSLAM_HAS_AVX_PATH
+template <typename Scalar>
+CPLSLAM_TARGET_AVX long factor_rows_avx(const Rows<Scalar>& f) {
+  return factor_rows(f);
+}
+#endif
+
 }  // namespace
 
 template <typename Scalar>
@@ -58,34 +119,13 @@ bool UpLookingCholesky<Scalar>::factorize(const SparseMatrix& upper, const Eigen
   for (Index k = 0; k < n_; ++k)  // rows sorted: the last one is the largest
     if (a_outer[k + 1] > a_outer[k] && a_inner[a_outer[k + 1] - 1] > k)
       throw std::logic_error("UpLookingCholesky: an entry below the diagonal in column " + std::to_string(k));
-  for (Index k = 0; k < n_; ++k) {
-    // Row k of A's upper part (rows <= k of column k) into x; every row it
-    // touches is in row k's pattern, so the loop below clears them all.
-    for (Index q = a_outer[k]; q < a_outer[k + 1]; ++q) x[a_inner[q]] = a_value[q];
-    double d = std::real(x[k]) + (shift != nullptr ? shift[k] : 0.0);
-    x[k] = Scalar(0);
-    for (int q = row_start[k]; q < row_start[k + 1]; ++q) {
-      const Index j = columns[q];
-      const Index at = p[j] + offsets[q];  // where L(k, j) goes
-      // y_j = conj(L(k, j)): final once the columns of row k's pattern below
-      // j in the elimination tree are subtracted (they come first).
-      const Scalar y = x[j] * inverse_diagonal[j];
-      x[j] = Scalar(0);
-      kernels::scatter_subtract(x, li, lx, p[j] + 1, at, y);
-      d -= abs2(y);
-      lx[at] = conj_of(y);
-      li[at] = k;
-    }
-    if (!(d > 0)) {  // also NaN
-      minor_ = k;
-      return false;
-    }
-    lx[p[k]] = Scalar(std::sqrt(d));
-    li[p[k]] = k;
-    inverse_diagonal[k] = 1.0 / std::real(lx[p[k]]);  // a multiply per entry of row k' > k, not a divide
-  }
-  minor_ = n_;
-  return true;
+  const Rows<Scalar> rows{n_, a_outer, a_inner, a_value, shift, p, li, row_start, columns, offsets, lx, x, inverse_diagonal};
+#if CPLSLAM_HAS_AVX_PATH
+  minor_ = kernels::cpu_has_avx() ? factor_rows_avx(rows) : factor_rows_baseline(rows);
+#else
+  minor_ = factor_rows_baseline(rows);
+#endif
+  return minor_ == n_;
 }
 
 template class UpLookingCholesky<double>;
