@@ -9,8 +9,7 @@
 namespace cplslam {
 namespace {
 
-inline double conj_of(double v) { return v; }
-inline std::complex<double> conj_of(std::complex<double> v) { return std::conj(v); }
+using kernels::conj_of;
 inline double abs2(double v) { return v * v; }
 inline double abs2(std::complex<double> v) { return std::norm(v); }
 
