@@ -1,20 +1,22 @@
-// The complex multiply-subtract loops of the sparse factorization and the
+// The complex multiply-add loops of the sparse factorization, the
 // triangular solves (UpLookingCholesky, SparseCholesky's row-by-row solves,
-// also a real factor's on complex right-hand sides),
-// written with SSE2 (x86-64's baseline) where GCC emits scalar code: one
-// complex product is two packed multiplies and an add,
+// also a real factor's on complex right-hand sides) and M's sparse products
+// (data_matrix.cpp), written with SSE2 (x86-64's baseline) where GCC emits
+// scalar code: one complex product is two packed multiplies and an add,
 //
 //   l * y = [lr, li] * [yr, yr] + [li, lr] * [-yi, yi],
 //
 // instead of four scalar multiplies, two adds and the loads and stores of
 // each half (measured: the factorization's inner loop 24 -> 13 instructions
 // per multiply-add). The same products in the same order as the plain loops
-// (below, and without SSE2), so results are bitwise the same.
+// (each kernel's fallback, for other types and without SSE2), so results
+// are bitwise the same.
 #pragma once
 
 #include <complex>
 #include <cstdlib>
 #include <cstring>
+#include <type_traits>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -64,10 +66,153 @@ using Complex = std::complex<double>;
 CPLSLAM_KERNEL double conj_of(double v) { return v; }
 CPLSLAM_KERNEL Complex conj_of(Complex v) { return std::conj(v); }
 
+#if defined(__SSE2__)
+namespace sse2 {
+
+// [re, im] of a complex held in one register.
+CPLSLAM_KERNEL __m128d load(const Complex* v) { return _mm_loadu_pd(reinterpret_cast<const double*>(v)); }
+CPLSLAM_KERNEL void store(Complex* v, __m128d r) { _mm_storeu_pd(reinterpret_cast<double*>(v), r); }
+// (pshufd: a new register, where shufpd would first copy r)
+CPLSLAM_KERNEL __m128d swap(__m128d r) { return _mm_castsi128_pd(_mm_shuffle_epi32(_mm_castpd_si128(r), 0x4E)); }
+// a * b with b given as [br, br] and [-bi, bi].
+CPLSLAM_KERNEL __m128d multiply(__m128d a, __m128d b_re, __m128d b_im) {
+  return _mm_add_pd(_mm_mul_pd(a, b_re), _mm_mul_pd(swap(a), b_im));
+}
+CPLSLAM_KERNEL __m128d real_pair(Complex b) { return _mm_set1_pd(b.real()); }
+CPLSLAM_KERNEL __m128d imag_pair(Complex b) { return _mm_set_pd(b.imag(), -b.imag()); }
+// a * b for two registers: b's halves spread first.
+CPLSLAM_KERNEL __m128d multiply(__m128d a, __m128d b) {
+  const __m128d sign = _mm_set_pd(0.0, -0.0);  // flips the low half
+  return multiply(a, _mm_unpacklo_pd(b, b), _mm_xor_pd(_mm_unpackhi_pd(b, b), sign));
+}
+// conj(a) * b = b * conj(a).
+CPLSLAM_KERNEL __m128d conj_multiply(__m128d a, __m128d b) {
+  const __m128d sign = _mm_set_pd(-0.0, 0.0);  // flips the high half
+  return multiply(b, _mm_unpacklo_pd(a, a), _mm_xor_pd(_mm_unpackhi_pd(a, a), sign));
+}
+
+// The loops of the kernels below, same names, for complex values and long
+// indices (a real factor's values in the *_rows ones where l is double).
+CPLSLAM_KERNEL void scatter_subtract(Complex* x, const long* rows, const Complex* l, long begin, long end, Complex y) {
+  const __m128d yr = real_pair(y), yi = imag_pair(y);
+  const long* row = rows + begin;
+  const long* const last = rows + end;
+  for (const Complex* lq = l + begin; row < last; ++row, ++lq) {
+    Complex* t = x + *row;
+    store(t, _mm_sub_pd(load(t), multiply(load(lq), yr, yi)));
+  }
+}
+
+CPLSLAM_KERNEL void scatter_add(Complex* x, const long* rows, const Complex* l, long begin, long end, Complex y) {
+  const __m128d yr = real_pair(y), yi = imag_pair(y);
+  for (long q = begin; q < end; ++q) {
+    Complex* t = x + rows[q];
+    store(t, _mm_add_pd(load(t), multiply(load(l + q), yr, yi)));
+  }
+}
+
+CPLSLAM_KERNEL Complex conj_dot(const long* rows, const Complex* l, long begin, long end, const Complex* x) {
+  __m128d sum = _mm_setzero_pd();
+  for (long q = begin; q < end; ++q) sum = _mm_add_pd(sum, conj_multiply(load(l + q), load(x + rows[q])));
+  Complex out;
+  store(&out, sum);
+  return out;
+}
+
+CPLSLAM_KERNEL Complex hermitian_column(Complex* out, const long* rows, const Complex* l, long begin, long end, long c,
+                                        const Complex* y) {
+  const __m128d yr = real_pair(y[c]), yi = imag_pair(y[c]);
+  __m128d sum = _mm_setzero_pd();
+  for (long q = begin; q < end; ++q) {
+    const long r = rows[q];
+    const __m128d v = load(l + q);
+    store(out + r, _mm_add_pd(load(out + r), multiply(v, yr, yi)));
+    if (r != c) sum = _mm_add_pd(sum, conj_multiply(v, load(y + r)));
+  }
+  Complex result;
+  store(&result, sum);
+  return result;
+}
+
+template <int K>
+CPLSLAM_KERNEL void scatter_subtract_rows(Complex* x, const long* i, const Complex* l, long begin, long end,
+                                          const Complex* y) {
+  __m128d yr[K], yi[K];
+  for (int c = 0; c < K; ++c) {
+    yr[c] = real_pair(y[c]);
+    yi[c] = imag_pair(y[c]);
+  }
+  for (long q = begin; q < end; ++q) {
+    // v * y[c] = y[c] * v: the product commutes exactly (same two terms).
+    const __m128d v = load(l + q), vs = swap(v);
+    Complex* xi = x + i[q] * K;
+    for (int c = 0; c < K; ++c)
+      store(xi + c, _mm_sub_pd(load(xi + c), _mm_add_pd(_mm_mul_pd(v, yr[c]), _mm_mul_pd(vs, yi[c]))));
+  }
+}
+
+template <int K>
+CPLSLAM_KERNEL void scatter_subtract_rows(Complex* x, const long* i, const double* l, long begin, long end,
+                                          const Complex* y) {
+  __m128d yc[K];
+  for (int c = 0; c < K; ++c) yc[c] = load(y + c);
+  for (long q = begin; q < end; ++q) {
+    const __m128d v = _mm_set1_pd(l[q]);  // real: one packed multiply
+    Complex* xi = x + i[q] * K;
+    for (int c = 0; c < K; ++c) store(xi + c, _mm_sub_pd(load(xi + c), _mm_mul_pd(v, yc[c])));
+  }
+}
+
+template <int K>
+CPLSLAM_KERNEL void gather_subtract_rows(Complex* y, const long* i, const Complex* l, long begin, long end,
+                                         const Complex* x) {
+  const __m128d sign = _mm_set_pd(-0.0, 0.0);  // flips the high half
+  __m128d sum[K];
+  for (int c = 0; c < K; ++c) sum[c] = load(y + c);
+  for (long q = begin; q < end; ++q) {
+    // conj(v) * x = x * conj(v): conj(v) = [vr, -vi] as [vr, vr], [vi, -vi].
+    const __m128d v = load(l + q);
+    const __m128d vr = _mm_unpacklo_pd(v, v);
+    const __m128d vi = _mm_xor_pd(_mm_unpackhi_pd(v, v), sign);
+    const Complex* xi = x + i[q] * K;
+    for (int c = 0; c < K; ++c) sum[c] = _mm_sub_pd(sum[c], multiply(load(xi + c), vr, vi));
+  }
+  for (int c = 0; c < K; ++c) store(y + c, sum[c]);
+}
+
+template <int K>
+CPLSLAM_KERNEL void gather_subtract_rows(Complex* y, const long* i, const double* l, long begin, long end,
+                                         const Complex* x) {
+  __m128d sum[K];
+  for (int c = 0; c < K; ++c) sum[c] = load(y + c);
+  for (long q = begin; q < end; ++q) {
+    const __m128d v = _mm_set1_pd(l[q]);
+    const Complex* xi = x + i[q] * K;
+    for (int c = 0; c < K; ++c) sum[c] = _mm_sub_pd(sum[c], _mm_mul_pd(v, load(xi + c)));
+  }
+  for (int c = 0; c < K; ++c) store(y + c, sum[c]);
+}
+
+}  // namespace sse2
+#define CPLSLAM_SSE2_KERNELS 1
+#else
+#define CPLSLAM_SSE2_KERNELS 0
+#endif
+
+// Whether the SSE2 loops serve these types.
+template <typename Scalar, typename X, typename Index>
+constexpr bool has_sse2_loop = CPLSLAM_SSE2_KERNELS && std::is_same_v<X, Complex> && std::is_same_v<Index, long> &&
+                               (std::is_same_v<Scalar, Complex> || std::is_same_v<Scalar, double>);
+
 // x[rows[q]] -= l[q] * y for q in [begin, end): a column of L scattered into
 // a dense row (the up-looking factorization's inner loop).
 template <typename Scalar, typename Index>
 CPLSLAM_KERNEL void scatter_subtract(Scalar* x, const Index* rows, const Scalar* l, Index begin, Index end, Scalar y) {
+#if CPLSLAM_SSE2_KERNELS
+  if constexpr (std::is_same_v<Scalar, Complex> && std::is_same_v<Index, long>) {
+    return sse2::scatter_subtract(x, rows, l, begin, end, y);
+  }
+#endif
   for (Index q = begin; q < end; ++q) x[rows[q]] -= l[q] * y;
 }
 
@@ -75,6 +220,9 @@ CPLSLAM_KERNEL void scatter_subtract(Scalar* x, const Index* rows, const Scalar*
 // scalar added into a dense vector (M's products, data_matrix.cpp).
 template <typename Index>
 CPLSLAM_KERNEL void scatter_add(Complex* x, const Index* rows, const Complex* l, Index begin, Index end, Complex y) {
+#if CPLSLAM_SSE2_KERNELS
+  if constexpr (std::is_same_v<Index, long>) return sse2::scatter_add(x, rows, l, begin, end, y);
+#endif
   for (Index q = begin; q < end; ++q) x[rows[q]] += l[q] * y;
 }
 
@@ -82,6 +230,9 @@ CPLSLAM_KERNEL void scatter_add(Complex* x, const Index* rows, const Complex* l,
 // that order: a sparse column's adjoint times a dense vector.
 template <typename Index>
 CPLSLAM_KERNEL Complex conj_dot(const Index* rows, const Complex* l, Index begin, Index end, const Complex* x) {
+#if CPLSLAM_SSE2_KERNELS
+  if constexpr (std::is_same_v<Index, long>) return sse2::conj_dot(rows, l, begin, end, x);
+#endif
   Complex sum = 0;
   for (Index q = begin; q < end; ++q) sum += std::conj(l[q]) * x[rows[q]];
   return sum;
@@ -92,8 +243,11 @@ CPLSLAM_KERNEL Complex conj_dot(const Index* rows, const Complex* l, Index begin
 // y[rows[q]] over the entries off the diagonal, which is returned (the
 // lower triangle's row c).
 template <typename Index>
-CPLSLAM_KERNEL Complex hermitian_column(Complex* out, const Index* rows, const Complex* l, Index begin, Index end, Index c,
-                                const Complex* y) {
+CPLSLAM_KERNEL Complex hermitian_column(Complex* out, const Index* rows, const Complex* l, Index begin, Index end,
+                                        Index c, const Complex* y) {
+#if CPLSLAM_SSE2_KERNELS
+  if constexpr (std::is_same_v<Index, long>) return sse2::hermitian_column(out, rows, l, begin, end, c, y);
+#endif
   const Complex yc = y[c];
   Complex sum = 0;
   for (Index q = begin; q < end; ++q) {
@@ -108,6 +262,11 @@ CPLSLAM_KERNEL Complex hermitian_column(Complex* out, const Index* rows, const C
 // L times K right-hand sides stored row by row (forward substitution).
 template <int K, typename Scalar, typename X, typename Index>
 CPLSLAM_KERNEL void scatter_subtract_rows(X* x, const Index* i, const Scalar* l, Index begin, Index end, const X* y) {
+#if CPLSLAM_SSE2_KERNELS
+  if constexpr ((K == 1 || K == 2) && has_sse2_loop<Scalar, X, Index>) {
+    return sse2::scatter_subtract_rows<K>(x, i, l, begin, end, y);
+  }
+#endif
   for (Index q = begin; q < end; ++q) {
     const Scalar v = l[q];
     X* xi = x + i[q] * K;
@@ -119,188 +278,17 @@ CPLSLAM_KERNEL void scatter_subtract_rows(X* x, const Index* i, const Scalar* l,
 // adjoint substitution's gather, the K sums kept in registers.
 template <int K, typename Scalar, typename X, typename Index>
 CPLSLAM_KERNEL void gather_subtract_rows(X* y, const Index* i, const Scalar* l, Index begin, Index end, const X* x) {
+#if CPLSLAM_SSE2_KERNELS
+  if constexpr ((K == 1 || K == 2) && has_sse2_loop<Scalar, X, Index>) {
+    return sse2::gather_subtract_rows<K>(y, i, l, begin, end, x);
+  }
+#endif
   for (Index q = begin; q < end; ++q) {
     const Scalar v = conj_of(l[q]);
     const X* xi = x + i[q] * K;
     for (int c = 0; c < K; ++c) y[c] -= v * xi[c];
   }
 }
-
-#if defined(__SSE2__)
-namespace sse2 {
-// [re, im] of a complex held in one register.
-CPLSLAM_KERNEL __m128d load(const Complex* v) { return _mm_loadu_pd(reinterpret_cast<const double*>(v)); }
-CPLSLAM_KERNEL void store(Complex* v, __m128d r) { _mm_storeu_pd(reinterpret_cast<double*>(v), r); }
-// (pshufd: a new register, where shufpd would first copy r)
-CPLSLAM_KERNEL __m128d swap(__m128d r) { return _mm_castsi128_pd(_mm_shuffle_epi32(_mm_castpd_si128(r), 0x4E)); }
-// a * b with b given as [br, br] and [-bi, bi].
-CPLSLAM_KERNEL __m128d multiply(__m128d a, __m128d b_re, __m128d b_im) {
-  return _mm_add_pd(_mm_mul_pd(a, b_re), _mm_mul_pd(swap(a), b_im));
-}
-CPLSLAM_KERNEL __m128d real_pair(Complex b) { return _mm_set1_pd(b.real()); }
-CPLSLAM_KERNEL __m128d imag_pair(Complex b) { return _mm_set_pd(b.imag(), -b.imag()); }
-
-// a * b for two registers: b's halves spread first.
-CPLSLAM_KERNEL __m128d multiply(__m128d a, __m128d b) {
-  const __m128d sign = _mm_set_pd(0.0, -0.0);  // flips the low half
-  return multiply(a, _mm_unpacklo_pd(b, b), _mm_xor_pd(_mm_unpackhi_pd(b, b), sign));
-}
-// conj(a) * b = b * conj(a).
-CPLSLAM_KERNEL __m128d conj_multiply(__m128d a, __m128d b) {
-  const __m128d sign = _mm_set_pd(-0.0, 0.0);  // flips the high half
-  return multiply(b, _mm_unpacklo_pd(a, a), _mm_xor_pd(_mm_unpackhi_pd(a, a), sign));
-}
-}  // namespace sse2
-
-template <>
-CPLSLAM_KERNEL void scatter_add<long>(Complex* x, const long* rows, const Complex* l, long begin, long end, Complex y) {
-  const __m128d yr = sse2::real_pair(y), yi = sse2::imag_pair(y);
-  for (long q = begin; q < end; ++q) {
-    Complex* t = x + rows[q];
-    sse2::store(t, _mm_add_pd(sse2::load(t), sse2::multiply(sse2::load(l + q), yr, yi)));
-  }
-}
-
-template <>
-CPLSLAM_KERNEL Complex conj_dot<long>(const long* rows, const Complex* l, long begin, long end, const Complex* x) {
-  __m128d sum = _mm_setzero_pd();
-  for (long q = begin; q < end; ++q) sum = _mm_add_pd(sum, sse2::conj_multiply(sse2::load(l + q), sse2::load(x + rows[q])));
-  Complex out;
-  sse2::store(&out, sum);
-  return out;
-}
-
-template <>
-CPLSLAM_KERNEL Complex hermitian_column<long>(Complex* out, const long* rows, const Complex* l, long begin, long end, long c,
-                                      const Complex* y) {
-  const __m128d yr = sse2::real_pair(y[c]), yi = sse2::imag_pair(y[c]);
-  __m128d sum = _mm_setzero_pd();
-  for (long q = begin; q < end; ++q) {
-    const long r = rows[q];
-    const __m128d v = sse2::load(l + q);
-    sse2::store(out + r, _mm_add_pd(sse2::load(out + r), sse2::multiply(v, yr, yi)));
-    if (r != c) sum = _mm_add_pd(sum, sse2::conj_multiply(v, sse2::load(y + r)));
-  }
-  Complex result;
-  sse2::store(&result, sum);
-  return result;
-}
-
-template <>
-CPLSLAM_KERNEL void scatter_subtract<Complex, long>(Complex* x, const long* rows, const Complex* l, long begin, long end,
-                                            Complex y) {
-  const __m128d yr = sse2::real_pair(y), yi = sse2::imag_pair(y);
-  const long* row = rows + begin;
-  const long* const last = rows + end;
-  for (const Complex* lq = l + begin; row < last; ++row, ++lq) {
-    Complex* t = x + *row;
-    sse2::store(t, _mm_sub_pd(sse2::load(t), sse2::multiply(sse2::load(lq), yr, yi)));
-  }
-}
-
-template <int K>
-CPLSLAM_KERNEL void scatter_subtract_complex_rows(Complex* x, const long* i, const Complex* l, long begin, long end,
-                                          const Complex* y) {
-  __m128d yr[K], yi[K];
-  for (int c = 0; c < K; ++c) {
-    yr[c] = sse2::real_pair(y[c]);
-    yi[c] = sse2::imag_pair(y[c]);
-  }
-  for (long q = begin; q < end; ++q) {
-    // v * y[c] = y[c] * v: the product commutes exactly (same two terms).
-    const __m128d v = sse2::load(l + q), vs = sse2::swap(v);
-    Complex* xi = x + i[q] * K;
-    for (int c = 0; c < K; ++c)
-      sse2::store(xi + c, _mm_sub_pd(sse2::load(xi + c), _mm_add_pd(_mm_mul_pd(v, yr[c]), _mm_mul_pd(vs, yi[c]))));
-  }
-}
-
-template <int K>
-CPLSLAM_KERNEL void gather_subtract_complex_rows(Complex* y, const long* i, const Complex* l, long begin, long end,
-                                         const Complex* x) {
-  const __m128d sign = _mm_set_pd(-0.0, 0.0);  // flips the high half
-  __m128d sum[K];
-  for (int c = 0; c < K; ++c) sum[c] = sse2::load(y + c);
-  for (long q = begin; q < end; ++q) {
-    // conj(v) * x = x * conj(v): conj(v) = [vr, -vi] as [vr, vr], [vi, -vi].
-    const __m128d v = sse2::load(l + q);
-    const __m128d vr = _mm_unpacklo_pd(v, v);
-    const __m128d vi = _mm_xor_pd(_mm_unpackhi_pd(v, v), sign);
-    const Complex* xi = x + i[q] * K;
-    for (int c = 0; c < K; ++c) sum[c] = _mm_sub_pd(sum[c], sse2::multiply(sse2::load(xi + c), vr, vi));
-  }
-  for (int c = 0; c < K; ++c) sse2::store(y + c, sum[c]);
-}
-
-// The same for a real factor (Lambda's) on complex right-hand sides: v real,
-// so v * y[c] is one packed multiply.
-template <int K>
-CPLSLAM_KERNEL void scatter_subtract_real_rows(Complex* x, const long* i, const double* l, long begin, long end,
-                                       const Complex* y) {
-  __m128d yc[K];
-  for (int c = 0; c < K; ++c) yc[c] = sse2::load(y + c);
-  for (long q = begin; q < end; ++q) {
-    const __m128d v = _mm_set1_pd(l[q]);
-    Complex* xi = x + i[q] * K;
-    for (int c = 0; c < K; ++c) sse2::store(xi + c, _mm_sub_pd(sse2::load(xi + c), _mm_mul_pd(v, yc[c])));
-  }
-}
-
-template <int K>
-CPLSLAM_KERNEL void gather_subtract_real_rows(Complex* y, const long* i, const double* l, long begin, long end,
-                                      const Complex* x) {
-  __m128d sum[K];
-  for (int c = 0; c < K; ++c) sum[c] = sse2::load(y + c);
-  for (long q = begin; q < end; ++q) {
-    const __m128d v = _mm_set1_pd(l[q]);
-    const Complex* xi = x + i[q] * K;
-    for (int c = 0; c < K; ++c) sum[c] = _mm_sub_pd(sum[c], _mm_mul_pd(v, sse2::load(xi + c)));
-  }
-  for (int c = 0; c < K; ++c) sse2::store(y + c, sum[c]);
-}
-
-template <>
-CPLSLAM_KERNEL void scatter_subtract_rows<1, double, Complex, long>(Complex* x, const long* i, const double* l, long begin,
-                                                            long end, const Complex* y) {
-  scatter_subtract_real_rows<1>(x, i, l, begin, end, y);
-}
-template <>
-CPLSLAM_KERNEL void scatter_subtract_rows<2, double, Complex, long>(Complex* x, const long* i, const double* l, long begin,
-                                                            long end, const Complex* y) {
-  scatter_subtract_real_rows<2>(x, i, l, begin, end, y);
-}
-template <>
-CPLSLAM_KERNEL void gather_subtract_rows<1, double, Complex, long>(Complex* y, const long* i, const double* l, long begin,
-                                                           long end, const Complex* x) {
-  gather_subtract_real_rows<1>(y, i, l, begin, end, x);
-}
-template <>
-CPLSLAM_KERNEL void gather_subtract_rows<2, double, Complex, long>(Complex* y, const long* i, const double* l, long begin,
-                                                           long end, const Complex* x) {
-  gather_subtract_real_rows<2>(y, i, l, begin, end, x);
-}
-
-template <>
-CPLSLAM_KERNEL void scatter_subtract_rows<1, Complex, Complex, long>(Complex* x, const long* i, const Complex* l, long begin,
-                                                             long end, const Complex* y) {
-  scatter_subtract_complex_rows<1>(x, i, l, begin, end, y);
-}
-template <>
-CPLSLAM_KERNEL void scatter_subtract_rows<2, Complex, Complex, long>(Complex* x, const long* i, const Complex* l, long begin,
-                                                             long end, const Complex* y) {
-  scatter_subtract_complex_rows<2>(x, i, l, begin, end, y);
-}
-template <>
-CPLSLAM_KERNEL void gather_subtract_rows<1, Complex, Complex, long>(Complex* y, const long* i, const Complex* l, long begin,
-                                                            long end, const Complex* x) {
-  gather_subtract_complex_rows<1>(y, i, l, begin, end, x);
-}
-template <>
-CPLSLAM_KERNEL void gather_subtract_rows<2, Complex, Complex, long>(Complex* y, const long* i, const Complex* l, long begin,
-                                                            long end, const Complex* x) {
-  gather_subtract_complex_rows<2>(y, i, l, begin, end, x);
-}
-#endif
 
 }  // namespace kernels
 }  // namespace cplslam
