@@ -32,6 +32,15 @@ if(TARGET core_tests)
            COMMAND core_tests --gtest_filter=ComplexKernels.*:UpLookingCholesky.*:SparseCholesky.*:Solver.*:IncrementalSolver.*)
   set_tests_properties(core_kernels_baseline PROPERTIES ENVIRONMENT CPLSLAM_KERNELS=baseline LABELS unit)
 endif()
+# ... and both copies give the same numbers bit for bit (batch and streamed
+# solves of the demo's own data).
+if(TARGET cplslam-solve AND TARGET time_incremental)
+  add_test(NAME core_kernel_copies_agree
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/core/kernel_copies_agree.sh
+                   $<TARGET_FILE:cplslam-solve> $<TARGET_FILE:time_incremental>
+                   ${CMAKE_SOURCE_DIR}/replay/data/tree_demo.g2o)
+  set_tests_properties(core_kernel_copies_agree PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
 
 # Further modules add their own subfolders' CMake fragments.
 file(GLOB fragments CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/tests.cmake)
