@@ -33,7 +33,7 @@
 
 // The hot loops (the factorization, the triangular solves, M's products)
 // are compiled twice on x86-64: for the baseline (SSE2) and for AVX, chosen
-// at run time (cpu_has_avx). AVX's non-destructive three-operand forms save
+// at run time (use_avx_copies). AVX's non-destructive three-operand forms save
 // the register copies SSE2 needs around each multiply (measured: intel's
 // streamed factorizations -14 % instructions).
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -50,7 +50,7 @@ namespace kernels {
 // Whether to take the AVX copies: this CPU (and its OS) runs AVX, and the
 // environment does not say CPLSLAM_KERNELS=baseline (how the tests run the
 // baseline copies on such a CPU). Asked once per process.
-inline bool cpu_has_avx() {
+inline bool use_avx_copies() {
   static const bool has = [] {
     const char* forced = std::getenv("CPLSLAM_KERNELS");
     return __builtin_cpu_supports("avx") && !(forced != nullptr && std::strcmp(forced, "baseline") == 0);
@@ -58,7 +58,7 @@ inline bool cpu_has_avx() {
   return has;
 }
 #else
-inline bool cpu_has_avx() { return false; }
+inline bool use_avx_copies() { return false; }
 #endif
 
 using Complex = std::complex<double>;

@@ -111,21 +111,21 @@ CPLSLAM_TARGET_AVX void subtract_adjoint_product_rows_avx(const ComplexSparse& a
 
 void add_hermitian_product(const ComplexSparse& upper, const Eigen::MatrixXcd& y, Eigen::MatrixXcd& out) {
 #if CPLSLAM_HAS_AVX_PATH
-  if (kernels::cpu_has_avx()) return add_hermitian_product_avx(upper, y, out);
+  if (kernels::use_avx_copies()) return add_hermitian_product_avx(upper, y, out);
 #endif
   add_hermitian_product_kernel(upper, y, out);
 }
 template <int K>
 void add_product_rows(const ComplexSparse& a, const Eigen::MatrixXcd& y, Complex* out) {
 #if CPLSLAM_HAS_AVX_PATH
-  if (kernels::cpu_has_avx()) return add_product_rows_avx<K>(a, y, out);
+  if (kernels::use_avx_copies()) return add_product_rows_avx<K>(a, y, out);
 #endif
   add_product_rows_kernel<K>(a, y, out);
 }
 template <int K>
 void subtract_adjoint_product_rows(const ComplexSparse& a, const Complex* x, Eigen::MatrixXcd& out) {
 #if CPLSLAM_HAS_AVX_PATH
-  if (kernels::cpu_has_avx()) return subtract_adjoint_product_rows_avx<K>(a, x, out);
+  if (kernels::use_avx_copies()) return subtract_adjoint_product_rows_avx<K>(a, x, out);
 #endif
   subtract_adjoint_product_rows_kernel<K>(a, x, out);
 }

@@ -204,24 +204,22 @@ bool analysis_of(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& up
   return extended;
 }
 
-// The diagonal entries of Gamma~ (Lambda's, then Q's).
-std::vector<double> diagonal_entries(const ProblemMatrices& p) {
-  std::vector<double> d;
-  d.reserve(static_cast<std::size_t>(p.lambda_upper.cols() + p.q.cols()));
-  auto append = [&d](const auto& m) {
+// f(d) for each diagonal entry d of Gamma~ (Lambda's, then Q's).
+template <typename F>
+void for_each_diagonal_entry(const ProblemMatrices& p, F f) {
+  auto visit = [&f](const auto& m) {
     for (SpIndex c = 0; c < m.outerSize(); ++c)
       for (typename std::decay_t<decltype(m)>::InnerIterator it(m, c); it; ++it)
-        if (it.row() == c) d.push_back(std::real(it.value()));
+        if (it.row() == c) f(std::real(it.value()));
   };
-  append(p.lambda_upper);
-  append(p.q);
-  return d;
+  visit(p.lambda_upper);
+  visit(p.q);
 }
 
 // The largest diagonal entry of Gamma~, for tolerances.
 double diagonal_scale(const ProblemMatrices& p) {
-  const std::vector<double> d = diagonal_entries(p);
-  const double scale = d.empty() ? 0.0 : *std::max_element(d.begin(), d.end());
+  double scale = 0;
+  for_each_diagonal_entry(p, [&scale](double d) { scale = std::max(scale, d); });
   return scale > 0 ? scale : 1.0;
 }
 
@@ -268,7 +266,9 @@ Terms new_terms(const GraphPrefix& old, const MeasurementGraph& graph, const Pro
 }  // namespace
 
 double typical_diagonal(const ProblemMatrices& p) {
-  std::vector<double> d = diagonal_entries(p);
+  std::vector<double> d;
+  d.reserve(static_cast<std::size_t>(p.lambda_upper.cols() + p.q.cols()));
+  for_each_diagonal_entry(p, [&d](double v) { d.push_back(v); });
   if (d.empty()) return p.scale;
   const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
   std::nth_element(d.begin(), mid, d.end());

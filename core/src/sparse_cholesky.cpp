@@ -167,7 +167,7 @@ CPLSLAM_KERNEL void triangular_rows(Index n, const Index* p, const Index* nz, co
         kernels::gather_subtract_rows<K>(xj, i, l, p[j] + 1, p[j] + nz[j], x);
       } else {
         for (Index q = p[j] + 1; q < p[j] + nz[j]; ++q) {
-          const Scalar v = conjugate(l[q]);
+          const Scalar v = kernels::conj_of(l[q]);
           const X* xi = x + i[q] * kk;
           for (Index c = 0; c < kk; ++c) xj[c] -= v * xi[c];
         }
@@ -216,7 +216,7 @@ CPLSLAM_TARGET_AVX void triangular_rows_avx(const Simplicial& f, X* x, Index k) 
 template <bool Adjoint, typename Simplicial, typename X, typename Index>
 void triangular_rows(const Simplicial& f, X* x, Index k) {
 #if CPLSLAM_HAS_AVX_PATH
-  if (kernels::cpu_has_avx()) return triangular_rows_avx<Adjoint>(f, x, k);
+  if (kernels::use_avx_copies()) return triangular_rows_avx<Adjoint>(f, x, k);
 #endif
   triangular_rows_baseline<Adjoint>(f, x, k);
 }
@@ -386,7 +386,7 @@ void permute_symmetric(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SuiteS
       const UpperEntry e = upper_entry(pinv[inner[p]], pc);
       const Index k = next[static_cast<std::size_t>(e.col)]++;
       out_inner[k] = e.row;
-      out_value[k] = e.conjugate ? conjugate(value[p]) : value[p];
+      out_value[k] = e.conjugate ? kernels::conj_of(value[p]) : value[p];
     }
   }
   for (Index c = 0; c < size; ++c) sort_column_rows(out_outer[c], out_outer[c + 1], out_inner, out_value);

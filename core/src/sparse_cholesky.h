@@ -147,8 +147,6 @@ struct UpperEntry {
 inline UpperEntry upper_entry(SuiteSparse_long pr, SuiteSparse_long pc) {
   return pr <= pc ? UpperEntry{pr, pc, false} : UpperEntry{pc, pr, true};
 }
-inline double conjugate(double v) { return v; }
-inline std::complex<double> conjugate(std::complex<double> v) { return std::conj(v); }
 
 // The upper triangle of a symmetric / Hermitian matrix with its variables
 // moved: *out (size x size, size >= A's) holds at (pinv[r], pinv[c]) the entry

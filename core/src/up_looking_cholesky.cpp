@@ -120,7 +120,7 @@ bool UpLookingCholesky<Scalar>::factorize(const SparseMatrix& upper, const Eigen
       throw std::logic_error("UpLookingCholesky: an entry below the diagonal in column " + std::to_string(k));
   const Rows<Scalar> rows{n_, a_outer, a_inner, a_value, shift, p, li, row_start, columns, offsets, lx, x, inverse_diagonal};
 #if CPLSLAM_HAS_AVX_PATH
-  minor_ = kernels::cpu_has_avx() ? factor_rows_avx(rows) : factor_rows_baseline(rows);
+  minor_ = kernels::use_avx_copies() ? factor_rows_avx(rows) : factor_rows_baseline(rows);
 #else
   minor_ = factor_rows_baseline(rows);
 #endif

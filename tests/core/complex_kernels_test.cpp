@@ -105,11 +105,11 @@ TEST(ComplexKernels, EqualThePlainLoopsBitwise) {
 TEST(ComplexKernels, BaselineWhenTheEnvironmentAsksForIt) {
   const char* forced = std::getenv("CPLSLAM_KERNELS");
   if (forced != nullptr && std::strcmp(forced, "baseline") == 0) {
-    EXPECT_FALSE(kernels::cpu_has_avx());
+    EXPECT_FALSE(kernels::use_avx_copies());
   } else if (!CPLSLAM_HAS_AVX_PATH) {
-    EXPECT_FALSE(kernels::cpu_has_avx());
+    EXPECT_FALSE(kernels::use_avx_copies());
   } else {
-    GTEST_SKIP() << "AVX copies " << (kernels::cpu_has_avx() ? "in use" : "not supported here");
+    GTEST_SKIP() << "AVX copies " << (kernels::use_avx_copies() ? "in use" : "not supported here");
   }
 }
 
