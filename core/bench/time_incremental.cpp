@@ -71,6 +71,7 @@ int main(int argc, char** argv) {
     if (const char* g = std::getenv("CPLSLAM_SHIFTED_PRECON")) options.shifted_preconditioner = std::atoi(g) != 0;
     if (const char* g = std::getenv("CPLSLAM_UPDATE_RATIO")) options.preconditioner_update_ratio = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_ETA_REL")) options.eta_rel = std::atof(g);
+    if (const char* g = std::getenv("CPLSLAM_STREAM_ETA_REL")) options.streaming_eta_rel = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_STREAM_POLISH_TOL")) options.streaming_polish_grad_tol_rel = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_STREAM_KAPPA")) options.streaming_tcg_kappa = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_STREAM_MIN_TCG")) options.streaming_min_tcg_iterations = std::atoi(g);

@@ -203,12 +203,13 @@ const Solution& IncrementalSolver::solve() {
   SolverOptions streaming = options_;
   streaming.polish_grad_tol_rel = std::max(options_.polish_grad_tol_rel, options_.streaming_polish_grad_tol_rel);
   if (solution_ && solution_->certificate.certified) {
+    streaming.eta_rel = std::max(options_.eta_rel, options_.streaming_eta_rel);
     streaming.grad_tol_rel = std::max(options_.grad_tol_rel, options_.streaming_grad_tol_rel);
     streaming.tcg_kappa = options_.streaming_tcg_kappa;
     streaming.min_tcg_iterations = std::max(options_.min_tcg_iterations, options_.streaming_min_tcg_iterations);
   }
   const Solution& sol = solve_warm(streaming);
-  refined_ = streaming.grad_tol_rel <= options_.grad_tol_rel &&
+  refined_ = streaming.grad_tol_rel <= options_.grad_tol_rel && streaming.eta_rel <= options_.eta_rel &&
              (!sol.stats.polished || streaming.polish_grad_tol_rel <= options_.polish_grad_tol_rel);
   return sol;
 }

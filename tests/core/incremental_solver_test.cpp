@@ -326,6 +326,42 @@ TEST(IncrementalSolver, RefineNeedsASolveAndSkipsUnsolvedMeasurements) {
   EXPECT_EQ(inc.solution().poses.size(), s.graph.num_poses());
 }
 
+// eta relative to the multipliers' mean, tr(Lambda) / n.
+double relative_eta(const Solution& s) {
+  return s.certificate.eta * static_cast<double>(s.poses.size()) / s.certificate.relaxed_objective;
+}
+
+TEST(IncrementalSolver, StreamedMapsProveTheStreamingBoundAndRefineProvesTheBatchOne) {
+  const auto s = testing::square_loops(6, 2, 0.05, 0.02, false);
+  const auto& all = s.graph.pose_measurements();
+  SolverOptions options;
+  ASSERT_GT(options.streaming_eta_rel, options.eta_rel);
+  ASSERT_LE(2 * options.streaming_eta_rel, options.max_relative_gap);
+  IncrementalSolver inc(options);
+  for (std::size_t e = 0; e + 1 < all.size(); ++e) inc.add(all[e]);
+  EXPECT_NEAR(relative_eta(inc.solve()), options.eta_rel, 1e-9);  // nothing certified before
+  inc.add(all.back());                                             // closes the last loop
+  const Solution& streamed = inc.solve();
+  ASSERT_FALSE(streamed.stats.trivial_extension);
+  ASSERT_TRUE(streamed.certificate.certified);
+  EXPECT_NEAR(relative_eta(streamed), options.streaming_eta_rel, 1e-9);
+  // The bound it proves gives up n eta = streaming_eta_rel tr(Lambda), within the gap.
+  EXPECT_GE(streamed.certificate.relative_gap, 0.99 * options.streaming_eta_rel);
+  EXPECT_LE(streamed.certificate.relative_gap, options.max_relative_gap);
+  EXPECT_FALSE(inc.is_refined());
+  const Solution& refined = inc.refine();
+  ASSERT_TRUE(refined.certificate.certified);
+  EXPECT_NEAR(relative_eta(refined), options.eta_rel, 1e-9);
+  EXPECT_LT(refined.certificate.relative_gap, 2 * options.eta_rel);
+  // A streaming eta below eta_rel is raised to it.
+  options.streaming_eta_rel = 0;
+  IncrementalSolver same(options);
+  for (std::size_t e = 0; e + 1 < all.size(); ++e) same.add(all[e]);
+  same.solve();
+  same.add(all.back());
+  EXPECT_NEAR(relative_eta(same.solve()), options.eta_rel, 1e-9);
+}
+
 TEST(IncrementalSolver, AnUncertifiedMapExtendsByLeavesStaysUncertifiedAndIsRefinedLater) {
   // A gap no certificate meets stands in for a relaxation that is not tight.
   SolverOptions unprovable;

@@ -26,6 +26,16 @@ struct SolverOptions {
   double eta_rel = 1e-6;
   // Certified only when (F(rounded) - lower bound) / F(rounded) <= this.
   double max_relative_gap = 1e-5;
+  // IncrementalSolver::solve() proves S + eta I > 0 with this larger eta_rel
+  // after a certified map: the bound it proves is still within
+  // max_relative_gap (half of it, the other half left for rounding), and
+  // S + eta I > 0 needs F(Y) - F* <= eta n (staircase.cpp), so the loosely
+  // converged warm starts fail their first certificate less often (measured,
+  // with streaming_min_tcg_iterations 1 instead of 2: failed first
+  // certificates on city10000 149 -> 3, on M3500 13 -> 0, intel 1 -> 0;
+  // streamed instructions intel -1.8%, M3500 -2.1%; city10000 in process
+  // p99 58.4 -> 54.8 ms, max 129 -> 72 ms). refine() proves eta_rel's bound.
+  double streaming_eta_rel = 5e-6;
   // Trust region stops at ||grad F(Y)|| <= grad_tol_rel * F / sqrt(n), i.e. a
   // relative accuracy of the multipliers (each ~ F / n); floored at round-off.
   // Loose on purpose: the certificate decides, and if S + eta I is not proved
@@ -68,11 +78,13 @@ struct SolverOptions {
   // it (and its streaming value after a certified map). Warm-started next to
   // a certified optimum, one preconditioned step often meets the loose
   // streaming gradient tolerance but leaves multipliers too inexact for
-  // S + eta I > 0: on intel, 13 of the 72 one-step solves failed their first
-  // certificate (a factorization and a refining RTR iteration wasted); with
-  // at least two steps 1 of 788 solves did (streamed instructions +0.2%).
+  // S + eta I > 0 at eta_rel 1e-6: on intel, 13 of the 72 one-step solves
+  // failed their first certificate (a factorization and a refining RTR
+  // iteration wasted); with at least two steps 1 of 788 did. At
+  // streaming_eta_rel 5e-6 one step suffices (none fails, intel's inner
+  // iterations -3.8%).
   int min_tcg_iterations = 1;
-  int streaming_min_tcg_iterations = 2;
+  int streaming_min_tcg_iterations = 1;
   double streaming_polish_grad_tol_rel = 1e-4;
   // IncrementalSolver: keep the previous solve's fill-reducing elimination
   // order, with the nodes added since eliminated last (the old part of the
