@@ -237,16 +237,16 @@ void lay_out(const MeasurementGraph& graph, NodeOrder order, ProblemMatrices* p)
   p->augmented_pinv = inverse_permutation(p->orderings.augmented);
 }
 
-// Moves what lay_out() set in `layout` into `p` (the same fields: keep both
-// lists in step), leaving p's matrices and symbolic analyses as they are.
-void take_layout(ProblemMatrices* layout, ProblemMatrices* p) {
-  static_cast<GraphPrefix&>(*p) = *layout;
-  p->num_beta = layout->num_beta;
-  p->node_order.swap(layout->node_order);
-  p->orderings.beta.swap(layout->orderings.beta);
-  p->orderings.augmented.swap(layout->orderings.augmented);
-  p->beta_pinv.swap(layout->beta_pinv);
-  p->augmented_pinv.swap(layout->augmented_pinv);
+// Exchanges what lay_out() sets (the same fields: keep both lists in step)
+// between a and b, leaving their matrices and symbolic analyses as they are.
+void swap_layout(ProblemMatrices& a, ProblemMatrices& b) noexcept {
+  std::swap(static_cast<GraphPrefix&>(a), static_cast<GraphPrefix&>(b));
+  std::swap(a.num_beta, b.num_beta);
+  a.node_order.swap(b.node_order);
+  a.orderings.beta.swap(b.orderings.beta);
+  a.orderings.augmented.swap(b.orderings.augmented);
+  a.beta_pinv.swap(b.beta_pinv);
+  a.augmented_pinv.swap(b.augmented_pinv);
 }
 
 // The terms of what `graph` has beyond its prefix `old` (new poses'
@@ -368,7 +368,7 @@ bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& 
   add_in_place(&p->augmented_upper, big_n + sn, big_n + sn, augmented_terms);
   add_in_place(&p->q, sn, sn, q_terms);
   p->theta.swap(theta);
-  take_layout(&layout, p);
+  swap_layout(layout, *p);  // (layout is dropped)
   // The old columns kept their pattern: only the new rows of L are traced.
   extend_symbolic(p->lambda_upper, &p->lambda_symbolic);
   extend_symbolic(p->augmented_upper, &p->augmented_symbolic);
@@ -422,13 +422,7 @@ ProblemMatrices reordered_problem_matrices(const ProblemMatrices& old, const Nod
 }
 
 void ProblemMatrices::swap(ProblemMatrices& other) noexcept {
-  std::swap(static_cast<GraphPrefix&>(*this), static_cast<GraphPrefix&>(other));
-  std::swap(num_beta, other.num_beta);
-  node_order.swap(other.node_order);
-  orderings.beta.swap(other.orderings.beta);
-  orderings.augmented.swap(other.orderings.augmented);
-  beta_pinv.swap(other.beta_pinv);
-  augmented_pinv.swap(other.augmented_pinv);
+  swap_layout(*this, other);
   lambda_upper.swap(other.lambda_upper);
   theta.swap(other.theta);
   q.swap(other.q);
