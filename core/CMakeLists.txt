@@ -21,6 +21,7 @@ add_library(cplslam_core
   src/rounding.cpp
   src/staircase.cpp
   src/objective.cpp
+  src/solver_options.cpp
   src/solver.cpp
   src/incremental_solver.cpp
 )

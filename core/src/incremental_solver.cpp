@@ -67,7 +67,9 @@ struct IncrementalSolver::WarmStart {
 };
 
 IncrementalSolver::IncrementalSolver(SolverOptions options)
-    : options_(options), warm_(std::make_unique<WarmStart>()) {}
+    : options_(options), warm_(std::make_unique<WarmStart>()) {
+  check_options(options_);
+}
 
 IncrementalSolver::~IncrementalSolver() = default;
 

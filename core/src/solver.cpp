@@ -30,6 +30,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 Solution solve(const MeasurementGraph& graph, const SolverOptions& options) {
+  check_options(options);
   return solve_from(graph, options, SolveHints{}, nullptr);
 }
 

@@ -362,10 +362,18 @@ TEST(IncrementalSolver, StreamedMapsProveTheStreamingBoundAndRefineProvesTheBatc
   EXPECT_NEAR(relative_eta(same.solve()), options.eta_rel, 1e-9);
 }
 
+// Options under which no map is certified: a relative gap of 1e-300 is
+// below what any bound proves (eta is at least 1e-15 of Gamma~'s scale).
+SolverOptions unprovable_options() {
+  SolverOptions o;
+  o.eta_rel = o.streaming_eta_rel = 0;
+  o.max_relative_gap = 1e-300;
+  return o;
+}
+
 TEST(IncrementalSolver, AnUncertifiedMapExtendsByLeavesStaysUncertifiedAndIsRefinedLater) {
   // A gap no certificate meets stands in for a relaxation that is not tight.
-  SolverOptions unprovable;
-  unprovable.max_relative_gap = -1;
+  const SolverOptions unprovable = unprovable_options();
   IncrementalSolver inc(unprovable);
   const auto s = testing::square_loops(8, 2, 0.05, 0.02, false);
   const auto& all = s.graph.pose_measurements();
@@ -396,8 +404,7 @@ TEST(IncrementalSolver, StreamedMapsArePolishedLooselyAndRefineRePolishesThem) {
   // With no gap provable, every solve polishes the rounded map on (QP):
   // streamed maps to streaming_polish_grad_tol_rel (from the previous map's
   // rotations), so they are not refined until refine() polishes again.
-  SolverOptions unprovable;
-  unprovable.max_relative_gap = -1;
+  const SolverOptions unprovable = unprovable_options();
   const auto s = testing::square_loops(8, 2, 0.05, 0.02, false);
   const Solution batch = solve(s.graph, unprovable);
   ASSERT_TRUE(batch.stats.polished);

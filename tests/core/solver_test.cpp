@@ -9,6 +9,7 @@
 
 #include "certificate.h"
 #include "cplslam/errors.h"
+#include "cplslam/incremental_solver.h"
 #include "cplslam/solver.h"
 #include "data_matrix.h"
 #include "oblique_manifold.h"
@@ -312,6 +313,48 @@ TEST(Solver, DisconnectedGraphIsATypedErrorNamingComponentSizes) {
     EXPECT_NE(std::string(e.what()).find("3, 2"), std::string::npos) << e.what();
   }
   EXPECT_THROW(solve(MeasurementGraph{}), EmptyGraphError);
+}
+
+// The message of the InvalidOptionsError `options` gets ("" if none).
+std::string options_error(const SolverOptions& options) {
+  try {
+    check_options(options);
+  } catch (const InvalidOptionsError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SolverOptions, OutOfRangeFieldsAreATypedErrorNamingFieldValueAndRange) {
+  EXPECT_EQ(options_error(SolverOptions{}), "");
+  SolverOptions o;
+  o.eta_rel = 2e-5;  // above max_relative_gap: no map could be certified
+  EXPECT_EQ(options_error(o).rfind("SolverOptions::eta_rel = 2e-05: must be >= 0 and below max_relative_gap = 1e-05", 0), 0u)
+      << options_error(o);
+  o = SolverOptions{};
+  o.streaming_eta_rel = 1e-5;  // equal is not below
+  EXPECT_NE(options_error(o).find("streaming_eta_rel = 1e-05"), std::string::npos) << options_error(o);
+  o = SolverOptions{};
+  o.grad_tol_rel = std::nan("");
+  EXPECT_EQ(options_error(o), "SolverOptions::grad_tol_rel = nan: must be positive and finite");
+  o = SolverOptions{};
+  o.streaming_tcg_kappa = 0;
+  EXPECT_EQ(options_error(o), "SolverOptions::streaming_tcg_kappa = 0: must be positive and finite");
+  o = SolverOptions{};
+  o.r0 = 0;
+  EXPECT_EQ(options_error(o), "SolverOptions::r0 = 0: must be finite and at least 1");
+  o = SolverOptions{};
+  o.reorder_fill_growth = -0.1;
+  EXPECT_EQ(options_error(o), "SolverOptions::reorder_fill_growth = -0.1: must be finite and at least 0");
+  o = SolverOptions{};
+  o.max_relative_gap = 0;
+  EXPECT_EQ(options_error(o), "SolverOptions::max_relative_gap = 0: must be in (0, 1)");
+  // Both entry points refuse them before any work.
+  const auto s = square_loops(4, 1, 0.05, 0.02, false);
+  o = SolverOptions{};
+  o.max_tcg_iterations = 0;
+  EXPECT_THROW(solve(s.graph, o), InvalidOptionsError);
+  EXPECT_THROW(IncrementalSolver{o}, InvalidOptionsError);
 }
 
 TEST(Solver, RotationBlockPreconditionerGivesTheSameAnswer) {

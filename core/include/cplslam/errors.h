@@ -50,6 +50,14 @@ class DisconnectedGraphError : public InputError {
   std::vector<std::size_t> sizes_;
 };
 
+// SolverOptions that cannot give a meaningful solve (a tolerance that is not
+// positive, an eta that leaves no room for a certified gap, ...). what() names
+// the field, its value and the allowed range.
+class InvalidOptionsError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 // The graph is connected but its translation block is singular in double
 // precision: its measurements' weights are too far apart (the largest and
 // the median diagonal entry of Gamma~ are in the message).

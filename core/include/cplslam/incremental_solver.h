@@ -17,6 +17,7 @@ namespace cplslam {
 
 class IncrementalSolver {
  public:
+  // Throws InvalidOptionsError on options check_options() rejects.
   explicit IncrementalSolver(SolverOptions options = {});
   ~IncrementalSolver();
   IncrementalSolver(const IncrementalSolver&) = delete;

@@ -171,8 +171,13 @@ struct Solution {
   SolveStatistics stats;
 };
 
+// Throws InvalidOptionsError naming the first field out of its range (see
+// solver_options.cpp). solve() and IncrementalSolver's constructor call it.
+void check_options(const SolverOptions& options);
+
 // Solves the graph to global optimality and certifies the result.
-// Throws EmptyGraphError / DisconnectedGraphError on an unsolvable graph.
+// Throws EmptyGraphError / DisconnectedGraphError on an unsolvable graph,
+// InvalidOptionsError on options check_options() rejects.
 Solution solve(const MeasurementGraph& graph, const SolverOptions& options = {});
 
 // The paper's objective F (MLE) evaluated by a direct sum over measurements,
