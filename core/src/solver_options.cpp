@@ -20,9 +20,9 @@ void require_positive(const char* field, double value) {
   if (!(value > 0) || !std::isfinite(value)) reject(field, value, "must be positive and finite");
 }
 
-void require_at_least(const char* field, double value, double least) {
-  if (!(value >= least) || !std::isfinite(value))
-    reject(field, value, "must be finite and at least " + std::to_string(static_cast<long long>(least)));
+void require_at_least(const char* field, double value, int least) {
+  if (!std::isfinite(value)) reject(field, value, "must be finite");
+  if (!(value >= least)) reject(field, value, "must be at least " + std::to_string(least));
 }
 
 // The bound S + eta I > 0 proves is n eta = eta_rel tr(Lambda) below F, so a

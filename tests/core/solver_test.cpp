@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <Eigen/Eigenvalues>
@@ -342,10 +343,12 @@ TEST(SolverOptions, OutOfRangeFieldsAreATypedErrorNamingFieldValueAndRange) {
   EXPECT_EQ(options_error(o), "SolverOptions::streaming_tcg_kappa = 0: must be positive and finite");
   o = SolverOptions{};
   o.r0 = 0;
-  EXPECT_EQ(options_error(o), "SolverOptions::r0 = 0: must be finite and at least 1");
+  EXPECT_EQ(options_error(o), "SolverOptions::r0 = 0: must be at least 1");
   o = SolverOptions{};
   o.reorder_fill_growth = -0.1;
-  EXPECT_EQ(options_error(o), "SolverOptions::reorder_fill_growth = -0.1: must be finite and at least 0");
+  EXPECT_EQ(options_error(o), "SolverOptions::reorder_fill_growth = -0.1: must be at least 0");
+  o.reorder_fill_growth = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(options_error(o), "SolverOptions::reorder_fill_growth = inf: must be finite");
   o = SolverOptions{};
   o.max_relative_gap = 0;
   EXPECT_EQ(options_error(o), "SolverOptions::max_relative_gap = 0: must be in (0, 1)");
