@@ -200,11 +200,8 @@ CPLSLAM_KERNEL void triangular_rows_of(const Simplicial& f, X* x, Index k) {
   else triangular_rows<Adjoint, 0>(f.n, f.p, f.nz, f.i, f.x, x, k);
 }
 
-template <bool Adjoint, typename Simplicial, typename X, typename Index>
-void triangular_rows_baseline(const Simplicial& f, X* x, Index k) {
-  triangular_rows_of<Adjoint>(f, x, k);
-}
-
+// The same loops compiled for AVX (complex_kernels.h); triangular_rows_of
+// itself is the baseline copy.
 #if CPLSLAM_HAS_AVX_PATH
 template <bool Adjoint, typename Simplicial, typename X, typename Index>
 CPLSLAM_TARGET_AVX void triangular_rows_avx(const Simplicial& f, X* x, Index k) {
@@ -218,7 +215,7 @@ void triangular_rows(const Simplicial& f, X* x, Index k) {
 #if CPLSLAM_HAS_AVX_PATH
   if (kernels::use_avx_copies()) return triangular_rows_avx<Adjoint>(f, x, k);
 #endif
-  triangular_rows_baseline<Adjoint>(f, x, k);
+  triangular_rows_of<Adjoint>(f, x, k);
 }
 
 }  // namespace

@@ -62,11 +62,8 @@ CPLSLAM_KERNEL long factor_rows(const Rows<Scalar>& f) {
   return f.n;
 }
 
-template <typename Scalar>
-long factor_rows_baseline(const Rows<Scalar>& f) {
-  return factor_rows(f);
-}
-
+// The same loop compiled for AVX (complex_kernels.h); factor_rows itself is
+// the baseline copy.
 #if CPLSLAM_HAS_AVX_PATH
 template <typename Scalar>
 CPLSLAM_TARGET_AVX long factor_rows_avx(const Rows<Scalar>& f) {
@@ -120,9 +117,9 @@ bool UpLookingCholesky<Scalar>::factorize(const SparseMatrix& upper, const Eigen
       throw std::logic_error("UpLookingCholesky: an entry below the diagonal in column " + std::to_string(k));
   const Rows<Scalar> rows{n_, a_outer, a_inner, a_value, shift, p, li, row_start, columns, offsets, lx, x, inverse_diagonal};
 #if CPLSLAM_HAS_AVX_PATH
-  minor_ = kernels::use_avx_copies() ? factor_rows_avx(rows) : factor_rows_baseline(rows);
+  minor_ = kernels::use_avx_copies() ? factor_rows_avx(rows) : factor_rows(rows);
 #else
-  minor_ = factor_rows_baseline(rows);
+  minor_ = factor_rows(rows);
 #endif
   return minor_ == n_;
 }
