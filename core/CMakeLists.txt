@@ -5,6 +5,8 @@ add_library(cplslam_core
   src/measurement.cpp
   src/measurement_graph.cpp
   src/graph_reader.cpp
+  src/subtree_partition.cpp
+  src/second_thread.cpp
   src/cholesky_symbolic.cpp
   src/up_looking_cholesky.cpp
   src/sparse_cholesky.cpp

@@ -78,6 +78,11 @@ void extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& u
     symbolic->flops += static_cast<double>(c) * static_cast<double>(c);
     symbolic->nonzeros += static_cast<double>(c);
   }
+  SubtreePartition& split = symbolic->partition;
+  if (symbolic->flops < CholeskySymbolic::kPartitionFlops)
+    split = SubtreePartition{};
+  else if (split.empty() || 16 * (n - split.covered) > n)
+    split = partition_subtrees(parent, count);
 }
 
 template void extend_symbolic(const Eigen::SparseMatrix<double, Eigen::ColMajor, long>&, CholeskySymbolic*);

@@ -11,6 +11,8 @@
 #include <complex>
 #include <vector>
 
+#include "subtree_partition.h"
+
 namespace cplslam {
 
 struct CholeskySymbolic {
@@ -27,6 +29,11 @@ struct CholeskySymbolic {
   std::vector<int> row_columns, row_offsets;
   double flops = 0;                 // sum of column_counts^2, as CHOLMOD's analysis reports it
   double nonzeros = 0;              // sum of column_counts
+  // The rows split for a second thread (subtree_partition.h), from
+  // kPartitionFlops on; an extension leaves the new rows to `rest` (after
+  // partition.covered) until they are 1/16 of all, then splits anew.
+  SubtreePartition partition;
+  static constexpr double kPartitionFlops = 1e5;
   std::size_t size() const { return parent.size(); }
 };
 

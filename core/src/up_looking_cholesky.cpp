@@ -1,10 +1,12 @@
 #include "up_looking_cholesky.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include "complex_kernels.h"
+#include "second_thread.h"
 
 namespace cplslam {
 namespace {
@@ -25,10 +27,15 @@ struct Rows {
   const int *row_start, *columns, *offsets;
   Scalar *lx, *x;
   double* inverse_diagonal;
+  // The rows to factor, in increasing order: list[first .. last - 1], or
+  // first .. last - 1 themselves without a list.
+  const int* list;
+  long first, last;
 };
 
 // The rows of L, one by one (see the header); returns the first row whose
-// pivot is not positive, or n.
+// pivot is not positive, or n. Each row needs the rows of its row pattern
+// (its descendants in the elimination tree) done first.
 template <typename Scalar>
 CPLSLAM_KERNEL long factor_rows(const Rows<Scalar>& f) {
   const long* p = f.p;
@@ -36,7 +43,8 @@ CPLSLAM_KERNEL long factor_rows(const Rows<Scalar>& f) {
   Scalar* lx = f.lx;
   Scalar* x = f.x;
   double* inverse_diagonal = f.inverse_diagonal;
-  for (long k = 0; k < f.n; ++k) {
+  for (long at_row = f.first; at_row < f.last; ++at_row) {
+    const long k = f.list != nullptr ? f.list[at_row] : at_row;
     // Row k of A's upper part (rows <= k of column k) into x; every row it
     // touches is in row k's pattern, so the loop below clears them all.
     for (long q = f.a_outer[k]; q < f.a_outer[k + 1]; ++q) x[f.a_inner[q]] = f.a_value[q];
@@ -70,6 +78,15 @@ CPLSLAM_TARGET_AVX long factor_rows_avx(const Rows<Scalar>& f) {
   return factor_rows(f);
 }
 #endif
+
+template <typename Scalar>
+long factor(const Rows<Scalar>& f) {
+#if CPLSLAM_HAS_AVX_PATH
+  return kernels::use_avx_copies() ? factor_rows_avx(f) : factor_rows(f);
+#else
+  return factor_rows(f);
+#endif
+}
 
 }  // namespace
 
@@ -115,12 +132,35 @@ bool UpLookingCholesky<Scalar>::factorize(const SparseMatrix& upper, const Eigen
   for (Index k = 0; k < n_; ++k)  // rows sorted: the last one is the largest
     if (a_outer[k + 1] > a_outer[k] && a_inner[a_outer[k + 1] - 1] > k)
       throw std::logic_error("UpLookingCholesky: an entry below the diagonal in column " + std::to_string(k));
-  const Rows<Scalar> rows{n_, a_outer, a_inner, a_value, shift, p, li, row_start, columns, offsets, lx, x, inverse_diagonal};
-#if CPLSLAM_HAS_AVX_PATH
-  minor_ = kernels::use_avx_copies() ? factor_rows_avx(rows) : factor_rows(rows);
-#else
-  minor_ = factor_rows(rows);
-#endif
+  const Rows<Scalar> all{n_, a_outer, a_inner, a_value, shift, p, li, row_start, columns, offsets, lx, x,
+                         inverse_diagonal, nullptr, 0, n_};
+  const SubtreePartition& split = symbolic_.partition;
+  if (split.empty() || !second_thread_enabled()) {
+    minor_ = factor(all);
+    return minor_ == n_;
+  }
+  // The two sets of subtrees at once (each with its own dense row), then
+  // their ancestors in order, as far as the first failed pivot.
+  if (second_work_.size() != work_.size()) second_work_.assign(work_.size(), Scalar(0));
+  Rows<Scalar> set0 = all, set1 = all, rest = all;
+  set0.list = split.rows[0].data();
+  set0.last = static_cast<long>(split.rows[0].size());
+  set1.list = split.rows[1].data();
+  set1.last = static_cast<long>(split.rows[1].size());
+  set1.x = second_work_.data();
+  long failed[2] = {n_, n_};
+  run_beside([&] { failed[1] = factor(set1); }, [&] { failed[0] = factor(set0); });
+  const long first_failed = std::min(failed[0], failed[1]);
+  rest.list = split.rest.data();
+  rest.last = std::lower_bound(split.rest.begin(), split.rest.end(), first_failed) - split.rest.begin();
+  minor_ = factor(rest);
+  if (minor_ == n_) {
+    Rows<Scalar> tail = all;  // rows added since the split
+    tail.first = std::min(split.covered, first_failed);
+    tail.last = std::min(n_, first_failed);
+    minor_ = factor(tail);
+  }
+  if (minor_ == n_) minor_ = first_failed;
   return minor_ == n_;
 }
 

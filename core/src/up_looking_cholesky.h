@@ -55,6 +55,7 @@ class UpLookingCholesky {
   Eigen::Matrix<Index, Eigen::Dynamic, 1> i_;
   Eigen::Matrix<Scalar, Eigen::Dynamic, 1> x_;
   std::vector<Scalar> work_;  // dense row k, zero between factorizations
+  std::vector<Scalar> second_work_;  // the same for the second thread's rows (SubtreePartition)
   std::vector<double> inverse_diagonal_;  // 1 / L(j, j) of the columns factored so far
 };
 

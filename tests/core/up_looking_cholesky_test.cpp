@@ -1,18 +1,23 @@
 // UpLookingCholesky factors as CHOLMOD does (same L, to round-off), real and
 // complex; reports the first non-positive pivot as minor(); factors again
 // correctly after a failure; and refuses a matrix it was not laid out for.
+// Split over two threads (SubtreePartition), the factor and minor() are
+// those of one thread, bit for bit.
 #include "up_looking_cholesky.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <complex>
+#include <cstring>
+#include <random>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
 #include "cholesky_symbolic.h"
 #include "random_sparse.h"
+#include "second_thread.h"
 #include "sparse_cholesky.h"
 
 namespace cplslam {
@@ -179,6 +184,108 @@ TEST(UpLookingCholesky, RefusesAMatrixItWasNotLaidOutFor) {
   no_rows.parent = s.parent;
   no_rows.column_counts = s.column_counts;
   EXPECT_THROW(UpLookingCholesky<Complex>{no_rows}, std::logic_error);
+}
+
+}  // namespace
+}  // namespace cplslam
+
+namespace cplslam {
+namespace {
+
+// Two dense-ish blocks of `block` rows joined by a separator of `top` rows
+// that sees both: an elimination tree of two equal subtrees under a chain.
+template <typename Scalar>
+Sparse<Scalar> two_blocks_upper(int block, int top, unsigned seed) {
+  const int n = 2 * block + top;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::uniform_int_distribution<int> pick(0, 99);
+  Dense<Scalar> a = Dense<Scalar>::Zero(n, n);
+  const auto entry = [&] {
+    if constexpr (std::is_same_v<Scalar, double>) return u(rng);
+    else return Scalar(u(rng), u(rng));
+  };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < j; ++i) {
+      const bool same_block = j < 2 * block && i / block == j / block;
+      if ((same_block && pick(rng) < 15) || (j >= 2 * block && pick(rng) < 10)) a(i, j) = entry();
+    }
+  for (int i = 0; i < n; ++i) a(i, i) = 200.0;
+  Sparse<Scalar> upper = Sparse<Scalar>(a.sparseView()).template triangularView<Eigen::Upper>();
+  upper.makeCompressed();
+  return upper;
+}
+
+// The factor's values and minor() with and without the second thread.
+template <typename Scalar>
+void expect_threads_agree(const Sparse<Scalar>& upper, const CholeskySymbolic& s, long expected_minor) {
+  UpLookingCholesky<Scalar> one(s), two(s);
+  set_second_thread(false);
+  const bool one_ok = one.factorize(upper);
+  set_second_thread(true);
+  const bool two_ok = two.factorize(upper);
+  EXPECT_EQ(one_ok, expected_minor == one.size());
+  EXPECT_EQ(two_ok, one_ok);
+  EXPECT_EQ(one.minor(), expected_minor);
+  EXPECT_EQ(two.minor(), expected_minor);
+  if (!one_ok) return;
+  const long nnz = one.column_starts()[one.size()];
+  EXPECT_EQ(std::memcmp(one.values(), two.values(), sizeof(Scalar) * static_cast<std::size_t>(nnz)), 0);
+  EXPECT_EQ(std::memcmp(one.row_indices(), two.row_indices(), sizeof(long) * static_cast<std::size_t>(nnz)), 0);
+}
+
+template <typename Scalar>
+void expect_split_factor_is_the_factor() {
+  Sparse<Scalar> upper = two_blocks_upper<Scalar>(70, 8, 4);
+  CholeskySymbolic s;
+  extend_symbolic(upper, &s);
+  ASSERT_FALSE(s.partition.empty()) << s.flops << " flops";
+  ASSERT_GT(s.partition.speedup(), 1.5);
+  expect_threads_agree(upper, s, 148);
+  // A failed pivot in either set, in the rest, and in both sets at once:
+  // the first one in row order, as one thread meets it.
+  const Sparse<Scalar> good = upper;
+  const long in_set0 = s.partition.rows[0][30], in_set1 = s.partition.rows[1][40], in_rest = s.partition.rest[3];
+  for (const std::vector<long>& failing : {std::vector<long>{in_set0}, std::vector<long>{in_set1},
+                                           std::vector<long>{in_rest}, std::vector<long>{in_set0, in_set1}}) {
+    upper = good;
+    long first = 148;
+    for (const long k : failing) {
+      upper.coeffRef(k, k) = -1.0;
+      first = std::min(first, k);
+    }
+    expect_threads_agree(upper, s, first);
+  }
+  expect_threads_agree(good, s, 148);  // after failures: the workspaces are clean
+  // Rows appended since the split (fewer than 1/16) are factored after it.
+  const Sparse<Scalar> grown = [&] {
+    Dense<Scalar> a = Dense<Scalar>(good).template selfadjointView<Eigen::Upper>();
+    Dense<Scalar> b = Dense<Scalar>::Zero(152, 152);
+    b.topLeftCorner(148, 148) = a;
+    for (int k = 148; k < 152; ++k) {
+      b(k, k) = 200.0;
+      b(k - 100, k) = b(k, k - 100) = 0.5;
+      b(k - 1, k) = b(k, k - 1) = 0.25;
+    }
+    Sparse<Scalar> out = Sparse<Scalar>(b.sparseView()).template triangularView<Eigen::Upper>();
+    out.makeCompressed();
+    return out;
+  }();
+  extend_symbolic(grown, &s);
+  ASSERT_EQ(s.partition.covered, 148);
+  expect_threads_agree(grown, s, 152);
+  UpLookingCholesky<Scalar> f(s);
+  ASSERT_TRUE(f.factorize(grown));
+  const Dense<Scalar> a = Dense<Scalar>(grown).template selfadjointView<Eigen::Upper>();
+  const Dense<Scalar> expected = a.llt().matrixL();
+  EXPECT_LT((dense_factor(f) - expected).norm(), 1e-13 * expected.norm());
+}
+
+TEST(UpLookingCholesky, SplitOverTwoThreadsTheFactorAndMinorAreOneThreadsBitForBit) {
+  const bool was = second_thread_enabled();
+  expect_split_factor_is_the_factor<Complex>();
+  expect_split_factor_is_the_factor<double>();
+  set_second_thread(was);
 }
 
 }  // namespace

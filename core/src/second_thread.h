@@ -1,0 +1,22 @@
+// One helper thread for the whole process, on which a factorization runs
+// half of its rows (SubtreePartition) while the calling thread runs the
+// other half. It sleeps between jobs. If it is busy (a factorization on
+// another thread has it), or disabled, the caller runs both halves itself.
+#pragma once
+
+#include <functional>
+
+namespace cplslam {
+
+// Runs `other` on the helper thread and `own` on the calling thread at the
+// same time and returns once both are done (or runs `own`, then `other`, on
+// the calling thread: see above). An exception thrown by either is rethrown
+// here once both are done (the first one's, if both throw).
+void run_beside(const std::function<void()>& other, const std::function<void()>& own);
+
+// Whether run_beside uses the helper thread: unless the environment says
+// CPLSLAM_THREADS=1 (read once) or set_second_thread(false) was called.
+bool second_thread_enabled();
+void set_second_thread(bool enabled);
+
+}  // namespace cplslam

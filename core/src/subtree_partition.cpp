@@ -1,0 +1,95 @@
+#include "subtree_partition.h"
+
+#include <algorithm>
+#include <limits>
+#include <queue>
+#include <stdexcept>
+#include <string>
+
+namespace cplslam {
+
+double SubtreePartition::speedup() const {
+  const double span = rest_work + std::max(work[0], work[1]);
+  return span > 0 ? (rest_work + work[0] + work[1]) / span : 1.0;
+}
+
+SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::vector<long>& column_counts) {
+  const long n = static_cast<long>(parent.size());
+  if (column_counts.size() != parent.size())
+    throw std::invalid_argument("partition_subtrees: " + std::to_string(column_counts.size()) +
+                                " column counts for " + std::to_string(n) + " columns");
+  const auto at = [](long k) { return static_cast<std::size_t>(k); };
+  std::vector<double> work(at(n)), subtree(at(n), 0.0);
+  std::vector<long> first_child(at(n), -1), next_sibling(at(n), -1), roots;
+  for (long k = 0; k < n; ++k) {
+    const double c = static_cast<double>(column_counts[at(k)]);
+    work[at(k)] = c * c;
+    subtree[at(k)] += work[at(k)];  // its children (all below k) are in already
+    const long p = parent[at(k)];
+    if (p < 0) {
+      roots.push_back(k);
+      continue;
+    }
+    if (p <= k || p >= n) throw std::invalid_argument("partition_subtrees: column " + std::to_string(k) +
+                                                      " has parent " + std::to_string(p));
+    subtree[at(p)] += subtree[at(k)];
+    next_sibling[at(k)] = first_child[at(p)];
+    first_child[at(p)] = k;
+  }
+  double total = 0;
+  for (const long r : roots) total += subtree[at(r)];
+
+  // Move the heaviest subtree's root into the rest while the span estimate
+  // (rest + the larger of the heaviest subtree and half of all subtrees left,
+  // what dealing them out largest first reaches within one small subtree)
+  // falls; stop once the rest alone exceeds the best span.
+  const auto lighter = [&](long a, long b) { return subtree[at(a)] < subtree[at(b)]; };
+  std::priority_queue<long, std::vector<long>, decltype(lighter)> heaviest(lighter);
+  for (const long r : roots) heaviest.push(r);
+  std::vector<long> moved;
+  double rest = 0, best_span = std::numeric_limits<double>::infinity();
+  std::size_t best_moves = 0;
+  while (!heaviest.empty()) {
+    const long top = heaviest.top();
+    const double span = rest + std::max(subtree[at(top)], 0.5 * (total - rest));
+    if (span < best_span) {
+      best_span = span;
+      best_moves = moved.size();
+    }
+    if (rest >= best_span) break;
+    heaviest.pop();
+    moved.push_back(top);
+    rest += work[at(top)];
+    for (long c = first_child[at(top)]; c >= 0; c = next_sibling[at(c)]) heaviest.push(c);
+  }
+
+  // Replay the best number of moves; deal the subtrees under them out,
+  // largest first, to the lighter set; label every row by its subtree's set.
+  constexpr int kRest = 2, kUnset = -1;
+  std::vector<int> label(at(n), kUnset);
+  for (std::size_t m = 0; m < best_moves; ++m) label[at(moved[m])] = kRest;
+  std::vector<long> subtrees;
+  for (const long r : roots)
+    if (label[at(r)] == kUnset) subtrees.push_back(r);
+  for (std::size_t m = 0; m < best_moves; ++m)
+    for (long c = first_child[at(moved[m])]; c >= 0; c = next_sibling[at(c)])
+      if (label[at(c)] == kUnset) subtrees.push_back(c);
+  std::sort(subtrees.begin(), subtrees.end(), [&](long a, long b) { return subtree[at(a)] > subtree[at(b)]; });
+  SubtreePartition out;
+  out.covered = n;
+  for (const long r : subtrees) {
+    const int set = out.work[0] <= out.work[1] ? 0 : 1;
+    label[at(r)] = set;
+    out.work[set] += subtree[at(r)];
+  }
+  for (long k = n; k-- > 0;)  // a parent's label is set before its children's
+    if (label[at(k)] == kUnset) label[at(k)] = label[at(parent[at(k)])];
+  for (long k = 0; k < n; ++k) {
+    const int l = label[at(k)];
+    (l == kRest ? out.rest : out.rows[l]).push_back(static_cast<int>(k));
+    if (l == kRest) out.rest_work += work[at(k)];
+  }
+  return out;
+}
+
+}  // namespace cplslam

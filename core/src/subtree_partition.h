@@ -1,0 +1,37 @@
+// The rows of a sparse Cholesky factor split for two threads: two sets of
+// whole elimination subtrees of about equal work, and the rest (the
+// ancestors of those subtrees: the top separators). Row k of L depends only
+// on the rows of its own subtree (its row pattern holds descendants of k), so
+// the two sets can be factored at the same time, each in increasing order,
+// and the rest after both (UpLookingCholesky).
+//
+// The split is greedy: starting from the roots, the heaviest subtree moves
+// its root into the rest until the rest's work plus the heavier set's (the
+// subtrees dealt out largest first) stops falling. Work per column is
+// CHOLMOD's flop count, count^2, charged to the column's own row.
+#pragma once
+
+#include <array>
+#include <vector>
+
+namespace cplslam {
+
+struct SubtreePartition {
+  // (Not an aggregate: GCC 12 fails on value-initializing one in a template.)
+  SubtreePartition() noexcept {}
+  long covered = 0;          // rows 0 .. covered - 1 are split; later ones count as rest
+  std::array<std::vector<int>, 2> rows;  // each set's rows, increasing
+  std::vector<int> rest;  // the other rows below `covered` (ancestors of both sets), increasing
+  std::array<double, 2> work{};           // count^2 summed over each set's rows
+  double rest_work = 0;
+  bool empty() const { return covered == 0; }
+  // Work of the sequential factorization over the span of the split one:
+  // what a second thread can gain at most.
+  double speedup() const;
+};
+
+// The split of the rows of the factor with elimination tree `parent` (-1 at
+// roots) and `column_counts` (nonzeros per column of L, diagonal included).
+SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::vector<long>& column_counts);
+
+}  // namespace cplslam

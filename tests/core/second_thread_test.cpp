@@ -1,0 +1,95 @@
+// run_beside: both jobs run, at the same time when the helper is free (each
+// waits for the other), one after the other on the caller when it is busy or
+// disabled; exceptions from either side reach the caller.
+#include "second_thread.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace cplslam {
+namespace {
+
+class SecondThread : public ::testing::Test {
+ protected:
+  void SetUp() override { was_ = second_thread_enabled(); }
+  void TearDown() override { set_second_thread(was_); }
+  bool was_ = true;
+};
+
+// Both sides wait (bounded) for the other to start: they only both finish
+// early if they ran at the same time.
+TEST_F(SecondThread, RunsBothJobsAtOnce) {
+  set_second_thread(true);
+  std::atomic<int> started{0};
+  bool met[2] = {false, false};
+  const auto side = [&](int i) {
+    ++started;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (started.load() < 2 && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+    met[i] = started.load() == 2;
+  };
+  std::thread::id other_id, own_id;
+  run_beside([&] { other_id = std::this_thread::get_id(); side(0); },
+             [&] { own_id = std::this_thread::get_id(); side(1); });
+  EXPECT_TRUE(met[0] && met[1]);
+  EXPECT_EQ(own_id, std::this_thread::get_id());
+  EXPECT_NE(other_id, own_id);
+}
+
+TEST_F(SecondThread, DisabledRunsBothOnTheCaller) {
+  set_second_thread(false);
+  std::vector<std::string> order;
+  std::thread::id other_id;
+  run_beside([&] { other_id = std::this_thread::get_id(); order.push_back("other"); },
+             [&] { order.push_back("own"); });
+  EXPECT_EQ(order, (std::vector<std::string>{"own", "other"}));
+  EXPECT_EQ(other_id, std::this_thread::get_id());
+}
+
+TEST_F(SecondThread, ExceptionsFromEitherSideReachTheCaller) {
+  set_second_thread(true);
+  bool own_ran = false;
+  try {
+    run_beside([] { throw std::runtime_error("other failed"); }, [&] { own_ran = true; });
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "other failed");
+  }
+  EXPECT_TRUE(own_ran);
+  bool other_ran = false;
+  try {
+    run_beside([&] { other_ran = true; }, [] { throw std::runtime_error("own failed"); });
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "own failed");
+  }
+  EXPECT_TRUE(other_ran);  // the helper's job finished before the caller returned
+  // The helper is free again.
+  std::thread::id other_id;
+  run_beside([&] { other_id = std::this_thread::get_id(); }, [] {});
+  EXPECT_NE(other_id, std::this_thread::get_id());
+}
+
+// Callers on several threads at once: the helper serves one at a time, the
+// others run both jobs themselves; every job runs exactly once.
+TEST_F(SecondThread, ConcurrentCallersEachGetBothJobsDone) {
+  set_second_thread(true);
+  std::atomic<int> other_runs{0}, own_runs{0};
+  std::vector<std::thread> callers;
+  for (int t = 0; t < 4; ++t)
+    callers.emplace_back([&] {
+      for (int i = 0; i < 200; ++i) run_beside([&] { ++other_runs; }, [&] { ++own_runs; });
+    });
+  for (auto& c : callers) c.join();
+  EXPECT_EQ(other_runs.load(), 800);
+  EXPECT_EQ(own_runs.load(), 800);
+}
+
+}  // namespace
+}  // namespace cplslam
