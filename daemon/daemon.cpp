@@ -15,6 +15,7 @@ namespace cplslam::daemon {
 
 Daemon::Daemon(DaemonOptions options, lcm::LCM* shared)
     : options_(std::move(options)), log_(options_.log_path) {
+  if (options_.solver_threads != 0) set_solver_threads(options_.solver_threads);
   if (!options_.journal_dir.empty()) {
     journal_ = std::make_unique<Journal>(options_.journal_dir);
     if (!journal_->warning().empty()) {

@@ -43,6 +43,10 @@ struct DaemonOptions {
   double spin_after_update_s = 3e-3;
   // Where the solver's idle-time re-ordering runs (SolverWorker::PrepareMode).
   bool prepare_in_background = false;
+  // Threads for the large factorizations (cplslam::set_solver_threads, set
+  // by the constructor): 1 or 2; 0 leaves the process's setting (2 unless
+  // CPLSLAM_THREADS=1).
+  int solver_threads = 0;
   SolverOptions solver;
 };
 

@@ -78,6 +78,10 @@ std::string usage() {
          "  --reorder-fill-growth G  re-order (AMD) once the certificate's factorization has\n"
          "                           grown by this fraction in flops per graph entry since the\n"
          "                           last ordering (default 0.1)\n"
+         "  --threads N              1 or 2: with 2, large factorizations (from ~1000 poses)\n"
+         "                           run half of their rows on a second thread; the maps are\n"
+         "                           the same numbers either way (default 2, or 1 if\n"
+         "                           $CPLSLAM_THREADS is 1)\n"
          "  --r0 R                   initial staircase rank (default 2)\n"
          "  --max-rank R             give up (uncertified) above this rank (default 10)\n"
          "  -h, --help               show this help\n"
@@ -158,6 +162,9 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       o.solver.reorder_fill_growth = parse_double(flag, next());
       if (!(o.solver.reorder_fill_growth > 0) || o.solver.reorder_fill_growth > 1e3)
         throw std::invalid_argument("--reorder-fill-growth: must be in (0, 1000]");
+    } else if (flag == "--threads") {
+      o.solver_threads = parse_int(flag, next());
+      if (o.solver_threads != 1 && o.solver_threads != 2) throw std::invalid_argument("--threads: must be 1 or 2");
     } else if (flag == "--r0") {
       o.solver.r0 = parse_int(flag, next());
       if (o.solver.r0 < 1) throw std::invalid_argument("--r0: must be >= 1");

@@ -78,11 +78,14 @@ void extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& u
     symbolic->flops += static_cast<double>(c) * static_cast<double>(c);
     symbolic->nonzeros += static_cast<double>(c);
   }
-  SubtreePartition& split = symbolic->partition;
-  if (symbolic->flops < CholeskySymbolic::kPartitionFlops)
-    split = SubtreePartition{};
-  else if (split.empty() || 16 * (n - split.covered) > n)
-    split = partition_subtrees(parent, count);
+  std::shared_ptr<const SubtreePartition>& split = symbolic->partition;
+  if (symbolic->flops < CholeskySymbolic::kPartitionFlops) {
+    split.reset();
+  } else if (split == nullptr || 16 * (n - split->covered) > n) {
+    auto fresh = std::make_shared<SubtreePartition>(partition_subtrees(parent, count));
+    count_own_rows(row_start, columns, fresh.get());
+    split = std::move(fresh);
+  }
 }
 
 template void extend_symbolic(const Eigen::SparseMatrix<double, Eigen::ColMajor, long>&, CholeskySymbolic*);

@@ -9,6 +9,7 @@
 
 #include <Eigen/SparseCore>
 #include <complex>
+#include <memory>
 #include <vector>
 
 #include "subtree_partition.h"
@@ -30,9 +31,11 @@ struct CholeskySymbolic {
   double flops = 0;                 // sum of column_counts^2, as CHOLMOD's analysis reports it
   double nonzeros = 0;              // sum of column_counts
   // The rows split for a second thread (subtree_partition.h), from
-  // kPartitionFlops on; an extension leaves the new rows to `rest` (after
-  // partition.covered) until they are 1/16 of all, then splits anew.
-  SubtreePartition partition;
+  // kPartitionFlops on (else null); an extension leaves the new rows to the
+  // rest (after partition->covered) until they are 1/16 of all, then splits
+  // anew. Shared and never modified: a factor keeps the split it was
+  // factored with for its solves, whatever becomes of this analysis.
+  std::shared_ptr<const SubtreePartition> partition;
   static constexpr double kPartitionFlops = 1e5;
   std::size_t size() const { return parent.size(); }
 };

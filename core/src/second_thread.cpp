@@ -1,6 +1,7 @@
 #include "second_thread.h"
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdlib>
 #include <cstring>
@@ -25,7 +26,7 @@ class Helper {
   ~Helper() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      quit_ = true;
+      quit_.store(true);
     }
     wake_.notify_one();
     thread_.join();
@@ -35,47 +36,69 @@ class Helper {
   bool try_acquire() { return !busy_.exchange(true, std::memory_order_acquire); }
 
   void start(const std::function<void()>* job) {
-    {
+    error_ = nullptr;
+    done_.store(false, std::memory_order_relaxed);
+    job_.store(job);  // (sequentially consistent with sleeping_, below)
+    if (sleeping_.load()) {
       std::lock_guard<std::mutex> lock(mutex_);
-      job_ = job;
-      error_ = nullptr;
-      done_.store(false, std::memory_order_relaxed);
+      wake_.notify_one();
     }
-    wake_.notify_one();
   }
 
+  // Takes the started job back if the helper has not begun it (it had no
+  // core: the caller then runs it rather than wait for one).
+  bool reclaim() { return job_.exchange(nullptr) != nullptr; }
+
   // Waits for the started job (spinning: the two halves take about as long)
-  // and releases the helper; returns the job's exception, if any.
-  std::exception_ptr finish() {
-    while (!done_.load(std::memory_order_acquire)) std::this_thread::yield();
-    std::exception_ptr e = error_;
+  // unless it was reclaimed, and releases the helper; returns the job's
+  // exception, if any.
+  std::exception_ptr finish(bool reclaimed) {
+    std::exception_ptr e;
+    if (!reclaimed) {
+      while (!done_.load(std::memory_order_acquire)) std::this_thread::yield();
+      e = error_;
+    }
     busy_.store(false, std::memory_order_release);
     return e;
   }
 
  private:
+  // After a job the helper watches for the next one for kWatch before it
+  // sleeps: a solve's substitutions come tens of microseconds apart, and a
+  // sleeping thread takes ~10 us to wake (measured on the 2-vCPU VM).
+  static constexpr std::chrono::microseconds kWatch{200};
+
   void loop() {
-    std::unique_lock<std::mutex> lock(mutex_);
     while (true) {
-      wake_.wait(lock, [this] { return quit_ || job_ != nullptr; });
-      if (quit_) return;
-      const std::function<void()>* job = job_;
-      job_ = nullptr;
-      lock.unlock();
+      const std::function<void()>* job = nullptr;
+      const auto until = std::chrono::steady_clock::now() + kWatch;
+      while ((job = job_.exchange(nullptr)) == nullptr && !quit_.load() && std::chrono::steady_clock::now() < until)
+        std::this_thread::yield();
+      if (job == nullptr) {
+        std::unique_lock<std::mutex> lock(mutex_);
+        sleeping_.store(true);
+        wake_.wait(lock, [this] { return quit_.load() || job_.load() != nullptr; });
+        sleeping_.store(false);
+        if (quit_.load()) return;
+        continue;
+      }
       try {
         (*job)();
       } catch (...) {
         error_ = std::current_exception();
       }
       done_.store(true, std::memory_order_release);
-      lock.lock();
     }
   }
 
   std::mutex mutex_;
   std::condition_variable wake_;
-  const std::function<void()>* job_ = nullptr;
-  bool quit_ = false;
+  // start() stores the job, then reads sleeping_; the helper stores
+  // sleeping_, then reads the job (under the mutex): one of them sees the
+  // other's store (both sequentially consistent), so no job is missed.
+  std::atomic<const std::function<void()>*> job_{nullptr};
+  std::atomic<bool> sleeping_{false};
+  std::atomic<bool> quit_{false};
   std::exception_ptr error_;  // written by the helper before done_, read after
   std::atomic<bool> done_{false};
   std::atomic<bool> busy_{false};
@@ -101,13 +124,21 @@ void run_beside(const std::function<void()>& other, const std::function<void()>&
   }
   Helper& h = helper();
   h.start(&other);
-  std::exception_ptr own_error;
+  std::exception_ptr own_error, other_error;
   try {
     own();
   } catch (...) {
     own_error = std::current_exception();
   }
-  const std::exception_ptr other_error = h.finish();
+  const bool reclaimed = h.reclaim();
+  if (reclaimed) {
+    try {
+      other();
+    } catch (...) {
+      other_error = std::current_exception();
+    }
+  }
+  if (const std::exception_ptr e = h.finish(reclaimed)) other_error = e;
   if (own_error) std::rethrow_exception(own_error);
   if (other_error) std::rethrow_exception(other_error);
 }

@@ -1,7 +1,10 @@
 // One helper thread for the whole process, on which a factorization runs
 // half of its rows (SubtreePartition) while the calling thread runs the
-// other half. It sleeps between jobs. If it is busy (a factorization on
-// another thread has it), or disabled, the caller runs both halves itself.
+// other half. It watches for work for 200 us after a job, then sleeps. If it
+// is busy (a factorization on another thread has it), or disabled, the
+// caller runs both halves itself; and if it has not begun its half by the
+// time the caller is done with its own (no core was free for it), the caller
+// takes that half back too.
 #pragma once
 
 #include <functional>
@@ -10,7 +13,7 @@ namespace cplslam {
 
 // Runs `other` on the helper thread and `own` on the calling thread at the
 // same time and returns once both are done (or runs `own`, then `other`, on
-// the calling thread: see above). An exception thrown by either is rethrown
+// the calling thread: see above). Each runs exactly once. An exception thrown by either is rethrown
 // here once both are done (the first one's, if both throw).
 void run_beside(const std::function<void()>& other, const std::function<void()>& own);
 

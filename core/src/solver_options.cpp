@@ -1,11 +1,13 @@
 // check_options: SolverOptions' ranges, so that a misconfigured solver says
-// which field is wrong instead of never certifying or never stopping.
+// which field is wrong instead of never certifying or never stopping; and
+// set_solver_threads, the one process-wide setting.
 #include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "cplslam/errors.h"
 #include "cplslam/solver.h"
+#include "second_thread.h"
 
 namespace cplslam {
 namespace {
@@ -60,5 +62,13 @@ void check_options(const SolverOptions& o) {
   require_at_least("busy_reorder_fill_growth", o.busy_reorder_fill_growth, 0);
   require_at_least("preconditioner_update_ratio", o.preconditioner_update_ratio, 0);
 }
+
+void set_solver_threads(int threads) {
+  if (threads != 1 && threads != 2)
+    throw InvalidOptionsError("solver threads = " + std::to_string(threads) + ": must be 1 or 2");
+  set_second_thread(threads == 2);
+}
+
+int solver_threads() { return second_thread_enabled() ? 2 : 1; }
 
 }  // namespace cplslam

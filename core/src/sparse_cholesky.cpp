@@ -6,6 +6,7 @@
 #include <string>
 
 #include "complex_kernels.h"
+#include "second_thread.h"
 
 namespace cplslam {
 namespace {
@@ -209,9 +210,162 @@ CPLSLAM_TARGET_AVX void triangular_rows_avx(const Simplicial& f, X* x, Index k) 
 }
 #endif
 
-// Both compiled copies (complex_kernels.h), chosen for this CPU.
+// The same substitutions split as the factor was (SubtreePartition): forward,
+// both sets of subtrees at once, each column subtracted from its own set's
+// rows in x and from the rest's rows in a spill array of its set's, then the
+// rest's rows, each with both spills added first; backward, the rest first,
+// then both sets at once (a column gathers from its own set and the rest).
+// The backward pass computes what triangular_rows does, bit for bit; the
+// forward pass adds the rest's terms in another order, but the same one with
+// one thread or two.
+template <typename Simplicial, typename X, typename Index>
+struct SplitSolve {
+  const Simplicial& f;
+  X* x;
+  Index k;
+  X* spill[2];  // n * k each, zero outside a forward pass
+};
+
+enum class SplitPhase { kForwardSet0, kForwardSet1, kForwardRest, kBackwardRest, kBackwardSet0, kBackwardSet1 };
+
+template <int K, typename Scalar, typename X, typename Index>
+CPLSLAM_KERNEL void subtract_column(X* x, const Index* i, const Scalar* l, Index begin, Index end, const X* xj,
+                                    Index kk) {
+  if constexpr (K > 0) {
+    kernels::scatter_subtract_rows<K>(x, i, l, begin, end, xj);
+  } else {
+    for (Index q = begin; q < end; ++q)
+      for (Index c = 0; c < kk; ++c) x[i[q] * kk + c] -= l[q] * xj[c];
+  }
+}
+
+// x_j /= L(j, j); false if x_j is then zero (nothing to subtract).
+template <typename X, typename Index>
+CPLSLAM_KERNEL bool divide_row(X* xj, double d, Index kk) {
+  bool zero = true;
+  for (Index c = 0; c < kk; ++c) {
+    xj[c] /= d;
+    zero = zero && xj[c] == X(0);
+  }
+  return !zero;
+}
+
+template <int K, typename Simplicial, typename X, typename Index>
+CPLSLAM_KERNEL void backward_column(const Simplicial& f, X* x, Index kk, Index j) {
+  X* xj = x + j * kk;
+  if constexpr (K > 0) {
+    kernels::gather_subtract_rows<K>(xj, f.i, f.x, f.p[j] + 1, f.p[j] + f.nz[j], x);
+  } else {
+    for (Index q = f.p[j] + 1; q < f.p[j] + f.nz[j]; ++q) {
+      const auto v = kernels::conj_of(f.x[q]);
+      const X* xi = x + f.i[q] * kk;
+      for (Index c = 0; c < kk; ++c) xj[c] -= v * xi[c];
+    }
+  }
+  const double d = std::real(f.x[f.p[j]]);
+  for (Index c = 0; c < kk; ++c) xj[c] /= d;
+}
+
+template <int K, typename Simplicial, typename X, typename Index>
+CPLSLAM_KERNEL void split_phase_rows(const SplitSolve<Simplicial, X, Index>& s, SplitPhase phase) {
+  const Simplicial& f = s.f;
+  const SubtreePartition& split = *f.split;
+  const Index kk = K > 0 ? K : s.k;
+  X* x = s.x;
+  const auto set_of = [&](SplitPhase p) {
+    return p == SplitPhase::kForwardSet0 || p == SplitPhase::kBackwardSet0 ? 0 : 1;
+  };
+  switch (phase) {
+    case SplitPhase::kForwardSet0:
+    case SplitPhase::kForwardSet1: {
+      const int set = set_of(phase);
+      X* spill = s.spill[set];
+      for (const int jj : split.rows[static_cast<std::size_t>(set)]) {
+        const Index j = jj;
+        X* xj = x + j * kk;
+        if (!divide_row(xj, std::real(f.x[f.p[j]]), kk)) continue;
+        const Index own_end = f.p[j] + split.own_rows[static_cast<std::size_t>(j)];
+        subtract_column<K>(x, f.i, f.x, f.p[j] + 1, own_end, xj, kk);
+        subtract_column<K>(spill, f.i, f.x, own_end, f.p[j] + f.nz[j], xj, kk);
+      }
+      return;
+    }
+    case SplitPhase::kForwardRest: {
+      const auto row = [&](Index j) {
+        X* xj = x + j * kk;
+        X* s0 = s.spill[0] + j * kk;
+        X* s1 = s.spill[1] + j * kk;
+        for (Index c = 0; c < kk; ++c) {
+          xj[c] = (xj[c] + s0[c]) + s1[c];
+          s0[c] = s1[c] = X(0);
+        }
+        if (divide_row(xj, std::real(f.x[f.p[j]]), kk))
+          subtract_column<K>(x, f.i, f.x, f.p[j] + 1, f.p[j] + f.nz[j], xj, kk);
+      };
+      for (const int j : split.rest) row(j);
+      for (Index j = split.covered; j < f.n; ++j) row(j);  // rows added since the split
+      return;
+    }
+    case SplitPhase::kBackwardRest:
+      for (Index j = f.n - 1; j >= split.covered; --j) backward_column<K>(f, x, kk, j);
+      for (auto j = split.rest.rbegin(); j != split.rest.rend(); ++j) backward_column<K>(f, x, kk, Index(*j));
+      return;
+    case SplitPhase::kBackwardSet0:
+    case SplitPhase::kBackwardSet1: {
+      const std::vector<int>& rows = split.rows[static_cast<std::size_t>(set_of(phase))];
+      for (auto j = rows.rbegin(); j != rows.rend(); ++j) backward_column<K>(f, x, kk, Index(*j));
+      return;
+    }
+  }
+}
+
+template <typename Simplicial, typename X, typename Index>
+CPLSLAM_KERNEL void split_phase_of(const SplitSolve<Simplicial, X, Index>& s, SplitPhase phase) {
+  if (s.k == 1) split_phase_rows<1>(s, phase);
+  else if (s.k == 2) split_phase_rows<2>(s, phase);
+  else split_phase_rows<0>(s, phase);
+}
+
+#if CPLSLAM_HAS_AVX_PATH
+template <typename Simplicial, typename X, typename Index>
+CPLSLAM_TARGET_AVX void split_phase_avx(const SplitSolve<Simplicial, X, Index>& s, SplitPhase phase) {
+  split_phase_of(s, phase);
+}
+#endif
+
+template <typename Simplicial, typename X, typename Index>
+void split_phase(const SplitSolve<Simplicial, X, Index>& s, SplitPhase phase) {
+#if CPLSLAM_HAS_AVX_PATH
+  if (kernels::use_avx_copies()) return split_phase_avx(s, phase);
+#endif
+  split_phase_of(s, phase);
+}
+
+// The spill arrays of the calling thread's forward passes, zero between them.
+template <typename X>
+X* spill_array(int which, std::size_t size) {
+  thread_local std::vector<X> spill[2];
+  std::vector<X>& v = spill[which];
+  if (v.size() < size) v.resize(size, X(0));
+  return v.data();
+}
+
+// Both compiled copies (complex_kernels.h), chosen for this CPU; split over
+// two threads if the factor was.
 template <bool Adjoint, typename Simplicial, typename X, typename Index>
 void triangular_rows(const Simplicial& f, X* x, Index k) {
+  if (f.split != nullptr && k > 0) {
+    const std::size_t size = static_cast<std::size_t>(f.n) * static_cast<std::size_t>(k);
+    const SplitSolve<Simplicial, X, Index> s{f, x, k, {spill_array<X>(0, size), spill_array<X>(1, size)}};
+    if (Adjoint) {
+      split_phase(s, SplitPhase::kBackwardRest);
+      run_beside([&] { split_phase(s, SplitPhase::kBackwardSet1); }, [&] { split_phase(s, SplitPhase::kBackwardSet0); });
+    } else {
+      run_beside([&] { split_phase(s, SplitPhase::kForwardSet1); }, [&] { split_phase(s, SplitPhase::kForwardSet0); });
+      split_phase(s, SplitPhase::kForwardRest);
+    }
+    return;
+  }
 #if CPLSLAM_HAS_AVX_PATH
   if (kernels::use_avx_copies()) return triangular_rows_avx<Adjoint>(f, x, k);
 #endif
@@ -300,11 +454,11 @@ template <typename Scalar>
 typename SparseCholesky<Scalar>::Simplicial SparseCholesky<Scalar>::simplicial(const char* caller) const {
   if (factorized_ && up_looking_ != nullptr)
     return {up_looking_->size(), up_looking_->column_starts(), up_looking_->column_counts(),
-            up_looking_->row_indices(), up_looking_->values()};
+            up_looking_->row_indices(), up_looking_->values(), up_looking_->split()};
   if (!factorized_ || stype_ <= 0 || factor_->is_super || !factor_->is_ll)
     throw std::logic_error(std::string("SparseCholesky::") + caller + " needs a pre-permuted simplicial LL' factor");
   return {static_cast<Index>(factor_->n), static_cast<const Index*>(factor_->p), static_cast<const Index*>(factor_->nz),
-          static_cast<const Index*>(factor_->i), static_cast<const Scalar*>(factor_->x)};
+          static_cast<const Index*>(factor_->i), static_cast<const Scalar*>(factor_->x), nullptr};
 }
 
 template <typename Scalar>

@@ -92,4 +92,19 @@ SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::
   return out;
 }
 
+void count_own_rows(const std::vector<int>& row_start, const std::vector<int>& row_columns, SubtreePartition* split) {
+  const long n = split->covered;
+  if (static_cast<long>(row_start.size()) < n + 1)
+    throw std::invalid_argument("count_own_rows: a row pattern of " + std::to_string(row_start.size() - 1) +
+                                " rows for a split of " + std::to_string(n));
+  split->own_rows.assign(static_cast<std::size_t>(n), 0);
+  for (const std::vector<int>& set : split->rows)
+    for (const int k : set) {
+      ++split->own_rows[static_cast<std::size_t>(k)];  // the diagonal
+      // Row k's columns are its descendants: in k's own set.
+      for (int q = row_start[static_cast<std::size_t>(k)]; q < row_start[static_cast<std::size_t>(k) + 1]; ++q)
+        ++split->own_rows[static_cast<std::size_t>(row_columns[static_cast<std::size_t>(q)])];
+    }
+}
+
 }  // namespace cplslam

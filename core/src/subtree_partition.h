@@ -22,6 +22,10 @@ struct SubtreePartition {
   long covered = 0;          // rows 0 .. covered - 1 are split; later ones count as rest
   std::array<std::vector<int>, 2> rows;  // each set's rows, increasing
   std::vector<int> rest;  // the other rows below `covered` (ancestors of both sets), increasing
+  // For a column of either set, its entries in rows of its own set (the
+  // diagonal included): they come first, the rest's rows after them (the
+  // path to the root leaves a set once, into the rest). 0 for the rest's.
+  std::vector<int> own_rows;
   std::array<double, 2> work{};           // count^2 summed over each set's rows
   double rest_work = 0;
   bool empty() const { return covered == 0; }
@@ -32,6 +36,11 @@ struct SubtreePartition {
 
 // The split of the rows of the factor with elimination tree `parent` (-1 at
 // roots) and `column_counts` (nonzeros per column of L, diagonal included).
+// own_rows is left empty: count_own_rows fills it from L's row pattern.
 SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::vector<long>& column_counts);
+
+// own_rows from the row pattern of L (CholeskySymbolic: row k's columns at
+// row_columns[row_start[k] .. row_start[k + 1] - 1]).
+void count_own_rows(const std::vector<int>& row_start, const std::vector<int>& row_columns, SubtreePartition* split);
 
 }  // namespace cplslam

@@ -134,11 +134,12 @@ bool UpLookingCholesky<Scalar>::factorize(const SparseMatrix& upper, const Eigen
       throw std::logic_error("UpLookingCholesky: an entry below the diagonal in column " + std::to_string(k));
   const Rows<Scalar> all{n_, a_outer, a_inner, a_value, shift, p, li, row_start, columns, offsets, lx, x,
                          inverse_diagonal, nullptr, 0, n_};
-  const SubtreePartition& split = symbolic_.partition;
-  if (split.empty() || !second_thread_enabled()) {
+  split_ = symbolic_.partition;
+  if (split_ == nullptr) {
     minor_ = factor(all);
     return minor_ == n_;
   }
+  const SubtreePartition& split = *split_;
   // The two sets of subtrees at once (each with its own dense row), then
   // their ancestors in order, as far as the first failed pivot.
   if (second_work_.size() != work_.size()) second_work_.assign(work_.size(), Scalar(0));

@@ -16,6 +16,7 @@
 
 #include <Eigen/SparseCore>
 #include <complex>
+#include <memory>
 #include <vector>
 
 #include "cholesky_symbolic.h"
@@ -44,6 +45,9 @@ class UpLookingCholesky {
   const Index* column_counts() const { return nz_.data(); }
   const Index* row_indices() const { return i_.data(); }
   const Scalar* values() const { return x_.data(); }
+  // The split of the rows this factor was factored by (null if none): its
+  // solves split the same way (SparseCholesky).
+  const SubtreePartition* split() const { return split_.get(); }
 
  private:
   const CholeskySymbolic& symbolic_;
@@ -56,7 +60,8 @@ class UpLookingCholesky {
   Eigen::Matrix<Scalar, Eigen::Dynamic, 1> x_;
   std::vector<Scalar> work_;  // dense row k, zero between factorizations
   std::vector<Scalar> second_work_;  // the same for the second thread's rows (SubtreePartition)
-  std::vector<double> inverse_diagonal_;  // 1 / L(j, j) of the columns factored so far
+  std::vector<double> inverse_diagonal_;
+  std::shared_ptr<const SubtreePartition> split_;  // 1 / L(j, j) of the columns factored so far
 };
 
 extern template class UpLookingCholesky<double>;

@@ -1,6 +1,7 @@
 // run_beside: both jobs run, at the same time when the helper is free (each
 // waits for the other), one after the other on the caller when it is busy or
-// disabled; exceptions from either side reach the caller.
+// disabled, and the helper's half on the caller if it had not begun it;
+// exceptions from either side reach the caller.
 #include "second_thread.h"
 
 #include <gtest/gtest.h>
@@ -23,9 +24,8 @@ class SecondThread : public ::testing::Test {
 };
 
 // Both sides wait (bounded) for the other to start: they only both finish
-// early if they ran at the same time.
-TEST_F(SecondThread, RunsBothJobsAtOnce) {
-  set_second_thread(true);
+// early if they ran at the same time, on two threads.
+bool ran_at_once() {
   std::atomic<int> started{0};
   bool met[2] = {false, false};
   const auto side = [&](int i) {
@@ -37,9 +37,23 @@ TEST_F(SecondThread, RunsBothJobsAtOnce) {
   std::thread::id other_id, own_id;
   run_beside([&] { other_id = std::this_thread::get_id(); side(0); },
              [&] { own_id = std::this_thread::get_id(); side(1); });
-  EXPECT_TRUE(met[0] && met[1]);
-  EXPECT_EQ(own_id, std::this_thread::get_id());
-  EXPECT_NE(other_id, own_id);
+  return met[0] && met[1] && own_id == std::this_thread::get_id() && other_id != own_id;
+}
+
+TEST_F(SecondThread, RunsBothJobsAtOnce) {
+  set_second_thread(true);
+  EXPECT_TRUE(ran_at_once());
+}
+
+// A caller done with its own half before the helper began the other takes
+// that half back: each job still runs exactly once.
+TEST_F(SecondThread, AHalfTheHelperHasNotBegunIsTakenBackAndRunsOnce) {
+  set_second_thread(true);
+  int other_runs = 0, own_runs = 0;
+  for (int i = 0; i < 1000; ++i) run_beside([&] { ++other_runs; }, [&] { ++own_runs; });
+  EXPECT_EQ(other_runs, 1000);
+  EXPECT_EQ(own_runs, 1000);
+  EXPECT_TRUE(ran_at_once());  // and the helper still serves
 }
 
 TEST_F(SecondThread, DisabledRunsBothOnTheCaller) {
@@ -70,10 +84,7 @@ TEST_F(SecondThread, ExceptionsFromEitherSideReachTheCaller) {
     EXPECT_EQ(std::string(e.what()), "own failed");
   }
   EXPECT_TRUE(other_ran);  // the helper's job finished before the caller returned
-  // The helper is free again.
-  std::thread::id other_id;
-  run_beside([&] { other_id = std::this_thread::get_id(); }, [] {});
-  EXPECT_NE(other_id, std::this_thread::get_id());
+  EXPECT_TRUE(ran_at_once());  // the helper is free again
 }
 
 // Callers on several threads at once: the helper serves one at a time, the

@@ -360,6 +360,39 @@ TEST(SolverOptions, OutOfRangeFieldsAreATypedErrorNamingFieldValueAndRange) {
   EXPECT_THROW(IncrementalSolver{o}, InvalidOptionsError);
 }
 
+// Two threads split the large factors' rows (SubtreePartition); the map and
+// its certificate are the same numbers with one thread.
+TEST(SolverThreads, OneOrTwoGiveTheSameSolutionBitForBitAndOtherCountsAreRefused) {
+  const int was = solver_threads();
+  const auto s = square_loops(100, 12, 0.05, 0.02, true);
+  ASSERT_NE(build_problem_matrices(s.graph).augmented_symbolic.partition, nullptr) << "no split to test";
+  set_solver_threads(1);
+  EXPECT_EQ(solver_threads(), 1);
+  const Solution one = solve(s.graph);
+  set_solver_threads(2);
+  EXPECT_EQ(solver_threads(), 2);
+  const Solution two = solve(s.graph);
+  ASSERT_TRUE(two.certificate.certified);
+  EXPECT_EQ(one.certificate.objective, two.certificate.objective);
+  EXPECT_EQ(one.certificate.lower_bound, two.certificate.lower_bound);
+  EXPECT_EQ(one.stats.tcg_iterations, two.stats.tcg_iterations);
+  ASSERT_EQ(one.poses.size(), two.poses.size());
+  for (std::size_t k = 0; k < one.poses.size(); ++k) {
+    EXPECT_EQ(one.poses[k].x, two.poses[k].x) << k;
+    EXPECT_EQ(one.poses[k].theta, two.poses[k].theta) << k;
+  }
+  for (const int bad : {0, 3, -1}) {
+    try {
+      set_solver_threads(bad);
+      FAIL() << bad << " threads accepted";
+    } catch (const InvalidOptionsError& e) {
+      EXPECT_EQ(std::string(e.what()), "solver threads = " + std::to_string(bad) + ": must be 1 or 2");
+    }
+  }
+  EXPECT_EQ(solver_threads(), 2);
+  set_solver_threads(was);
+}
+
 TEST(Solver, RotationBlockPreconditionerGivesTheSameAnswer) {
   const auto s = square_loops(20, 3, 0.05, 0.03, false);
   SolverOptions o;

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -42,6 +43,25 @@ void expect_valid(const SubtreePartition& split, const std::vector<long>& parent
           << "row " << k << " (set " << where[k] << ") has parent " << p << " in set " << where[p];
     }
   }
+}
+
+// own_rows[j]: column j's entries in rows of j's own set, counted from L's
+// pattern by columns (each row k lists the columns j with L(k, j) != 0).
+void expect_own_rows(const SubtreePartition& split, const CholeskySymbolic& s) {
+  std::vector<int> set(s.size(), 2);
+  for (int l = 0; l < 2; ++l)
+    for (const int k : split.rows[l]) set[k] = l;
+  std::vector<int> expected(s.size(), 0);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (set[k] == 2) continue;
+    ++expected[k];
+    for (int q = s.row_start[k]; q < s.row_start[k + 1]; ++q) {
+      const int j = s.row_columns[q];
+      EXPECT_EQ(set[j], set[k]) << "row " << k << " needs column " << j << " of another set";
+      ++expected[j];
+    }
+  }
+  EXPECT_EQ(split.own_rows, expected);
 }
 
 // Two chains of `length` rows under a shared chain of `top` rows.
@@ -81,7 +101,10 @@ TEST(SubtreePartition, RandomFactorsSplitValidly) {
   for (const unsigned seed : {1u, 2u, 3u, 4u}) {
     CholeskySymbolic s;
     extend_symbolic(testing::grown_upper<double>(90, 90, seed), &s);
-    expect_valid(partition_subtrees(s.parent, s.column_counts), s.parent);
+    SubtreePartition split = partition_subtrees(s.parent, s.column_counts);
+    expect_valid(split, s.parent);
+    count_own_rows(s.row_start, s.row_columns, &split);
+    expect_own_rows(split, s);
   }
   const SubtreePartition none = partition_subtrees({}, {});
   EXPECT_TRUE(none.empty());
@@ -92,16 +115,20 @@ TEST(SubtreePartition, KeptAnalysesSplitFromTheirThresholdOnAndKeepTheSplitForFe
   CholeskySymbolic small;
   extend_symbolic(testing::grown_upper<double>(20, 20, 1), &small);
   ASSERT_LT(small.flops, CholeskySymbolic::kPartitionFlops);
-  EXPECT_TRUE(small.partition.empty());
+  EXPECT_EQ(small.partition, nullptr);
   CholeskySymbolic s;
   extend_symbolic(testing::grown_upper<double>(96, 96, 1), &s);
   ASSERT_GE(s.flops, CholeskySymbolic::kPartitionFlops);
-  EXPECT_EQ(s.partition.covered, 96);
+  ASSERT_NE(s.partition, nullptr);
+  EXPECT_EQ(s.partition->covered, 96);
+  const std::shared_ptr<const SubtreePartition> first = s.partition;
   extend_symbolic(testing::grown_upper<double>(96, 100, 1), &s);  // 4 of 100 new: kept
-  EXPECT_EQ(s.partition.covered, 96);
+  EXPECT_EQ(s.partition, first);
   extend_symbolic(testing::grown_upper<double>(96, 110, 1), &s);  // 14 of 110: split again
-  EXPECT_EQ(s.partition.covered, 110);
-  expect_valid(s.partition, s.parent);
+  EXPECT_EQ(s.partition->covered, 110);
+  EXPECT_EQ(first->covered, 96);  // (the old split unchanged, for factors that hold it)
+  expect_valid(*s.partition, s.parent);
+  expect_own_rows(*s.partition, s);
 }
 
 TEST(SubtreePartition, RefusesATreeThatIsNotOne) {

@@ -216,6 +216,24 @@ Sparse<Scalar> two_blocks_upper(int block, int top, unsigned seed) {
   return upper;
 }
 
+// The two blocks with rows appended after the split (fewer than 1/16: the
+// split is kept, and they are factored and substituted after it).
+template <typename Scalar>
+Sparse<Scalar> two_blocks_grown_upper(const Sparse<Scalar>& upper, int extra) {
+  const Eigen::Index n = upper.rows();
+  const Dense<Scalar> a = Dense<Scalar>(upper).template selfadjointView<Eigen::Upper>();
+  Dense<Scalar> b = Dense<Scalar>::Zero(n + extra, n + extra);
+  b.topLeftCorner(n, n) = a;
+  for (Eigen::Index k = n; k < n + extra; ++k) {
+    b(k, k) = 200.0;
+    b(k - 100, k) = b(k, k - 100) = 0.5;
+    b(k - 1, k) = b(k, k - 1) = 0.25;
+  }
+  Sparse<Scalar> out = Sparse<Scalar>(b.sparseView()).template triangularView<Eigen::Upper>();
+  out.makeCompressed();
+  return out;
+}
+
 // The factor's values and minor() with and without the second thread.
 template <typename Scalar>
 void expect_threads_agree(const Sparse<Scalar>& upper, const CholeskySymbolic& s, long expected_minor) {
@@ -239,13 +257,14 @@ void expect_split_factor_is_the_factor() {
   Sparse<Scalar> upper = two_blocks_upper<Scalar>(70, 8, 4);
   CholeskySymbolic s;
   extend_symbolic(upper, &s);
-  ASSERT_FALSE(s.partition.empty()) << s.flops << " flops";
-  ASSERT_GT(s.partition.speedup(), 1.5);
+  ASSERT_NE(s.partition, nullptr) << s.flops << " flops";
+  ASSERT_GT(s.partition->speedup(), 1.5);
   expect_threads_agree(upper, s, 148);
   // A failed pivot in either set, in the rest, and in both sets at once:
   // the first one in row order, as one thread meets it.
   const Sparse<Scalar> good = upper;
-  const long in_set0 = s.partition.rows[0][30], in_set1 = s.partition.rows[1][40], in_rest = s.partition.rest[3];
+  const long in_set0 = s.partition->rows[0][30], in_set1 = s.partition->rows[1][40],
+             in_rest = s.partition->rest[3];
   for (const std::vector<long>& failing : {std::vector<long>{in_set0}, std::vector<long>{in_set1},
                                            std::vector<long>{in_rest}, std::vector<long>{in_set0, in_set1}}) {
     upper = good;
@@ -258,27 +277,68 @@ void expect_split_factor_is_the_factor() {
   }
   expect_threads_agree(good, s, 148);  // after failures: the workspaces are clean
   // Rows appended since the split (fewer than 1/16) are factored after it.
-  const Sparse<Scalar> grown = [&] {
-    Dense<Scalar> a = Dense<Scalar>(good).template selfadjointView<Eigen::Upper>();
-    Dense<Scalar> b = Dense<Scalar>::Zero(152, 152);
-    b.topLeftCorner(148, 148) = a;
-    for (int k = 148; k < 152; ++k) {
-      b(k, k) = 200.0;
-      b(k - 100, k) = b(k, k - 100) = 0.5;
-      b(k - 1, k) = b(k, k - 1) = 0.25;
-    }
-    Sparse<Scalar> out = Sparse<Scalar>(b.sparseView()).template triangularView<Eigen::Upper>();
-    out.makeCompressed();
-    return out;
-  }();
+  const Sparse<Scalar> grown = two_blocks_grown_upper(good, 4);
   extend_symbolic(grown, &s);
-  ASSERT_EQ(s.partition.covered, 148);
+  ASSERT_EQ(s.partition->covered, 148);
   expect_threads_agree(grown, s, 152);
   UpLookingCholesky<Scalar> f(s);
   ASSERT_TRUE(f.factorize(grown));
   const Dense<Scalar> a = Dense<Scalar>(grown).template selfadjointView<Eigen::Upper>();
   const Dense<Scalar> expected = a.llt().matrixL();
   EXPECT_LT((dense_factor(f) - expected).norm(), 1e-13 * expected.norm());
+}
+
+template <typename Scalar>
+void expect_split_solves() {
+  const Sparse<Scalar> upper = two_blocks_upper<Scalar>(70, 8, 6);
+  CholeskySymbolic s;
+  extend_symbolic(upper, &s);
+  const Sparse<Scalar> grown = two_blocks_grown_upper(upper, 4);
+  extend_symbolic(grown, &s);
+  ASSERT_NE(s.partition, nullptr);
+  ASSERT_EQ(s.partition->covered, 148);
+  CholeskySymbolic unsplit = s;
+  unsplit.partition.reset();
+  SparseCholesky<Scalar> split_factor, whole_factor, reference;
+  split_factor.analyze_prepermuted(grown, s);
+  whole_factor.analyze_prepermuted(grown, unsplit);
+  reference.analyze_prepermuted(grown);
+  ASSERT_TRUE(split_factor.factorize(grown));
+  ASSERT_TRUE(whole_factor.factorize(grown));
+  ASSERT_TRUE(reference.factorize(grown));
+  const auto same_bits = [](const auto& x, const auto& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), sizeof(*x.data()) * x.size()) == 0;
+  };
+  for (const int k : {1, 2, 3}) {
+    const Dense<Scalar> b = Dense<Scalar>::Random(grown.rows(), k);
+    set_second_thread(true);
+    const Dense<Scalar> x = split_factor.solve(b), lower = split_factor.solve_lower(b),
+                        adjoint = split_factor.solve_lower_adjoint(b);
+    EXPECT_LT((x - reference.solve(b)).norm(), 1e-12 * x.norm()) << k;
+    EXPECT_LT((lower - reference.solve_lower(b)).norm(), 1e-12 * lower.norm()) << k;
+    EXPECT_LT((adjoint - reference.solve_lower_adjoint(b)).norm(), 1e-12 * adjoint.norm()) << k;
+    // Backward: what the unsplit substitution computes, bit for bit.
+    EXPECT_TRUE(same_bits(adjoint, whole_factor.solve_lower_adjoint(b))) << k;
+    // One thread: the same numbers as two.
+    set_second_thread(false);
+    EXPECT_TRUE(same_bits(x, split_factor.solve(b))) << k;
+    EXPECT_TRUE(same_bits(lower, split_factor.solve_lower(b))) << k;
+    EXPECT_TRUE(same_bits(adjoint, split_factor.solve_lower_adjoint(b))) << k;
+  }
+  set_second_thread(true);
+  const Eigen::MatrixXcd c = Eigen::MatrixXcd::Random(grown.rows(), 2);
+  EXPECT_LT((split_factor.solve_complex(c) - reference.solve_complex(c)).norm(),
+            1e-12 * reference.solve_complex(c).norm());
+  // Solving twice gives the same (the spill arrays are left zero).
+  const Dense<Scalar> b = Dense<Scalar>::Random(grown.rows(), 2);
+  EXPECT_TRUE(same_bits(split_factor.solve(b), split_factor.solve(b)));
+}
+
+TEST(UpLookingCholesky, SplitSolvesAsCholmodDoesAndTheSameWithOneThreadOrTwo) {
+  const bool was = second_thread_enabled();
+  expect_split_solves<Complex>();
+  expect_split_solves<double>();
+  set_second_thread(was);
 }
 
 TEST(UpLookingCholesky, SplitOverTwoThreadsTheFactorAndMinorAreOneThreadsBitForBit) {

@@ -175,6 +175,16 @@ struct Solution {
 // solver_options.cpp). solve() and IncrementalSolver's constructor call it.
 void check_options(const SolverOptions& options);
 
+// Threads for the sparse factorizations and substitutions of large factors
+// (from 1e5 flops; intel's certificate at ~1000 poses on): with 2 (the
+// default, unless the environment says CPLSLAM_THREADS=1) one helper thread
+// per process takes half of their rows (two sets of elimination subtrees)
+// while the calling thread does the other half; with 1 the calling thread
+// does both. The numbers are the same either way. Process-wide; throws
+// InvalidOptionsError for anything but 1 or 2.
+void set_solver_threads(int threads);
+int solver_threads();
+
 // Solves the graph to global optimality and certifies the result.
 // Throws EmptyGraphError / DisconnectedGraphError on an unsolvable graph,
 // InvalidOptionsError on options check_options() rejects.
