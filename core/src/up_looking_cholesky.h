@@ -8,6 +8,9 @@
 // clearing or allocation happens per factorization, which is why this
 // replaces cholmod_l_factorize for the incremental solver's simplicial
 // factors (measured on intel's augmented matrix: 1.6-2.2x less time).
+// With the analysis split for two threads (CholeskySymbolic::partition), the
+// two sets of subtrees are factored at once (run_beside), then the rest: the
+// same numbers, bit for bit.
 //
 // The factor is laid out as CHOLMOD's packed simplicial LL' factor
 // (column j at p[j], nz[j] entries, the diagonal first, then rows in
