@@ -153,52 +153,68 @@ bool SparseCholesky<Scalar>::factorize(const SparseMatrix& lower, const Eigen::V
 
 namespace {
 
+// x[i[q]] -= l[q] x_j for q in [begin, end): the forward step's scatter of
+// column j (scatter_subtract_rows for K > 0).
+template <int K, typename Scalar, typename X, typename Index>
+CPLSLAM_KERNEL void subtract_column(X* x, const Index* i, const Scalar* l, Index begin, Index end, const X* xj,
+                                    Index kk) {
+  if constexpr (K > 0) {
+    kernels::scatter_subtract_rows<K>(x, i, l, begin, end, xj);
+  } else {
+    for (Index q = begin; q < end; ++q)
+      for (Index c = 0; c < kk; ++c) x[i[q] * kk + c] -= l[q] * xj[c];
+  }
+}
+
+// x_j /= L(j, j); false if x_j is then zero (nothing to subtract).
+template <typename X, typename Index>
+CPLSLAM_KERNEL bool divide_row(X* xj, double d, Index kk) {
+  bool zero = true;
+  for (Index c = 0; c < kk; ++c) {
+    xj[c] /= d;
+    zero = zero && xj[c] == X(0);
+  }
+  return !zero;
+}
+
+// One column's step of L^H X = B: x_j -= column j's rows below j, conjugated,
+// times their x (gathered), then x_j /= L(j, j).
+template <int K, typename Simplicial, typename X, typename Index>
+CPLSLAM_KERNEL void backward_column(const Simplicial& f, X* x, Index kk, Index j) {
+  X* xj = x + j * kk;
+  if constexpr (K > 0) {
+    kernels::gather_subtract_rows<K>(xj, f.i, f.x, f.p[j] + 1, f.p[j] + f.nz[j], x);
+  } else {
+    for (Index q = f.p[j] + 1; q < f.p[j] + f.nz[j]; ++q) {
+      const auto v = kernels::conj_of(f.x[q]);
+      const X* xi = x + f.i[q] * kk;
+      for (Index c = 0; c < kk; ++c) xj[c] -= v * xi[c];
+    }
+  }
+  const double d = std::real(f.x[f.p[j]]);
+  for (Index c = 0; c < kk; ++c) xj[c] /= d;
+}
+
 // L X = B (forward) or L^H X = B in place, X row by row with K columns (K = 0:
 // k at run time); the simplicial LL' layout (SparseCholesky::Simplicial).
-template <bool Adjoint, int K, typename Scalar, typename X, typename Index>
-CPLSLAM_KERNEL void triangular_rows(Index n, const Index* p, const Index* nz, const Index* i, const Scalar* l, X* x,
-                                    Index k) {
+template <bool Adjoint, int K, typename Simplicial, typename X, typename Index>
+CPLSLAM_KERNEL void triangular_rows(const Simplicial& f, X* x, Index k) {
   const Index kk = K > 0 ? K : k;
-  for (Index step = 0; step < n; ++step) {
-    const Index j = Adjoint ? n - 1 - step : step;
-    X* xj = x + j * kk;
-    const double d = std::real(l[p[j]]);
+  for (Index step = 0; step < f.n; ++step) {
+    const Index j = Adjoint ? f.n - 1 - step : step;
     if (Adjoint) {
-      if constexpr (K > 0) {
-        kernels::gather_subtract_rows<K>(xj, i, l, p[j] + 1, p[j] + nz[j], x);
-      } else {
-        for (Index q = p[j] + 1; q < p[j] + nz[j]; ++q) {
-          const Scalar v = kernels::conj_of(l[q]);
-          const X* xi = x + i[q] * kk;
-          for (Index c = 0; c < kk; ++c) xj[c] -= v * xi[c];
-        }
-      }
-      for (Index c = 0; c < kk; ++c) xj[c] /= d;
-      continue;
-    }
-    bool zero = true;
-    for (Index c = 0; c < kk; ++c) {
-      xj[c] /= d;
-      zero = zero && xj[c] == X(0);
-    }
-    if (zero) continue;
-    if constexpr (K > 0) {
-      kernels::scatter_subtract_rows<K>(x, i, l, p[j] + 1, p[j] + nz[j], xj);
-    } else {
-      for (Index q = p[j] + 1; q < p[j] + nz[j]; ++q) {
-        const Scalar v = l[q];
-        X* xi = x + i[q] * kk;
-        for (Index c = 0; c < kk; ++c) xi[c] -= v * xj[c];
-      }
+      backward_column<K>(f, x, kk, j);
+    } else if (divide_row(x + j * kk, std::real(f.x[f.p[j]]), kk)) {
+      subtract_column<K>(x, f.i, f.x, f.p[j] + 1, f.p[j] + f.nz[j], x + j * kk, kk);
     }
   }
 }
 
 template <bool Adjoint, typename Simplicial, typename X, typename Index>
 CPLSLAM_KERNEL void triangular_rows_of(const Simplicial& f, X* x, Index k) {
-  if (k == 1) triangular_rows<Adjoint, 1>(f.n, f.p, f.nz, f.i, f.x, x, k);
-  else if (k == 2) triangular_rows<Adjoint, 2>(f.n, f.p, f.nz, f.i, f.x, x, k);
-  else triangular_rows<Adjoint, 0>(f.n, f.p, f.nz, f.i, f.x, x, k);
+  if (k == 1) triangular_rows<Adjoint, 1>(f, x, k);
+  else if (k == 2) triangular_rows<Adjoint, 2>(f, x, k);
+  else triangular_rows<Adjoint, 0>(f, x, k);
 }
 
 // The same loops compiled for AVX (complex_kernels.h); triangular_rows_of
@@ -227,44 +243,6 @@ struct SplitSolve {
 };
 
 enum class SplitPhase { kForwardSet0, kForwardSet1, kForwardRest, kBackwardRest, kBackwardSet0, kBackwardSet1 };
-
-template <int K, typename Scalar, typename X, typename Index>
-CPLSLAM_KERNEL void subtract_column(X* x, const Index* i, const Scalar* l, Index begin, Index end, const X* xj,
-                                    Index kk) {
-  if constexpr (K > 0) {
-    kernels::scatter_subtract_rows<K>(x, i, l, begin, end, xj);
-  } else {
-    for (Index q = begin; q < end; ++q)
-      for (Index c = 0; c < kk; ++c) x[i[q] * kk + c] -= l[q] * xj[c];
-  }
-}
-
-// x_j /= L(j, j); false if x_j is then zero (nothing to subtract).
-template <typename X, typename Index>
-CPLSLAM_KERNEL bool divide_row(X* xj, double d, Index kk) {
-  bool zero = true;
-  for (Index c = 0; c < kk; ++c) {
-    xj[c] /= d;
-    zero = zero && xj[c] == X(0);
-  }
-  return !zero;
-}
-
-template <int K, typename Simplicial, typename X, typename Index>
-CPLSLAM_KERNEL void backward_column(const Simplicial& f, X* x, Index kk, Index j) {
-  X* xj = x + j * kk;
-  if constexpr (K > 0) {
-    kernels::gather_subtract_rows<K>(xj, f.i, f.x, f.p[j] + 1, f.p[j] + f.nz[j], x);
-  } else {
-    for (Index q = f.p[j] + 1; q < f.p[j] + f.nz[j]; ++q) {
-      const auto v = kernels::conj_of(f.x[q]);
-      const X* xi = x + f.i[q] * kk;
-      for (Index c = 0; c < kk; ++c) xj[c] -= v * xi[c];
-    }
-  }
-  const double d = std::real(f.x[f.p[j]]);
-  for (Index c = 0; c < kk; ++c) xj[c] /= d;
-}
 
 template <int K, typename Simplicial, typename X, typename Index>
 CPLSLAM_KERNEL void split_phase_rows(const SplitSolve<Simplicial, X, Index>& s, SplitPhase phase) {
