@@ -33,6 +33,17 @@ if(CPLSLAM_FUZZ)
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# ThreadSanitizer for everything built here (scripts/ci_thread_sanitizer.sh).
+# The daemon's test binaries also get GLib's GMutex/GCond on pthreads
+# (tests/tsan/), or LCM's memq:// hand-offs would all be reported as races.
+option(CPLSLAM_TSAN "Build with -fsanitize=thread (not with CPLSLAM_FUZZ)" OFF)
+if(CPLSLAM_TSAN)
+  if(CPLSLAM_FUZZ)
+    message(FATAL_ERROR "CPLSLAM_TSAN and CPLSLAM_FUZZ cannot be combined (ThreadSanitizer excludes ASan)")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)

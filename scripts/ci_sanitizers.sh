@@ -5,16 +5,21 @@
 #      coverage instrumentation: one build serves (a) and (b)) in its own build
 #      dir, without replay, and runs `ctest -L unit`;
 #  (b) runs each libFuzzer target (tests/fuzz/) for FUZZ_SECONDS, seeded from
-#      tests/corpus/ and tests/data/.
+#      tests/corpus/ and tests/data/;
+#  (c) builds the core and daemon test binaries with clang -fsanitize=thread
+#      (CPLSLAM_TSAN) in a third build dir and runs them: the solver's second
+#      thread, the daemon's receive, solver and status threads.
 # Any sanitizer report, failing test or fuzzer finding fails the script; a
 # fuzzer's crashing input is kept in $BUILD_DIR/fuzz/ (printed).
 #   Usage: scripts/ci_sanitizers.sh
-#   Environment: BUILD_DIR (default build-sanitize/), FUZZ_SECONDS (default 45),
-#                JOBS (default nproc), SKIP_FUZZ=1, SKIP_UNIT=1.
+#   Environment: BUILD_DIR (default build-sanitize/), TSAN_BUILD_DIR (default
+#                build-tsan/), FUZZ_SECONDS (default 45), JOBS (default nproc),
+#                SKIP_FUZZ=1, SKIP_UNIT=1, SKIP_TSAN=1.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD_DIR="${BUILD_DIR:-$ROOT/build-sanitize}"
+TSAN_BUILD_DIR="${TSAN_BUILD_DIR:-$ROOT/build-tsan}"
 FUZZ_SECONDS="${FUZZ_SECONDS:-45}"
 JOBS="${JOBS:-$(nproc 2>/dev/null || echo 2)}"
 t0=$(date +%s)
@@ -102,4 +107,26 @@ if [ "${SKIP_FUZZ:-0}" != 1 ]; then
   done
   [ "$status" -eq 0 ] || exit 1
 fi
-stamp "done: unit tests and fuzzers clean under ASan + UBSan"
+
+if [ "${SKIP_TSAN:-0}" != 1 ]; then
+  stamp "configuring $TSAN_BUILD_DIR (ThreadSanitizer)"
+  cmake -S "$ROOT" -B "$TSAN_BUILD_DIR" \
+    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+    -DCPLSLAM_TSAN=ON -DCPLSLAM_BUILD_REPLAY=OFF >"$TSAN_BUILD_DIR.configure.log" 2>&1 \
+    || { cat "$TSAN_BUILD_DIR.configure.log"; exit 1; }
+  TSAN_TESTS=(core_tests daemon_tests daemon_inprocess_tests)
+  stamp "building ${TSAN_TESTS[*]}"
+  cmake --build "$TSAN_BUILD_DIR" -j"$JOBS" --target "${TSAN_TESTS[@]}"
+  # CHOLMOD's OpenMP loops and OpenBLAS's threads synchronize inside
+  # uninstrumented libraries (false reports): one thread each. GLib's mutexes
+  # are made visible to ThreadSanitizer by tests/tsan/glib_sync_for_tsan.c.
+  for t in "${TSAN_TESTS[@]}"; do
+    stamp "$t under ThreadSanitizer"
+    OMP_THREAD_LIMIT=1 OPENBLAS_NUM_THREADS=1 \
+      TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1 second_deadlock_stack=1}" \
+      "$TSAN_BUILD_DIR/tests/$t" --gtest_brief=1
+  done
+fi
+stamp "done: unit tests and fuzzers clean under ASan + UBSan, threads under TSan"
