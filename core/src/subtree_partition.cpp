@@ -84,8 +84,10 @@ SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::
   }
   for (long k = n; k-- > 0;)  // a parent's label is set before its children's
     if (label[at(k)] == kUnset) label[at(k)] = label[at(parent[at(k)])];
+  out.set_of.resize(at(n));
   for (long k = 0; k < n; ++k) {
     const int l = label[at(k)];
+    out.set_of[at(k)] = static_cast<signed char>(l);
     (l == kRest ? out.rest : out.rows[l]).push_back(static_cast<int>(k));
     if (l == kRest) out.rest_work += work[at(k)];
   }

@@ -2,13 +2,16 @@
 // whole elimination subtrees of about equal work, and the rest (the
 // ancestors of those subtrees: the top separators). Row k of L depends only
 // on the rows of its own subtree (its row pattern holds descendants of k), so
-// the two sets can be factored at the same time, each in increasing order,
-// and the rest after both (UpLookingCholesky).
+// the two sets can be factored at the same time, each in increasing order.
+// A column of a set has entries only in its own set's rows and the rest's,
+// so its whole work, the rest's entries in it included, is its set's thread's;
+// the rest's own columns come after both (UpLookingCholesky).
 //
 // The split is greedy: starting from the roots, the heaviest subtree moves
 // its root into the rest until the rest's work plus the heavier set's (the
 // subtrees dealt out largest first) stops falling. Work per column is
-// CHOLMOD's flop count, count^2, charged to the column's own row.
+// CHOLMOD's flop count, count^2: what its entries cost, whichever rows they
+// are in.
 #pragma once
 
 #include <array>
@@ -22,6 +25,7 @@ struct SubtreePartition {
   long covered = 0;          // rows 0 .. covered - 1 are split; later ones count as rest
   std::array<std::vector<int>, 2> rows;  // each set's rows, increasing
   std::vector<int> rest;  // the other rows below `covered` (ancestors of both sets), increasing
+  std::vector<signed char> set_of;  // each row's set (0, 1) or 2 for the rest, below `covered`
   // For a column of either set, its entries in rows of its own set (the
   // diagonal included): they come first, the rest's rows after them (the
   // path to the root leaves a set once, into the rest). 0 for the rest's.

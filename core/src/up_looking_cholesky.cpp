@@ -70,22 +70,146 @@ CPLSLAM_KERNEL long factor_rows(const Rows<Scalar>& f) {
   return f.n;
 }
 
-// The same loop compiled for AVX (complex_kernels.h); factor_rows itself is
+// The rows outside both sets of a split (its rest, then the rows added since
+// it), which the sets' threads start: a column's work on all rows, L(k, j)
+// and what it subtracts from row k's entries to its right, is done by the
+// thread that owns column j (the split balances exactly that: count^2 per
+// column). A set's column has entries only in its own set's rows and in
+// outside rows, whose own columns are outside too: so for an outside row k,
+// its pattern's columns in set s depend on nothing but set s, and what they
+// subtract lands on A(k, k) and on k's outside columns only.
+template <typename Scalar>
+struct Outside {
+  const int* rows;  // increasing
+  long count;
+  const long* slot;  // row i's pattern position q spills to spill[s][slot[i] + q - row_start]
+  const signed char* set_of;  // below covered: 0, 1 (a set) or 2; outside from covered on
+  long covered;
+  Scalar* spill[2];
+  double* spill_diagonal[2];  // what set s's columns subtract from each row's A(k, k)
+  bool in(long j, int set) const { return j < covered && set_of[j] == set; }
+  bool outside(long j) const { return j >= covered || set_of[j] == 2; }
+};
+
+// Set `set`'s columns of the outside rows below `until` (the set's own first
+// failed pivot: its rows below it are final); x is the set's dense row, zero
+// before and after.
+template <typename Scalar>
+CPLSLAM_KERNEL void set_columns_of_outside_rows(const Rows<Scalar>& f, const Outside<Scalar>& o, int set,
+                                                long until) {
+  Scalar* x = f.x;
+  Scalar* spill = o.spill[set];
+  for (long i = 0; i < o.count; ++i) {
+    const long k = o.rows[i];
+    if (k >= until) break;
+    for (long q = f.a_outer[k]; q < f.a_outer[k + 1]; ++q)
+      if (o.in(f.a_inner[q], set)) x[f.a_inner[q]] = f.a_value[q];
+    double d = 0;
+    const int begin = f.row_start[k], end = f.row_start[k + 1];
+    for (int q = begin; q < end; ++q) {
+      const long j = f.columns[q];
+      if (!o.in(j, set)) continue;
+      const long at = f.p[j] + f.offsets[q];
+      const Scalar y = x[j] * f.inverse_diagonal[j];
+      x[j] = Scalar(0);
+      kernels::scatter_subtract(x, f.li, f.lx, f.p[j] + 1, at, y);
+      d += abs2(y);
+      f.lx[at] = conj_of(y);
+      f.li[at] = k;
+    }
+    Scalar* row_spill = spill + (o.slot[i] - begin);
+    for (int q = begin; q < end; ++q) {
+      const long j = f.columns[q];
+      if (!o.outside(j)) continue;
+      row_spill[q] = x[j];
+      x[j] = Scalar(0);
+    }
+    o.spill_diagonal[set][i] = d;
+  }
+}
+
+// The outside rows below `until` after both sets' threads: what their
+// columns spilled, then the outside columns in topological order. Returns
+// the first row whose pivot is not positive, or n.
+template <typename Scalar>
+CPLSLAM_KERNEL long outside_rows(const Rows<Scalar>& f, const Outside<Scalar>& o, long until) {
+  Scalar* x = f.x;
+  for (long i = 0; i < o.count; ++i) {
+    const long k = o.rows[i];
+    if (k >= until) break;
+    for (long q = f.a_outer[k]; q < f.a_outer[k + 1]; ++q)
+      if (o.outside(f.a_inner[q])) x[f.a_inner[q]] = f.a_value[q];
+    double d = std::real(x[k]) + (f.shift != nullptr ? f.shift[k] : 0.0) - o.spill_diagonal[0][i] -
+               o.spill_diagonal[1][i];
+    x[k] = Scalar(0);
+    const int begin = f.row_start[k], end = f.row_start[k + 1];
+    const Scalar* spill0 = o.spill[0] + (o.slot[i] - begin);
+    const Scalar* spill1 = o.spill[1] + (o.slot[i] - begin);
+    for (int q = begin; q < end; ++q) {
+      const long j = f.columns[q];
+      if (!o.outside(j)) continue;
+      const long at = f.p[j] + f.offsets[q];
+      const Scalar y = (x[j] + spill0[q] + spill1[q]) * f.inverse_diagonal[j];
+      x[j] = Scalar(0);
+      kernels::scatter_subtract(x, f.li, f.lx, f.p[j] + 1, at, y);
+      d -= abs2(y);
+      f.lx[at] = conj_of(y);
+      f.li[at] = k;
+    }
+    if (!(d > 0)) return k;
+    f.lx[f.p[k]] = Scalar(std::sqrt(d));
+    f.li[f.p[k]] = k;
+    f.inverse_diagonal[k] = 1.0 / std::real(f.lx[f.p[k]]);
+  }
+  return f.n;
+}
+
+// One pass of a factorization: rows (factor_rows), a set's columns of the
+// outside rows, or the outside rows' own columns.
+template <typename Scalar>
+struct Pass {
+  enum Kind { kRows, kSetColumns, kOutsideRows } kind;
+  const Rows<Scalar>* rows;
+  const Outside<Scalar>* outside;
+  int set;
+  long until;
+};
+
+template <typename Scalar>
+CPLSLAM_KERNEL long run_pass(const Pass<Scalar>& pass) {
+  switch (pass.kind) {
+    case Pass<Scalar>::kRows:
+      return factor_rows(*pass.rows);
+    case Pass<Scalar>::kSetColumns:
+      set_columns_of_outside_rows(*pass.rows, *pass.outside, pass.set, pass.until);
+      return pass.rows->n;
+    case Pass<Scalar>::kOutsideRows:
+      return outside_rows(*pass.rows, *pass.outside, pass.until);
+  }
+  return pass.rows->n;
+}
+
+// The same loops compiled for AVX (complex_kernels.h); run_pass itself is
 // the baseline copy.
 #if CPLSLAM_HAS_AVX_PATH
 template <typename Scalar>
-CPLSLAM_TARGET_AVX long factor_rows_avx(const Rows<Scalar>& f) {
-  return factor_rows(f);
+CPLSLAM_TARGET_AVX long run_pass_avx(const Pass<Scalar>& pass) {
+  return run_pass(pass);
 }
 #endif
 
 template <typename Scalar>
-long factor(const Rows<Scalar>& f) {
+long run(const Pass<Scalar>& pass) {
 #if CPLSLAM_HAS_AVX_PATH
-  return kernels::use_avx_copies() ? factor_rows_avx(f) : factor_rows(f);
+  return kernels::use_avx_copies() ? run_pass_avx(pass) : run_pass(pass);
 #else
-  return factor_rows(f);
+  return run_pass(pass);
 #endif
+}
+
+template <typename Scalar>
+long factor(const Rows<Scalar>& f) {
+  return run(Pass<Scalar>{Pass<Scalar>::kRows, &f, nullptr, 0, 0});
 }
 
 }  // namespace
@@ -140,27 +264,41 @@ bool UpLookingCholesky<Scalar>::factorize(const SparseMatrix& upper, const Eigen
     return minor_ == n_;
   }
   const SubtreePartition& split = *split_;
-  // The two sets of subtrees at once (each with its own dense row), then
-  // their ancestors in order, as far as the first failed pivot.
+  // Each set's thread: its rows, then its columns' share of the rows outside
+  // both sets (each thread with its own dense row); then the outside rows'
+  // own columns, as far as the first failed pivot.
   if (second_work_.size() != work_.size()) second_work_.assign(work_.size(), Scalar(0));
-  Rows<Scalar> set0 = all, set1 = all, rest = all;
+  outside_.assign(split.rest.begin(), split.rest.end());
+  for (Index k = split.covered; k < n_; ++k) outside_.push_back(static_cast<int>(k));  // added since the split
+  slot_.resize(outside_.size() + 1);
+  slot_[0] = 0;
+  for (std::size_t i = 0; i < outside_.size(); ++i)
+    slot_[i + 1] = slot_[i] + row_start[outside_[i] + 1] - row_start[outside_[i]];
+  for (int s = 0; s < 2; ++s) {
+    if (spill_[s].size() < static_cast<std::size_t>(slot_.back())) spill_[s].resize(static_cast<std::size_t>(slot_.back()));
+    spill_diagonal_[s].resize(outside_.size());
+  }
+  const Outside<Scalar> outside{outside_.data(),
+                                static_cast<long>(outside_.size()),
+                                slot_.data(),
+                                split.set_of.data(),
+                                split.covered,
+                                {spill_[0].data(), spill_[1].data()},
+                                {spill_diagonal_[0].data(), spill_diagonal_[1].data()}};
+  Rows<Scalar> set0 = all, set1 = all;
   set0.list = split.rows[0].data();
   set0.last = static_cast<long>(split.rows[0].size());
   set1.list = split.rows[1].data();
   set1.last = static_cast<long>(split.rows[1].size());
   set1.x = second_work_.data();
   long failed[2] = {n_, n_};
-  run_beside([&] { failed[1] = factor(set1); }, [&] { failed[0] = factor(set0); });
+  const auto set_thread = [&](const Rows<Scalar>& rows, int s) {
+    failed[s] = factor(rows);
+    run(Pass<Scalar>{Pass<Scalar>::kSetColumns, &rows, &outside, s, failed[s]});
+  };
+  run_beside([&] { set_thread(set1, 1); }, [&] { set_thread(set0, 0); });
   const long first_failed = std::min(failed[0], failed[1]);
-  rest.list = split.rest.data();
-  rest.last = std::lower_bound(split.rest.begin(), split.rest.end(), first_failed) - split.rest.begin();
-  minor_ = factor(rest);
-  if (minor_ == n_) {
-    Rows<Scalar> tail = all;  // rows added since the split
-    tail.first = std::min(split.covered, first_failed);
-    tail.last = std::min(n_, first_failed);
-    minor_ = factor(tail);
-  }
+  minor_ = run(Pass<Scalar>{Pass<Scalar>::kOutsideRows, &all, &outside, 0, first_failed});
   if (minor_ == n_) minor_ = first_failed;
   return minor_ == n_;
 }

@@ -8,9 +8,14 @@
 // clearing or allocation happens per factorization, which is why this
 // replaces cholmod_l_factorize for the incremental solver's simplicial
 // factors (measured on intel's augmented matrix: 1.6-2.2x less time).
-// With the analysis split for two threads (CholeskySymbolic::partition), the
-// two sets of subtrees are factored at once (run_beside), then the rest: the
-// same numbers, bit for bit.
+// With the analysis split for two threads (CholeskySymbolic::partition), each
+// set of subtrees is factored on its own thread (run_beside) together with
+// its columns' share of the rows outside both sets (the rest's and those
+// added since the split: their entries in the set's columns, and what those
+// subtract from the rest of the row, kept apart per thread), then the
+// outside rows' own columns: the same factor and minor() with one thread or
+// two, bit for bit; from the unsplit factorization's only by the order in
+// which an outside row's terms are summed.
 //
 // The factor is laid out as CHOLMOD's packed simplicial LL' factor
 // (column j at p[j], nz[j] entries, the diagonal first, then rows in
@@ -64,6 +69,12 @@ class UpLookingCholesky {
   std::vector<Scalar> work_;  // dense row k, zero between factorizations
   std::vector<Scalar> second_work_;  // the same for the second thread's rows (SubtreePartition)
   std::vector<double> inverse_diagonal_;
+  // The split factorization's rows outside both sets, where each of their
+  // pattern's entries spills per set (slot_), what the sets' columns spill.
+  std::vector<int> outside_;
+  std::vector<long> slot_;
+  std::vector<Scalar> spill_[2];
+  std::vector<double> spill_diagonal_[2];
   std::shared_ptr<const SubtreePartition> split_;  // 1 / L(j, j) of the columns factored so far
 };
 

@@ -317,8 +317,8 @@ void expect_split_solves() {
     EXPECT_LT((x - reference.solve(b)).norm(), 1e-12 * x.norm()) << k;
     EXPECT_LT((lower - reference.solve_lower(b)).norm(), 1e-12 * lower.norm()) << k;
     EXPECT_LT((adjoint - reference.solve_lower_adjoint(b)).norm(), 1e-12 * adjoint.norm()) << k;
-    // Backward: what the unsplit substitution computes, bit for bit.
-    EXPECT_TRUE(same_bits(adjoint, whole_factor.solve_lower_adjoint(b))) << k;
+    // The unsplit factor sums an outside row's terms in another order.
+    EXPECT_LT((adjoint - whole_factor.solve_lower_adjoint(b)).norm(), 1e-12 * adjoint.norm()) << k;
     // One thread: the same numbers as two.
     set_second_thread(false);
     EXPECT_TRUE(same_bits(x, split_factor.solve(b))) << k;
