@@ -44,15 +44,20 @@ if [ "${#missing[@]}" -gt 0 ]; then
     apt-get install -y --no-install-recommends "${missing[@]}"
 fi
 
-# -O1 keeps the sanitized solver tests fast; no NDEBUG, so Eigen's and our
-# assertions are on as well.
-stamp "configuring $BUILD_DIR"
-cmake -S "$ROOT" -B "$BUILD_DIR" \
-  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g" \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
-  -DCPLSLAM_FUZZ=ON -DCPLSLAM_BUILD_REPLAY=OFF >"$BUILD_DIR.configure.log" 2>&1 \
-  || { cat "$BUILD_DIR.configure.log"; exit 1; }
+# configure_clang DIR OPTION: a clang build of core, lcmtypes and the daemon
+# with OPTION (CPLSLAM_FUZZ or CPLSLAM_TSAN) on. -O1 keeps the sanitized
+# solver tests fast; no NDEBUG, so Eigen's and our assertions are on as well.
+configure_clang() {
+  stamp "configuring $1 ($2)"
+  cmake -S "$ROOT" -B "$1" \
+    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+    -D"$2"=ON -DCPLSLAM_BUILD_REPLAY=OFF >"$1.configure.log" 2>&1 \
+    || { cat "$1.configure.log"; exit 1; }
+}
+
+configure_clang "$BUILD_DIR" CPLSLAM_FUZZ
 stamp "building"
 cmake --build "$BUILD_DIR" -j"$JOBS"
 
@@ -109,13 +114,7 @@ if [ "${SKIP_FUZZ:-0}" != 1 ]; then
 fi
 
 if [ "${SKIP_TSAN:-0}" != 1 ]; then
-  stamp "configuring $TSAN_BUILD_DIR (ThreadSanitizer)"
-  cmake -S "$ROOT" -B "$TSAN_BUILD_DIR" \
-    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g" \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
-    -DCPLSLAM_TSAN=ON -DCPLSLAM_BUILD_REPLAY=OFF >"$TSAN_BUILD_DIR.configure.log" 2>&1 \
-    || { cat "$TSAN_BUILD_DIR.configure.log"; exit 1; }
+  configure_clang "$TSAN_BUILD_DIR" CPLSLAM_TSAN
   TSAN_TESTS=(core_tests daemon_tests daemon_inprocess_tests)
   stamp "building ${TSAN_TESTS[*]}"
   cmake --build "$TSAN_BUILD_DIR" -j"$JOBS" --target "${TSAN_TESTS[@]}"

@@ -26,35 +26,37 @@ static void* checked_malloc(size_t size) {
 }
 
 /* The pthread object lives behind the GMutex's / GCond's pointer word, made
- * on first use (a zeroed GMutex is a valid unlocked one, as in GLib). */
-static pthread_mutex_t* mutex_impl(GMutex* mutex) {
-  pthread_mutex_t** slot = (pthread_mutex_t**)&mutex->p;
-  pthread_mutex_t* impl = __atomic_load_n(slot, __ATOMIC_ACQUIRE);
+ * on first use by whichever thread gets there first (a zeroed GMutex is a
+ * valid unlocked one, as in GLib). */
+static void* made_on_first_use(gpointer* slot, size_t size, void (*init)(void*), void (*destroy)(void*)) {
+  void* impl = __atomic_load_n(slot, __ATOMIC_ACQUIRE);
   if (impl) return impl;
-  pthread_mutex_t* fresh = checked_malloc(sizeof *fresh);
-  pthread_mutex_init(fresh, NULL);
-  pthread_mutex_t* expected = NULL;
+  void* fresh = checked_malloc(size);
+  init(fresh);
+  void* expected = NULL;
   if (__atomic_compare_exchange_n(slot, &expected, fresh, 0, __ATOMIC_ACQ_REL, __ATOMIC_ACQUIRE)) return fresh;
-  pthread_mutex_destroy(fresh);
+  destroy(fresh);
   free(fresh);
   return expected;
 }
 
-static pthread_cond_t* cond_impl(GCond* cond) {
-  pthread_cond_t** slot = (pthread_cond_t**)&cond->p;
-  pthread_cond_t* impl = __atomic_load_n(slot, __ATOMIC_ACQUIRE);
-  if (impl) return impl;
-  pthread_cond_t* fresh = checked_malloc(sizeof *fresh);
+static void init_mutex(void* m) { pthread_mutex_init(m, NULL); }
+static void destroy_mutex(void* m) { pthread_mutex_destroy(m); }
+static void init_cond(void* c) {
   pthread_condattr_t attr;
   pthread_condattr_init(&attr);
   pthread_condattr_setclock(&attr, CLOCK_MONOTONIC); /* g_cond_wait_until's clock */
-  pthread_cond_init(fresh, &attr);
+  pthread_cond_init(c, &attr);
   pthread_condattr_destroy(&attr);
-  pthread_cond_t* expected = NULL;
-  if (__atomic_compare_exchange_n(slot, &expected, fresh, 0, __ATOMIC_ACQ_REL, __ATOMIC_ACQUIRE)) return fresh;
-  pthread_cond_destroy(fresh);
-  free(fresh);
-  return expected;
+}
+static void destroy_cond(void* c) { pthread_cond_destroy(c); }
+
+static pthread_mutex_t* mutex_impl(GMutex* mutex) {
+  return made_on_first_use(&mutex->p, sizeof(pthread_mutex_t), init_mutex, destroy_mutex);
+}
+
+static pthread_cond_t* cond_impl(GCond* cond) {
+  return made_on_first_use(&cond->p, sizeof(pthread_cond_t), init_cond, destroy_cond);
 }
 
 void g_mutex_init(GMutex* mutex) { mutex->p = NULL; }
