@@ -51,6 +51,15 @@ static void init_cond(void* c) {
 }
 static void destroy_cond(void* c) { pthread_cond_destroy(c); }
 
+/* The object made_on_first_use made, if any, destroyed and freed. */
+static void unmade(gpointer* slot, void (*destroy)(void*)) {
+  if (*slot) {
+    destroy(*slot);
+    free(*slot);
+  }
+  *slot = NULL;
+}
+
 static pthread_mutex_t* mutex_impl(GMutex* mutex) {
   return made_on_first_use(&mutex->p, sizeof(pthread_mutex_t), init_mutex, destroy_mutex);
 }
@@ -61,14 +70,7 @@ static pthread_cond_t* cond_impl(GCond* cond) {
 
 void g_mutex_init(GMutex* mutex) { mutex->p = NULL; }
 
-void g_mutex_clear(GMutex* mutex) {
-  pthread_mutex_t* impl = mutex->p;
-  if (impl) {
-    pthread_mutex_destroy(impl);
-    free(impl);
-  }
-  mutex->p = NULL;
-}
+void g_mutex_clear(GMutex* mutex) { unmade(&mutex->p, destroy_mutex); }
 
 void g_mutex_lock(GMutex* mutex) {
   if (pthread_mutex_lock(mutex_impl(mutex)) != 0) abort();
@@ -113,14 +115,7 @@ void g_static_mutex_free(GStaticMutex* mutex) {
 
 void g_cond_init(GCond* cond) { cond->p = NULL; }
 
-void g_cond_clear(GCond* cond) {
-  pthread_cond_t* impl = cond->p;
-  if (impl) {
-    pthread_cond_destroy(impl);
-    free(impl);
-  }
-  cond->p = NULL;
-}
+void g_cond_clear(GCond* cond) { unmade(&cond->p, destroy_cond); }
 
 void g_cond_wait(GCond* cond, GMutex* mutex) {
   if (pthread_cond_wait(cond_impl(cond), mutex_impl(mutex)) != 0) abort();
