@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "complex_kernels.h"
 #include "second_thread.h"
@@ -33,39 +34,69 @@ struct Rows {
   long first, last;
 };
 
+// Row k of A's upper part (rows <= k of column k) into x, at the rows
+// take(row) accepts; every row it touches is in row k's pattern (or is k), so
+// eliminate_columns with the same `take` clears them all.
+template <typename Scalar, typename Take>
+CPLSLAM_KERNEL void load_row(const Rows<Scalar>& f, long k, Take take) {
+  for (long q = f.a_outer[k]; q < f.a_outer[k + 1]; ++q)
+    if (take(f.a_inner[q])) f.x[f.a_inner[q]] = f.a_value[q];
+}
+
+// L(k, j) for the columns j of row k's pattern that take(j) accepts, in
+// topological order, each subtracted from x at the rows of column j above k
+// and its |L(k, j)|^2 from *d. With Spilled, what the sets' columns spilled
+// for x_j (spill0[q], spill1[q]: Outside) is added to it first.
+template <bool Spilled, typename Scalar, typename Take>
+CPLSLAM_KERNEL void eliminate_columns(const Rows<Scalar>& f, long k, Take take,
+                                      const std::common_type_t<Scalar>* spill0,  // (not deduced: may be nullptr)
+                                      const std::common_type_t<Scalar>* spill1, double* d) {
+  Scalar* x = f.x;
+  for (int q = f.row_start[k]; q < f.row_start[k + 1]; ++q) {
+    const long j = f.columns[q];
+    if (!take(j)) continue;
+    const long at = f.p[j] + f.offsets[q];  // where L(k, j) goes
+    // y_j = conj(L(k, j)): final once the columns of row k's pattern below
+    // j in the elimination tree are subtracted (they come first).
+    Scalar xj = x[j];
+    if constexpr (Spilled) xj = xj + spill0[q] + spill1[q];
+    const Scalar y = xj * f.inverse_diagonal[j];
+    x[j] = Scalar(0);
+    kernels::scatter_subtract(x, f.li, f.lx, f.p[j] + 1, at, y);
+    *d -= abs2(y);
+    f.lx[at] = conj_of(y);
+    f.li[at] = k;
+  }
+}
+
+// L(k, k) = sqrt(d), or false if d is not positive (also NaN).
+template <typename Scalar>
+CPLSLAM_KERNEL bool finish_row(const Rows<Scalar>& f, long k, double d) {
+  if (!(d > 0)) return false;
+  f.lx[f.p[k]] = Scalar(std::sqrt(d));
+  f.li[f.p[k]] = k;
+  f.inverse_diagonal[k] = 1.0 / std::real(f.lx[f.p[k]]);  // a multiply per entry of row k' > k, not a divide
+  return true;
+}
+
+template <typename Scalar>
+CPLSLAM_KERNEL double diagonal_of(const Rows<Scalar>& f, long k) {
+  return std::real(f.x[k]) + (f.shift != nullptr ? f.shift[k] : 0.0);
+}
+
 // The rows of L, one by one (see the header); returns the first row whose
 // pivot is not positive, or n. Each row needs the rows of its row pattern
 // (its descendants in the elimination tree) done first.
 template <typename Scalar>
 CPLSLAM_KERNEL long factor_rows(const Rows<Scalar>& f) {
-  const long* p = f.p;
-  long* li = f.li;
-  Scalar* lx = f.lx;
-  Scalar* x = f.x;
-  double* inverse_diagonal = f.inverse_diagonal;
+  const auto all = [](long) { return true; };
   for (long at_row = f.first; at_row < f.last; ++at_row) {
     const long k = f.list != nullptr ? f.list[at_row] : at_row;
-    // Row k of A's upper part (rows <= k of column k) into x; every row it
-    // touches is in row k's pattern, so the loop below clears them all.
-    for (long q = f.a_outer[k]; q < f.a_outer[k + 1]; ++q) x[f.a_inner[q]] = f.a_value[q];
-    double d = std::real(x[k]) + (f.shift != nullptr ? f.shift[k] : 0.0);
-    x[k] = Scalar(0);
-    for (int q = f.row_start[k]; q < f.row_start[k + 1]; ++q) {
-      const long j = f.columns[q];
-      const long at = p[j] + f.offsets[q];  // where L(k, j) goes
-      // y_j = conj(L(k, j)): final once the columns of row k's pattern below
-      // j in the elimination tree are subtracted (they come first).
-      const Scalar y = x[j] * inverse_diagonal[j];
-      x[j] = Scalar(0);
-      kernels::scatter_subtract(x, li, lx, p[j] + 1, at, y);
-      d -= abs2(y);
-      lx[at] = conj_of(y);
-      li[at] = k;
-    }
-    if (!(d > 0)) return k;  // also NaN
-    lx[p[k]] = Scalar(std::sqrt(d));
-    li[p[k]] = k;
-    inverse_diagonal[k] = 1.0 / std::real(lx[p[k]]);  // a multiply per entry of row k' > k, not a divide
+    load_row(f, k, all);
+    double d = diagonal_of(f, k);
+    f.x[k] = Scalar(0);
+    eliminate_columns<false>(f, k, all, nullptr, nullptr, &d);
+    if (!finish_row(f, k, d)) return k;
   }
   return f.n;
 }
@@ -97,34 +128,22 @@ struct Outside {
 template <typename Scalar>
 CPLSLAM_KERNEL void set_columns_of_outside_rows(const Rows<Scalar>& f, const Outside<Scalar>& o, int set,
                                                 long until) {
-  Scalar* x = f.x;
-  Scalar* spill = o.spill[set];
+  const auto in_set = [&](long j) { return o.in(j, set); };
   for (long i = 0; i < o.count; ++i) {
     const long k = o.rows[i];
     if (k >= until) break;
-    for (long q = f.a_outer[k]; q < f.a_outer[k + 1]; ++q)
-      if (o.in(f.a_inner[q], set)) x[f.a_inner[q]] = f.a_value[q];
-    double d = 0;
-    const int begin = f.row_start[k], end = f.row_start[k + 1];
-    for (int q = begin; q < end; ++q) {
-      const long j = f.columns[q];
-      if (!o.in(j, set)) continue;
-      const long at = f.p[j] + f.offsets[q];
-      const Scalar y = x[j] * f.inverse_diagonal[j];
-      x[j] = Scalar(0);
-      kernels::scatter_subtract(x, f.li, f.lx, f.p[j] + 1, at, y);
-      d += abs2(y);
-      f.lx[at] = conj_of(y);
-      f.li[at] = k;
-    }
-    Scalar* row_spill = spill + (o.slot[i] - begin);
-    for (int q = begin; q < end; ++q) {
+    load_row(f, k, in_set);
+    double d = 0;  // minus what this set's columns subtract from A(k, k)
+    eliminate_columns<false>(f, k, in_set, nullptr, nullptr, &d);
+    const int begin = f.row_start[k];
+    Scalar* row_spill = o.spill[set] + (o.slot[i] - begin);
+    for (int q = begin; q < f.row_start[k + 1]; ++q) {
       const long j = f.columns[q];
       if (!o.outside(j)) continue;
-      row_spill[q] = x[j];
-      x[j] = Scalar(0);
+      row_spill[q] = f.x[j];
+      f.x[j] = Scalar(0);
     }
-    o.spill_diagonal[set][i] = d;
+    o.spill_diagonal[set][i] = -d;
   }
 }
 
@@ -133,33 +152,16 @@ CPLSLAM_KERNEL void set_columns_of_outside_rows(const Rows<Scalar>& f, const Out
 // the first row whose pivot is not positive, or n.
 template <typename Scalar>
 CPLSLAM_KERNEL long outside_rows(const Rows<Scalar>& f, const Outside<Scalar>& o, long until) {
-  Scalar* x = f.x;
+  const auto outside = [&](long j) { return o.outside(j); };
   for (long i = 0; i < o.count; ++i) {
     const long k = o.rows[i];
     if (k >= until) break;
-    for (long q = f.a_outer[k]; q < f.a_outer[k + 1]; ++q)
-      if (o.outside(f.a_inner[q])) x[f.a_inner[q]] = f.a_value[q];
-    double d = std::real(x[k]) + (f.shift != nullptr ? f.shift[k] : 0.0) - o.spill_diagonal[0][i] -
-               o.spill_diagonal[1][i];
-    x[k] = Scalar(0);
-    const int begin = f.row_start[k], end = f.row_start[k + 1];
-    const Scalar* spill0 = o.spill[0] + (o.slot[i] - begin);
-    const Scalar* spill1 = o.spill[1] + (o.slot[i] - begin);
-    for (int q = begin; q < end; ++q) {
-      const long j = f.columns[q];
-      if (!o.outside(j)) continue;
-      const long at = f.p[j] + f.offsets[q];
-      const Scalar y = (x[j] + spill0[q] + spill1[q]) * f.inverse_diagonal[j];
-      x[j] = Scalar(0);
-      kernels::scatter_subtract(x, f.li, f.lx, f.p[j] + 1, at, y);
-      d -= abs2(y);
-      f.lx[at] = conj_of(y);
-      f.li[at] = k;
-    }
-    if (!(d > 0)) return k;
-    f.lx[f.p[k]] = Scalar(std::sqrt(d));
-    f.li[f.p[k]] = k;
-    f.inverse_diagonal[k] = 1.0 / std::real(f.lx[f.p[k]]);
+    load_row(f, k, outside);
+    double d = diagonal_of(f, k) - o.spill_diagonal[0][i] - o.spill_diagonal[1][i];
+    f.x[k] = Scalar(0);
+    const int begin = f.row_start[k];
+    eliminate_columns<true>(f, k, outside, o.spill[0] + (o.slot[i] - begin), o.spill[1] + (o.slot[i] - begin), &d);
+    if (!finish_row(f, k, d)) return k;
   }
   return f.n;
 }
@@ -268,15 +270,18 @@ bool UpLookingCholesky<Scalar>::factorize(const SparseMatrix& upper, const Eigen
   // both sets (each thread with its own dense row); then the outside rows'
   // own columns, as far as the first failed pivot.
   if (second_work_.size() != work_.size()) second_work_.assign(work_.size(), Scalar(0));
-  outside_.assign(split.rest.begin(), split.rest.end());
-  for (Index k = split.covered; k < n_; ++k) outside_.push_back(static_cast<int>(k));  // added since the split
-  slot_.resize(outside_.size() + 1);
-  slot_[0] = 0;
-  for (std::size_t i = 0; i < outside_.size(); ++i)
-    slot_[i + 1] = slot_[i] + row_start[outside_[i] + 1] - row_start[outside_[i]];
-  for (int s = 0; s < 2; ++s) {
-    if (spill_[s].size() < static_cast<std::size_t>(slot_.back())) spill_[s].resize(static_cast<std::size_t>(slot_.back()));
-    spill_diagonal_[s].resize(outside_.size());
+  if (outside_of_ != split_) {  // laid out once per split (the pattern is fixed for this factor)
+    outside_of_ = split_;
+    outside_.assign(split.rest.begin(), split.rest.end());
+    for (Index k = split.covered; k < n_; ++k) outside_.push_back(static_cast<int>(k));  // added since the split
+    slot_.resize(outside_.size() + 1);
+    slot_[0] = 0;
+    for (std::size_t i = 0; i < outside_.size(); ++i)
+      slot_[i + 1] = slot_[i] + row_start[outside_[i] + 1] - row_start[outside_[i]];
+    for (int s = 0; s < 2; ++s) {
+      spill_[s].resize(static_cast<std::size_t>(slot_.back()));
+      spill_diagonal_[s].resize(outside_.size());
+    }
   }
   const Outside<Scalar> outside{outside_.data(),
                                 static_cast<long>(outside_.size()),

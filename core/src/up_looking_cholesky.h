@@ -75,6 +75,7 @@ class UpLookingCholesky {
   std::vector<long> slot_;
   std::vector<Scalar> spill_[2];
   std::vector<double> spill_diagonal_[2];
+  std::shared_ptr<const SubtreePartition> outside_of_;  // the split the four above were laid out for
   std::shared_ptr<const SubtreePartition> split_;  // 1 / L(j, j) of the columns factored so far
 };
 
