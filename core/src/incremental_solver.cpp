@@ -195,18 +195,25 @@ const Solution& IncrementalSolver::solve() {
       return *solution_;
     }
   }
-  // The looser tolerance and the more accurate inner solves only after a
-  // certified solution: a warm start near a proved optimum is where the
-  // certificate passes at once and the preconditioner (that solve's S + eta I)
-  // is nearly the Hessian's inverse. After an
-  // uncertified one (a relaxation that is not tight, a saddle) the staircase
-  // needs accurate multipliers anyway (measured on M3500c's non-tight first
-  // half: 9 rank escalations and 1.8x the certification time otherwise).
+  // The looser gradient tolerance and eta after any solve that proved
+  // S + eta I > 0: a warm start next to a proved optimum of the relaxation,
+  // whether rounding then reached its bound (a certified map) or not (a
+  // relaxation that is not tight: the rank-2 optimum was proved, the map was
+  // polished). Measured on M3500c, whose prefixes of 599-1911 poses are not
+  // tight: their solves' M products -36% (with the streaming polish
+  // tolerance, solver.h), the same 3 rank escalations and the same maps
+  // certified; their bounds give up streaming_eta_rel's 4e-6 of F.
+  // The more accurate inner solves only after a certified map, where the
+  // preconditioner (that solve's S + eta I) is nearly the Hessian's inverse;
+  // after an uncertified one they cost +57% (solver.h, streaming_tcg_kappa).
   SolverOptions streaming = options_;
   streaming.polish_grad_tol_rel = std::max(options_.polish_grad_tol_rel, options_.streaming_polish_grad_tol_rel);
-  if (solution_ && solution_->certificate.certified) {
+  const bool map_certified = solution_ && solution_->certificate.certified;
+  if (map_certified || warm_->certified.shift.size() > 0) {
     streaming.eta_rel = std::max(options_.eta_rel, options_.streaming_eta_rel);
     streaming.grad_tol_rel = std::max(options_.grad_tol_rel, options_.streaming_grad_tol_rel);
+  }
+  if (map_certified) {
     streaming.tcg_kappa = options_.streaming_tcg_kappa;
     streaming.min_tcg_iterations = std::max(options_.min_tcg_iterations, options_.streaming_min_tcg_iterations);
   }

@@ -429,6 +429,55 @@ TEST(IncrementalSolver, StreamedMapsArePolishedLooselyAndRefineRePolishesThem) {
   EXPECT_NEAR(streamed, batch.certificate.objective, 1e-6 * batch.certificate.objective);
 }
 
+TEST(IncrementalSolver, AfterARelaxationThatIsNotTightTheProvedBoundStreamsToo) {
+  // Rotation noise far above what the weights say (0.8 rad against
+  // kappa 100): neither this graph nor its prefix without the last loop
+  // closure has a tight relaxation, but the staircase proves its rank-2
+  // optimum, so each map carries a proved bound below its F.
+  const auto s = testing::square_loops(12, 3, 0.3, 0.8, false, 2);
+  const auto& all = s.graph.pose_measurements();
+  const SolverOptions options;
+  const Solution batch = solve(s.graph, options);
+  ASSERT_FALSE(batch.certificate.certified);
+  ASSERT_TRUE(batch.stats.polished);
+  IncrementalSolver inc(options);
+  for (std::size_t e = 0; e + 1 < all.size(); ++e) inc.add(all[e]);
+  const Solution& prefix = inc.solve();
+  ASSERT_FALSE(prefix.certificate.certified);
+  ASSERT_GT(prefix.certificate.lower_bound, 0);
+  EXPECT_NEAR(relative_eta(prefix), options.eta_rel, 1e-9);  // nothing proved before
+  inc.add(all.back());
+  const Solution& streamed = inc.solve();
+  ASSERT_FALSE(streamed.stats.trivial_extension);
+  EXPECT_FALSE(streamed.certificate.certified);
+  // Warm from a proved relaxation: the streaming bound, still a bound.
+  EXPECT_NEAR(relative_eta(streamed), options.streaming_eta_rel, 1e-9);
+  EXPECT_LE(streamed.certificate.lower_bound, batch.certificate.lower_bound);
+  EXPECT_GT(streamed.certificate.lower_bound, (1 - 2 * options.streaming_eta_rel) * batch.certificate.lower_bound);
+  // Polished to streaming_polish_grad_tol_rel: here 1.8e-6 above batch (a
+  // chi-square of 0.002 in all), refine() polishes to the batch tolerance.
+  EXPECT_NEAR(streamed.certificate.objective, batch.certificate.objective, 1e-5 * batch.certificate.objective);
+  EXPECT_FALSE(inc.is_refined());
+  const Solution& refined = inc.refine();
+  EXPECT_NEAR(relative_eta(refined), options.eta_rel, 1e-9);
+  EXPECT_NEAR(refined.certificate.lower_bound, batch.certificate.lower_bound, 1e-8 * batch.certificate.objective);
+  EXPECT_NEAR(refined.certificate.objective, batch.certificate.objective, 1e-8 * batch.certificate.objective);
+
+  // Where the staircase proved nothing (rank one: S + eta I > 0 there would
+  // make the relaxation tight), the next solve keeps the batch tolerances.
+  SolverOptions capped;
+  capped.r0 = capped.max_rank = 1;
+  IncrementalSolver unproved(capped);
+  for (std::size_t e = 0; e + 1 < all.size(); ++e) unproved.add(all[e]);
+  const Solution& first = unproved.solve();
+  ASSERT_FALSE(first.certificate.certified);
+  ASSERT_LT(first.certificate.lambda_min, -first.certificate.eta);  // S + eta I not proved
+  unproved.add(all.back());
+  const Solution& next = unproved.solve();
+  ASSERT_FALSE(next.stats.trivial_extension);
+  EXPECT_NEAR(relative_eta(next), capped.eta_rel, 1e-9);
+}
+
 TEST(IncrementalSolver, InvalidMeasurementIsRejectedAndChangesNothing) {
   IncrementalSolver inc;
   inc.add(make_pose_measurement(0, 1, 1, 0, 0, {1, 0, 0, 1, 0, 1}));

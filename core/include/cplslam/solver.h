@@ -58,10 +58,13 @@ struct SolverOptions {
   // Where rounding Y does not reach the lower bound (a relaxation that is not
   // tight), the rounded map is polished locally on (QP) until ||grad F(z)|| <=
   // polish_grad_tol_rel * F / sqrt(n). IncrementalSolver::solve() polishes
-  // to streaming_polish_grad_tol_rel instead (the staircase's own accuracy),
-  // starting from the previous map's rotations when they are better than the
-  // rounded Y (measured on M3500c's first 1500 poses, mostly not tight: 24%
-  // fewer streamed instructions, 1e-6 saves 17%); refine() to the former.
+  // to streaming_polish_grad_tol_rel instead, starting from the previous
+  // map's rotations when they are better than the rounded Y (measured on
+  // M3500c's first 1500 poses, mostly not tight: 24% fewer streamed
+  // instructions, 1e-6 saves 17%); refine() to the former. Measured on
+  // M3500c's non-tight maps against 1e-4: 1e-2 leaves F 1.3e-7 higher at the
+  // median (at most 1.8e-6; their gaps are 1.2e-5 to 1.8e-3) for 20% fewer
+  // M products; 5e-2 left it up to 3.9e-5 higher.
   double polish_grad_tol_rel = 1e-9;
   // Truncated CG stops at residual ||r0|| min(||r0||, tcg_kappa) (or at half
   // the trust region's tolerance). IncrementalSolver::solve() uses
@@ -85,7 +88,7 @@ struct SolverOptions {
   // iterations -3.8%).
   int min_tcg_iterations = 1;
   int streaming_min_tcg_iterations = 1;
-  double streaming_polish_grad_tol_rel = 1e-4;
+  double streaming_polish_grad_tol_rel = 1e-2;
   // IncrementalSolver: keep the previous solve's fill-reducing elimination
   // order, with the nodes added since eliminated last (the old part of the
   // factor keeps its pattern), until the factorization's flops per graph
