@@ -28,6 +28,8 @@ struct IncrementalSolver::WarmStart {
   std::vector<Pose2> rel_pose;  // the full relative pose parent -> this one
   // Graph size at the last solve.
   GraphPrefix solved;
+  // Scales streaming_grad_tol_rel (see streaming_grad_tol_rel()).
+  double grad_scale = 1;
   double gap_resolution = 0;
   // The matrices of the last solve (of its first problem->num_poses poses and
   // num_landmarks landmarks: compact indices grow by appearance), in its
@@ -209,18 +211,29 @@ const Solution& IncrementalSolver::solve() {
   SolverOptions streaming = options_;
   streaming.polish_grad_tol_rel = std::max(options_.polish_grad_tol_rel, options_.streaming_polish_grad_tol_rel);
   const bool map_certified = solution_ && solution_->certificate.certified;
-  if (map_certified || warm_->certified.shift.size() > 0) {
+  const bool streamed = map_certified || warm_->certified.shift.size() > 0;
+  if (streamed) {
     streaming.eta_rel = std::max(options_.eta_rel, options_.streaming_eta_rel);
-    streaming.grad_tol_rel = std::max(options_.grad_tol_rel, options_.streaming_grad_tol_rel);
+    streaming.grad_tol_rel = streaming_grad_tol_rel();
   }
   if (map_certified) {
     streaming.tcg_kappa = options_.streaming_tcg_kappa;
     streaming.min_tcg_iterations = std::max(options_.min_tcg_iterations, options_.streaming_min_tcg_iterations);
   }
   const Solution& sol = solve_warm(streaming);
+  // A pass of the staircase that escalated says nothing about the tolerance.
+  if (streamed && warm_->certified.shift.size() > 0 && sol.stats.rank_escalations == 0) {
+    constexpr double kAfterRefinement = 0.2, kLoosening = 1.1;  // measured on M3500c, see the header
+    warm_->grad_scale =
+        sol.stats.certificate_attempts > 1 ? kAfterRefinement : std::min(1.0, kLoosening * warm_->grad_scale);
+  }
   refined_ = streaming.grad_tol_rel <= options_.grad_tol_rel && streaming.eta_rel <= options_.eta_rel &&
              (!sol.stats.polished || streaming.polish_grad_tol_rel <= options_.polish_grad_tol_rel);
   return sol;
+}
+
+double IncrementalSolver::streaming_grad_tol_rel() const {
+  return std::max(options_.grad_tol_rel, warm_->grad_scale * options_.streaming_grad_tol_rel);
 }
 
 const Solution& IncrementalSolver::refine() {

@@ -478,6 +478,59 @@ TEST(IncrementalSolver, AfterARelaxationThatIsNotTightTheProvedBoundStreamsToo) 
   EXPECT_NEAR(relative_eta(next), capped.eta_rel, 1e-9);
 }
 
+TEST(IncrementalSolver, StreamingToleranceTightensAfterARefinementAndLoosensBack) {
+  // A streaming tolerance this loose leaves the multipliers too inexact for
+  // the first certificate on some loop closures: the next solve then stops
+  // 5x tighter, and each solve passing at once loosens it 10% again.
+  const auto s = testing::square_loops(12, 3, 0.1, 0.02, false, 3);
+  SolverOptions options;
+  options.streaming_grad_tol_rel = 0.5;
+  IncrementalSolver inc(options);
+  EXPECT_DOUBLE_EQ(inc.streaming_grad_tol_rel(), 0.5);
+  int refined_first = 0, passed_after = 0;
+  bool proved = false;
+  for (const Step& step : online_steps(s.graph)) {
+    for (const auto& m : step.poses) inc.add(m);
+    if (inc.num_unsolved() == 0) continue;
+    const double before = inc.streaming_grad_tol_rel();
+    const Solution& sol = inc.solve();
+    ASSERT_TRUE(sol.certificate.certified);
+    const double after = inc.streaming_grad_tol_rel();
+    if (sol.stats.trivial_extension || !proved) {
+      EXPECT_DOUBLE_EQ(after, before);  // no streamed pass ran
+    } else if (sol.stats.certificate_attempts > 1) {
+      ASSERT_EQ(sol.stats.rank_escalations, 0);
+      EXPECT_DOUBLE_EQ(after, 0.1);
+      ++refined_first;
+    } else {
+      EXPECT_DOUBLE_EQ(after, std::min(0.5, 1.1 * before));
+      if (before < 0.5) ++passed_after;
+    }
+    proved = proved || !sol.stats.trivial_extension;
+  }
+  EXPECT_GT(refined_first, 0);
+  EXPECT_GT(passed_after, 0);
+  const double tol = inc.streaming_grad_tol_rel();
+  inc.refine();  // at grad_tol_rel: leaves the streaming tolerance alone
+  EXPECT_DOUBLE_EQ(inc.streaming_grad_tol_rel(), tol);
+  // Never tighter than grad_tol_rel.
+  options.grad_tol_rel = 0.2;
+  IncrementalSolver floored(options);
+  int refined_floored = 0;
+  for (const Step& step : online_steps(s.graph)) {
+    for (const auto& m : step.poses) floored.add(m);
+    if (floored.num_unsolved() == 0) continue;
+    const Solution& sol = floored.solve();
+    const double after = floored.streaming_grad_tol_rel();
+    EXPECT_GE(after, 0.2);
+    if (!sol.stats.trivial_extension && sol.stats.rank_escalations == 0 && sol.stats.certificate_attempts > 1) {
+      EXPECT_DOUBLE_EQ(after, 0.2);  // 0.1 asked for, grad_tol_rel given
+      ++refined_floored;
+    }
+  }
+  EXPECT_GT(refined_floored, 0);
+}
+
 TEST(IncrementalSolver, InvalidMeasurementIsRejectedAndChangesNothing) {
   IncrementalSolver inc;
   inc.add(make_pose_measurement(0, 1, 1, 0, 0, {1, 0, 0, 1, 0, 1}));

@@ -59,6 +59,18 @@ class IncrementalSolver {
   // of an uncertified one not). Throws EmptyGraphError before the first solve().
   const Solution& refine();
   bool is_refined() const { return refined_; }
+  // The gradient tolerance (relative, as SolverOptions::grad_tol_rel) the
+  // next solve() after a proved solve stops its first pass at: at most
+  // streaming_grad_tol_rel, 5x tighter after a solve whose first certificate
+  // attempt failed (the pass needed a refinement), then loosened by 10% per
+  // solve that passes at once. A graph whose multipliers need more accuracy
+  // than that tolerance gives (noisy data: F large against the Hessian's
+  // curvature) would otherwise pay for a failed factorization and a pass
+  // 100x tighter than needed on most solves (M3500c: 1279 attempts in 691
+  // proved solves after its non-tight prefixes; with this 769, and the trust
+  // region's inner iterations there -23%); streams that pass at once keep
+  // streaming_grad_tol_rel and are solved exactly as before.
+  double streaming_grad_tol_rel() const;
   // Does now the work the next solve() would otherwise start with: once the
   // kept elimination order's fill has grown (SolverOptions::
   // reorder_fill_growth), a fresh AMD order, the kept matrices moved into it
