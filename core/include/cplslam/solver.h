@@ -54,6 +54,8 @@ struct SolverOptions {
   // M3500 -8%, manhattan -11%, M3500c -9% total with p99 37.0 against 43.8
   // ms; 1e-1 gains nothing more on intel and leaves F 1.5e-7 above batch).
   // IncrementalSolver::refine() re-solves at grad_tol_rel (call it when idle).
+  // The tolerance streamed solves use adapts below this one where first
+  // certificates fail (IncrementalSolver::streaming_grad_tol_rel()).
   double streaming_grad_tol_rel = 5e-2;
   // Where rounding Y does not reach the lower bound (a relaxation that is not
   // tight), the rounded map is polished locally on (QP) until ||grad F(z)|| <=
