@@ -65,7 +65,7 @@ struct IncrementalSolver::WarmStart {
     reorder = false;
     prepare_seconds += r.seconds;
   }
-  CertifiedFactor certified;  // of the last solve, if it proved S + eta I > 0 (else shift empty)
+  CertifiedFactor certified;  // of the last solve (proved() if it proved S + eta I > 0)
 };
 
 IncrementalSolver::IncrementalSolver(SolverOptions options)
@@ -210,8 +210,9 @@ const Solution& IncrementalSolver::solve() {
   // after an uncertified one they cost +57% (solver.h, streaming_tcg_kappa).
   SolverOptions streaming = options_;
   streaming.polish_grad_tol_rel = std::max(options_.polish_grad_tol_rel, options_.streaming_polish_grad_tol_rel);
+  // (A certified map's solve proved it, so this covers certified maps too.)
+  const bool streamed = warm_->certified.proved();
   const bool map_certified = solution_ && solution_->certificate.certified;
-  const bool streamed = map_certified || warm_->certified.shift.size() > 0;
   if (streamed) {
     streaming.eta_rel = std::max(options_.eta_rel, options_.streaming_eta_rel);
     streaming.grad_tol_rel = streaming_grad_tol_rel();
@@ -222,7 +223,7 @@ const Solution& IncrementalSolver::solve() {
   }
   const Solution& sol = solve_warm(streaming);
   // A pass of the staircase that escalated says nothing about the tolerance.
-  if (streamed && warm_->certified.shift.size() > 0 && sol.stats.rank_escalations == 0) {
+  if (streamed && warm_->certified.proved() && sol.stats.rank_escalations == 0) {
     constexpr double kAfterRefinement = 0.2, kLoosening = 1.1;  // measured on M3500c, see the header
     warm_->grad_scale =
         sol.stats.certificate_attempts > 1 ? kAfterRefinement : std::min(1.0, kLoosening * warm_->grad_scale);
@@ -335,7 +336,7 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
     hints.problem = warm_->problem;
   hints.connected = true;  // see try_apply
   // Precondition with the last certified solve's S + eta I (plus what is new).
-  if (warm_->certified.shift.size() > 0) hints.previous = &warm_->certified;
+  if (warm_->certified.proved()) hints.previous = &warm_->certified;
   Eigen::MatrixXcd y;
   if (warm_->y.rows() > 0) {  // Y extended to the new poses
     y = warm_->y;

@@ -44,6 +44,8 @@ namespace cplslam {
 struct CertifiedFactor : GraphPrefix {
   Eigen::VectorXd shift;
   std::shared_ptr<const AugmentedSystem> system;
+  // The solve it describes proved S + eta I > 0 (else the shift is empty).
+  bool proved() const { return shift.size() > 0; }
 };
 
 // When updating is cheaper than factoring. Each residual touching an old

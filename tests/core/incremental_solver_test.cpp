@@ -32,6 +32,14 @@ std::vector<Step> online_steps(const MeasurementGraph& g) {
   return steps;
 }
 
+// Adds one step's measurements and solves, unless none of them joined the
+// graph (all pending): then nullptr.
+const Solution* solve_step(IncrementalSolver& inc, const Step& step) {
+  for (const auto& m : step.poses) inc.add(m);
+  for (const auto& m : step.landmarks) inc.add(m);
+  return inc.num_unsolved() == 0 ? nullptr : &inc.solve();
+}
+
 // With `options`; expect_updated: some solve was preconditioned by updating
 // the previous certified factorization (UpdatedPreconditioner).
 void stream_and_check(const MeasurementGraph& g, const std::string& name, const SolverOptions& options = {},
@@ -40,10 +48,9 @@ void stream_and_check(const MeasurementGraph& g, const std::string& name, const 
   int solves = 0, uncertified = 0, updated = 0;
   std::string first_failure;
   for (const Step& step : online_steps(g)) {
-    for (const auto& m : step.poses) inc.add(m);
-    for (const auto& m : step.landmarks) inc.add(m);
-    if (inc.num_unsolved() == 0) continue;
-    const Solution& s = inc.solve();
+    const Solution* solved = solve_step(inc, step);
+    if (solved == nullptr) continue;
+    const Solution& s = *solved;
     ++solves;
     updated += s.stats.updated_preconditioner ? 1 : 0;
     if (!s.certificate.certified && uncertified++ == 0)
@@ -85,10 +92,9 @@ TEST(IncrementalSolver, LeafPosesAndFirstSightingsExtendTheCertifiedOptimumWitho
   IncrementalSolver inc;
   int trivial = 0;
   for (const Step& step : online_steps(s.graph)) {
-    for (const auto& m : step.poses) inc.add(m);
-    for (const auto& m : step.landmarks) inc.add(m);
-    if (inc.num_unsolved() == 0) continue;
-    const Solution& sol = inc.solve();
+    const Solution* solved = solve_step(inc, step);
+    if (solved == nullptr) continue;
+    const Solution& sol = *solved;
     ASSERT_TRUE(sol.certificate.certified);
     if (!sol.stats.trivial_extension) {
       inc.refine();  // so that the extensions start from the batch accuracy
@@ -129,10 +135,9 @@ StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& optio
   EXPECT_FALSE(inc.prepare());  // nothing solved, nothing to re-order
   StreamCounts c;
   for (const Step& step : online_steps(g)) {
-    for (const auto& m : step.poses) inc.add(m);
-    for (const auto& m : step.landmarks) inc.add(m);
-    if (inc.num_unsolved() == 0) continue;
-    const Solution& s = inc.solve();
+    const Solution* solved = solve_step(inc, step);
+    if (solved == nullptr) continue;
+    const Solution& s = *solved;
     if (s.stats.trivial_extension) continue;
     ++c.solves;
     c.reordered += s.stats.reordered ? 1 : 0;
@@ -411,9 +416,9 @@ TEST(IncrementalSolver, StreamedMapsArePolishedLooselyAndRefineRePolishesThem) {
   IncrementalSolver inc(unprovable);
   int polished = 0, solves = 0;
   for (const Step& step : online_steps(s.graph)) {
-    for (const auto& m : step.poses) inc.add(m);
-    if (inc.num_unsolved() == 0) continue;
-    const Solution& sol = inc.solve();
+    const Solution* solved = solve_step(inc, step);
+    if (solved == nullptr) continue;
+    const Solution& sol = *solved;
     if (sol.stats.trivial_extension) continue;
     ++solves;
     polished += sol.stats.polished ? 1 : 0;
@@ -490,10 +495,10 @@ TEST(IncrementalSolver, StreamingToleranceTightensAfterARefinementAndLoosensBack
   int refined_first = 0, passed_after = 0;
   bool proved = false;
   for (const Step& step : online_steps(s.graph)) {
-    for (const auto& m : step.poses) inc.add(m);
-    if (inc.num_unsolved() == 0) continue;
     const double before = inc.streaming_grad_tol_rel();
-    const Solution& sol = inc.solve();
+    const Solution* solved = solve_step(inc, step);
+    if (solved == nullptr) continue;
+    const Solution& sol = *solved;
     ASSERT_TRUE(sol.certificate.certified);
     const double after = inc.streaming_grad_tol_rel();
     if (sol.stats.trivial_extension || !proved) {
@@ -518,9 +523,9 @@ TEST(IncrementalSolver, StreamingToleranceTightensAfterARefinementAndLoosensBack
   IncrementalSolver floored(options);
   int refined_floored = 0;
   for (const Step& step : online_steps(s.graph)) {
-    for (const auto& m : step.poses) floored.add(m);
-    if (floored.num_unsolved() == 0) continue;
-    const Solution& sol = floored.solve();
+    const Solution* solved = solve_step(floored, step);
+    if (solved == nullptr) continue;
+    const Solution& sol = *solved;
     const double after = floored.streaming_grad_tol_rel();
     EXPECT_GE(after, 0.2);
     if (!sol.stats.trivial_extension && sol.stats.rank_escalations == 0 && sol.stats.certificate_attempts > 1) {
