@@ -13,7 +13,10 @@
 //        idle, CPLSLAM_PREPARE=bg to call prepare_in_background() instead (cplslamd
 //        --prepare background; the next step then overlaps it), CPLSLAM_PROFILE_FROM=k to
 //        call the solves from step k on through late_solve() (for a profiler's
-//        --toggle-collect); final F is after refine())
+//        --toggle-collect), CPLSLAM_CHECK_UNCERTIFIED=1 to solve the graph of every
+//        map that is not certified again in batch (cplslam::solve, outside the
+//        timings) and report whether the batch solver certifies it; final F is after
+//        refine())
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -51,7 +54,8 @@ int main(int argc, char** argv) {
               "p50 ms", "p90 ms", "p99 ms", "max ms", "trivial", "cert", "final F", "batch F", "rel dF");
   // CPLSLAM_DUMP=FILE: one line per non-trivial solve (step, ms, RTR and tCG
   // iterations, escalations, build/optimize/certify/recover ms, rank, AMD
-  // reordered, preconditioner updated).
+  // reordered, preconditioner updated, certificate attempts, M products
+  // including polishing).
   FILE* dump = std::getenv("CPLSLAM_DUMP") != nullptr ? std::fopen(std::getenv("CPLSLAM_DUMP"), "w") : nullptr;
   for (int a = 1; a < argc; ++a) {
     const cplslam::MeasurementGraph g = cplslam::read_graph_file(argv[a]);
@@ -83,6 +87,12 @@ int main(int argc, char** argv) {
     const int spin_us = std::getenv("CPLSLAM_SPIN_US") != nullptr ? std::atoi(std::getenv("CPLSLAM_SPIN_US")) : 0;
     const bool background = std::getenv("CPLSLAM_PREPARE") != nullptr && std::string(std::getenv("CPLSLAM_PREPARE")) == "bg";
     const bool prepare = std::getenv("CPLSLAM_PREPARE") == nullptr || background || std::atoi(std::getenv("CPLSLAM_PREPARE")) != 0;
+    // CPLSLAM_CHECK_UNCERTIFIED: each uncertified map's graph solved again in
+    // batch: a stream may only leave uncertified what the batch solver cannot
+    // certify either (a relaxation that is not tight).
+    const bool check_uncertified = std::getenv("CPLSLAM_CHECK_UNCERTIFIED") != nullptr;
+    int uncertified = 0, batch_certifies = 0;
+    std::vector<double> batch_gaps, streamed_excess;
     int prepared = 0;
     double t_prepare = 0;
     const int sleep_us = std::getenv("CPLSLAM_SLEEP_US") != nullptr ? std::atoi(std::getenv("CPLSLAM_SLEEP_US")) : 0;
@@ -101,6 +111,21 @@ int main(int argc, char** argv) {
       if (inc.num_unsolved() == 0) continue;
       const cplslam::Solution& s = k >= profile_from ? late_solve(inc) : inc.solve();
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      if (check_uncertified && !s.certificate.certified) {
+        const cplslam::Solution b = cplslam::solve(inc.graph());
+        ++uncertified;
+        if (b.certificate.certified) {
+          ++batch_certifies;
+          std::fprintf(stderr, "step %zu: streamed map not certified (gap %.3e), batch certifies (gap %.3e)\n", k,
+                       s.certificate.relative_gap, b.certificate.relative_gap);
+        }
+        if (s.certificate.objective > (1 + 1e-5) * b.certificate.objective)
+          std::fprintf(stderr, "step %zu: streamed F %.10g (gap %.3e) above batch F %.10g (gap %.3e)\n", k,
+                       s.certificate.objective, s.certificate.relative_gap, b.certificate.objective,
+                       b.certificate.relative_gap);
+        batch_gaps.push_back(b.certificate.relative_gap);
+        streamed_excess.push_back((s.certificate.objective - b.certificate.objective) / b.certificate.objective);
+      }
       if (const std::string e = inc.take_prepare_error(); !e.empty()) std::fprintf(stderr, "prepare error: %s\n", e.c_str());
       if (prepare) {  // as cplslamd does once its queue is empty: timed apart from the step
         const auto tp = std::chrono::steady_clock::now();
@@ -110,10 +135,10 @@ int main(int argc, char** argv) {
         }
       }
       if (dump != nullptr && !s.stats.trivial_extension)
-        std::fprintf(dump, "%zu %.3f %d %d %d %.3f %.3f %.3f %.3f %d %d %d %d\n", k, ms.back(), s.stats.rtr_iterations,
+        std::fprintf(dump, "%zu %.3f %d %d %d %.3f %.3f %.3f %.3f %d %d %d %d %d\n", k, ms.back(), s.stats.rtr_iterations,
                      s.stats.tcg_iterations, s.stats.rank_escalations, 1e3 * s.stats.time_build,
                      1e3 * s.stats.time_optimize, 1e3 * s.stats.time_certify, 1e3 * s.stats.time_recover,
-                     s.certificate.rank, s.stats.reordered ? 1 : 0, s.stats.updated_preconditioner ? 1 : 0, s.stats.certificate_attempts);
+                     s.certificate.rank, s.stats.reordered ? 1 : 0, s.stats.updated_preconditioner ? 1 : 0, s.stats.certificate_attempts, s.stats.data_matrix_products);
       trivial += s.stats.trivial_extension ? 1 : 0;
       t_build += s.stats.time_build;
       t_opt += s.stats.time_optimize;
@@ -149,6 +174,12 @@ int main(int argc, char** argv) {
                 1e3 * t_build / solves, 1e3 * t_opt / solves, rtr / solves, 1e3 * t_cert / solves,
                 1e3 * t_rec / solves, 100.0 * reordered / solves, 100.0 * shifted / solves, 100.0 * updated / solves, std::abs(streamed_f - batch) / std::abs(batch),
                 refine_ms);
+    if (check_uncertified)
+      std::printf("    uncertified maps: %d, of which the batch solver certifies %d; batch relative gaps of their graphs "
+                  "min %.2e median %.2e max %.2e; streamed F over batch F (relative) min %.2e median %.2e max %.2e\n",
+                  uncertified, batch_certifies, percentile(batch_gaps, 0), percentile(batch_gaps, 0.5),
+                  percentile(batch_gaps, 1), percentile(streamed_excess, 0), percentile(streamed_excess, 0.5),
+                  percentile(streamed_excess, 1));
     if (prepared > 0)
       std::printf("    prepare() between steps (not in the step times): %d times, %.2f ms each\n", prepared,
                   1e3 * t_prepare / prepared);
