@@ -61,6 +61,30 @@ inline bool use_avx_copies() {
 inline bool use_avx_copies() { return false; }
 #endif
 
+// Runs `kernel()` compiled for AVX when use_avx_copies(), else for the
+// baseline: one definition of a hot loop, two copies. `kernel` is a lambda
+// marked CPLSLAM_KERNEL_LAMBDA (inlined into both callers below, with every
+// CPLSLAM_KERNEL it calls), e.g.
+//   return kernels::dispatch([&]() CPLSLAM_KERNEL_LAMBDA { return loop(a, b); });
+#if defined(__GNUC__)
+#define CPLSLAM_KERNEL_LAMBDA __attribute__((always_inline))
+#else
+#define CPLSLAM_KERNEL_LAMBDA
+#endif
+#if CPLSLAM_HAS_AVX_PATH
+template <typename Kernel>
+CPLSLAM_TARGET_AVX auto run_avx_copy(const Kernel& kernel) {
+  return kernel();
+}
+#endif
+template <typename Kernel>
+CPLSLAM_KERNEL auto dispatch(const Kernel& kernel) {
+#if CPLSLAM_HAS_AVX_PATH
+  if (use_avx_copies()) return run_avx_copy(kernel);
+#endif
+  return kernel();
+}
+
 using Complex = std::complex<double>;
 
 CPLSLAM_KERNEL double conj_of(double v) { return v; }

@@ -93,41 +93,16 @@ CPLSLAM_KERNEL void subtract_adjoint_product_rows_kernel(const ComplexSparse& a,
 
 // The kernels above, each compiled for the baseline and for AVX and chosen
 // for this CPU (complex_kernels.h).
-#if CPLSLAM_HAS_AVX_PATH
-CPLSLAM_TARGET_AVX void add_hermitian_product_avx(const ComplexSparse& upper, const Eigen::MatrixXcd& y,
-                                                  Eigen::MatrixXcd& out) {
-  add_hermitian_product_kernel(upper, y, out);
-}
-template <int K>
-CPLSLAM_TARGET_AVX void add_product_rows_avx(const ComplexSparse& a, const Eigen::MatrixXcd& y, Complex* out) {
-  add_product_rows_kernel<K>(a, y, out);
-}
-template <int K>
-CPLSLAM_TARGET_AVX void subtract_adjoint_product_rows_avx(const ComplexSparse& a, const Complex* x,
-                                                          Eigen::MatrixXcd& out) {
-  subtract_adjoint_product_rows_kernel<K>(a, x, out);
-}
-#endif
-
 void add_hermitian_product(const ComplexSparse& upper, const Eigen::MatrixXcd& y, Eigen::MatrixXcd& out) {
-#if CPLSLAM_HAS_AVX_PATH
-  if (kernels::use_avx_copies()) return add_hermitian_product_avx(upper, y, out);
-#endif
-  add_hermitian_product_kernel(upper, y, out);
+  kernels::dispatch([&]() CPLSLAM_KERNEL_LAMBDA { add_hermitian_product_kernel(upper, y, out); });
 }
 template <int K>
 void add_product_rows(const ComplexSparse& a, const Eigen::MatrixXcd& y, Complex* out) {
-#if CPLSLAM_HAS_AVX_PATH
-  if (kernels::use_avx_copies()) return add_product_rows_avx<K>(a, y, out);
-#endif
-  add_product_rows_kernel<K>(a, y, out);
+  kernels::dispatch([&]() CPLSLAM_KERNEL_LAMBDA { add_product_rows_kernel<K>(a, y, out); });
 }
 template <int K>
 void subtract_adjoint_product_rows(const ComplexSparse& a, const Complex* x, Eigen::MatrixXcd& out) {
-#if CPLSLAM_HAS_AVX_PATH
-  if (kernels::use_avx_copies()) return subtract_adjoint_product_rows_avx<K>(a, x, out);
-#endif
-  subtract_adjoint_product_rows_kernel<K>(a, x, out);
+  kernels::dispatch([&]() CPLSLAM_KERNEL_LAMBDA { subtract_adjoint_product_rows_kernel<K>(a, x, out); });
 }
 
 // *work = Lambda^-1 Theta Y, row by row (one pass over Theta and over L for

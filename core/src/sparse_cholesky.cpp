@@ -217,15 +217,6 @@ CPLSLAM_KERNEL void triangular_rows_of(const Simplicial& f, X* x, Index k) {
   else triangular_rows<Adjoint, 0>(f, x, k);
 }
 
-// The same loops compiled for AVX (complex_kernels.h); triangular_rows_of
-// itself is the baseline copy.
-#if CPLSLAM_HAS_AVX_PATH
-template <bool Adjoint, typename Simplicial, typename X, typename Index>
-CPLSLAM_TARGET_AVX void triangular_rows_avx(const Simplicial& f, X* x, Index k) {
-  triangular_rows_of<Adjoint>(f, x, k);
-}
-#endif
-
 // The same substitutions split as the factor was (SubtreePartition): forward,
 // both sets of subtrees at once, each column subtracted from its own set's
 // rows in x and from the rest's rows in a spill array of its set's, then the
@@ -304,19 +295,10 @@ CPLSLAM_KERNEL void split_phase_of(const SplitSolve<Simplicial, X, Index>& s, Sp
   else split_phase_rows<0>(s, phase);
 }
 
-#if CPLSLAM_HAS_AVX_PATH
-template <typename Simplicial, typename X, typename Index>
-CPLSLAM_TARGET_AVX void split_phase_avx(const SplitSolve<Simplicial, X, Index>& s, SplitPhase phase) {
-  split_phase_of(s, phase);
-}
-#endif
-
+// Both compiled copies (complex_kernels.h), chosen for this CPU.
 template <typename Simplicial, typename X, typename Index>
 void split_phase(const SplitSolve<Simplicial, X, Index>& s, SplitPhase phase) {
-#if CPLSLAM_HAS_AVX_PATH
-  if (kernels::use_avx_copies()) return split_phase_avx(s, phase);
-#endif
-  split_phase_of(s, phase);
+  kernels::dispatch([&]() CPLSLAM_KERNEL_LAMBDA { split_phase_of(s, phase); });
 }
 
 // The spill arrays of the calling thread's forward passes, zero between them.
@@ -344,10 +326,7 @@ void triangular_rows(const Simplicial& f, X* x, Index k) {
     }
     return;
   }
-#if CPLSLAM_HAS_AVX_PATH
-  if (kernels::use_avx_copies()) return triangular_rows_avx<Adjoint>(f, x, k);
-#endif
-  triangular_rows_of<Adjoint>(f, x, k);
+  kernels::dispatch([&]() CPLSLAM_KERNEL_LAMBDA { triangular_rows_of<Adjoint>(f, x, k); });
 }
 
 }  // namespace

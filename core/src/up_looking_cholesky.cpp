@@ -191,22 +191,10 @@ CPLSLAM_KERNEL long run_pass(const Pass<Scalar>& pass) {
   return pass.rows->n;
 }
 
-// The same loops compiled for AVX (complex_kernels.h); run_pass itself is
-// the baseline copy.
-#if CPLSLAM_HAS_AVX_PATH
-template <typename Scalar>
-CPLSLAM_TARGET_AVX long run_pass_avx(const Pass<Scalar>& pass) {
-  return run_pass(pass);
-}
-#endif
-
+// Both compiled copies of the pass (complex_kernels.h), chosen for this CPU.
 template <typename Scalar>
 long run(const Pass<Scalar>& pass) {
-#if CPLSLAM_HAS_AVX_PATH
-  return kernels::use_avx_copies() ? run_pass_avx(pass) : run_pass(pass);
-#else
-  return run_pass(pass);
-#endif
+  return kernels::dispatch([&]() CPLSLAM_KERNEL_LAMBDA { return run_pass(pass); });
 }
 
 template <typename Scalar>
