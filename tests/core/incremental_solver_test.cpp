@@ -483,6 +483,45 @@ TEST(IncrementalSolver, AfterARelaxationThatIsNotTightTheProvedBoundStreamsToo) 
   EXPECT_NEAR(relative_eta(next), capped.eta_rel, 1e-9);
 }
 
+TEST(IncrementalSolver, LeavesUncertifiedOnlyGraphsTheBatchSolverCannotCertifyEither) {
+  // M3500c in small: rotation noise at which some prefixes' relaxations are
+  // not tight. Every map of the stream, trivial extensions included, against
+  // a batch solve of the same graph: a map the batch solver certifies is
+  // certified in the stream too, and each side's proved bound lies below the
+  // other side's F (a bound below every feasible F, so also below batch's).
+  struct Case {
+    unsigned seed;
+    double sigma_r;
+  };
+  for (const Case c : {Case{6, 0.6}, Case{12, 0.6}}) {
+    SCOPED_TRACE("seed " + std::to_string(c.seed));
+    const auto s = testing::square_loops(12, 4, 0.3, c.sigma_r, false, c.seed);
+    IncrementalSolver inc;
+    int certified = 0, uncertified = 0, recertified = 0;
+    bool last_certified = true;
+    for (const Step& step : online_steps(s.graph)) {
+      const Solution* solved = solve_step(inc, step);
+      if (solved == nullptr) continue;
+      const Solution& streamed = *solved;
+      const Solution batch = solve(inc.graph());
+      SCOPED_TRACE(std::to_string(streamed.poses.size()) + " poses");
+      if (batch.certificate.certified) {
+        EXPECT_TRUE(streamed.certificate.certified);
+      }
+      const double slack = 1e-12 * batch.certificate.objective;
+      EXPECT_LE(streamed.certificate.lower_bound, batch.certificate.objective + slack);
+      EXPECT_LE(batch.certificate.lower_bound, streamed.certificate.objective + slack);
+      (streamed.certificate.certified ? certified : uncertified)++;
+      if (streamed.certificate.certified && !last_certified) ++recertified;
+      last_certified = streamed.certificate.certified;
+    }
+    // Not vacuous: the stream goes into prefixes that are not tight and back.
+    EXPECT_GT(uncertified, 0);
+    EXPECT_GT(recertified, 0);
+    EXPECT_GT(certified, 0);
+  }
+}
+
 TEST(IncrementalSolver, StreamingToleranceTightensAfterARefinementAndLoosensBack) {
   // A streaming tolerance this loose leaves the multipliers too inexact for
   // the first certificate on some loop closures: the next solve then stops
