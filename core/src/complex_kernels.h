@@ -33,7 +33,7 @@
 
 // The hot loops (the factorization, the triangular solves, M's products)
 // are compiled twice on x86-64: for the baseline (SSE2) and for AVX, chosen
-// at run time (use_avx_copies). AVX's non-destructive three-operand forms save
+// at run time (use_avx_copies; dispatch below makes both copies of a loop). AVX's non-destructive three-operand forms save
 // the register copies SSE2 needs around each multiply (measured: intel's
 // streamed factorizations -14 % instructions).
 #if defined(__x86_64__) && defined(__GNUC__)
