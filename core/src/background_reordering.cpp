@@ -10,8 +10,9 @@
 
 namespace cplslam {
 
-StepwiseReordering::StepwiseReordering(std::shared_ptr<const ProblemMatrices> snapshot)
-    : snapshot_(std::move(snapshot)) {
+StepwiseReordering::StepwiseReordering(std::shared_ptr<const ProblemMatrices> snapshot,
+                                       std::size_t analysis_entries_per_step)
+    : snapshot_(std::move(snapshot)), analysis_entries_per_step_(analysis_entries_per_step) {
   if (snapshot_ == nullptr) throw std::logic_error("StepwiseReordering without matrices");
 }
 
@@ -29,11 +30,18 @@ void StepwiseReordering::step() {
       break;
     }
     case 2:
-      extend_symbolic(reordered_->lambda_upper, &reordered_->lambda_symbolic);
-      break;
-    case 3:
-      extend_symbolic(reordered_->augmented_upper, &reordered_->augmented_symbolic);
-      break;
+    case 3: {
+      // (reordered_problem_matrices left both analyses empty: started here)
+      const bool lambda = step_ == 2;
+      const bool analyzed =
+          lambda ? extend_symbolic_partly(reordered_->lambda_upper, &reordered_->lambda_symbolic,
+                                          analysis_entries_per_step_)
+                 : extend_symbolic_partly(reordered_->augmented_upper, &reordered_->augmented_symbolic,
+                                          analysis_entries_per_step_);
+      seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (analyzed) ++step_;
+      return;
+    }
     default:
       throw std::logic_error("StepwiseReordering::step after the last step");
   }

@@ -10,6 +10,7 @@
 // waits for it.
 #pragma once
 
+#include <cstddef>
 #include <future>
 #include <memory>
 #include <optional>
@@ -24,15 +25,20 @@ struct ReorderingResult {
   double seconds = 0;  // the job's time (its steps', on the thread that ran them)
 };
 
-// The re-ordering of a snapshot in four steps of a few hundred microseconds
-// each at intel's size (AMD on the node graph; the entries moved into the
-// new order; Lambda's symbolic analysis; the augmented matrix's), so that
-// cplslamd's solver thread, which re-orders while its queue is empty, is at
-// most one step late for the next measurement. Holds the snapshot: it may be
-// resumed after solves of a newer graph (the result is of the snapshot's).
+// The re-ordering of a snapshot in steps (AMD on the node graph; the entries
+// moved into the new order; Lambda's symbolic analysis; the augmented
+// matrix's), so that cplslamd's solver thread, which re-orders while its
+// queue is empty, is at most one step late for the next measurement. The two
+// analyses go in pieces of about kAnalysisEntriesPerStep entries of L each
+// (extend_symbolic_partly; on intel's augmented matrix a whole analysis took
+// 0.35 ms on average in lock-step, the longest wait behind a step after AMD's
+// 0.41 ms); AMD and the move are one step each. Holds the snapshot: it may
+// be resumed after solves of a newer graph (the result is of the snapshot's).
 class StepwiseReordering {
  public:
-  explicit StepwiseReordering(std::shared_ptr<const ProblemMatrices> snapshot);
+  static constexpr std::size_t kAnalysisEntriesPerStep = 8192;
+  explicit StepwiseReordering(std::shared_ptr<const ProblemMatrices> snapshot,
+                              std::size_t analysis_entries_per_step = kAnalysisEntriesPerStep);
   bool done() const { return step_ == kSteps; }
   // Does the next step (std::logic_error once done()).
   void step();
@@ -42,7 +48,8 @@ class StepwiseReordering {
  private:
   static constexpr int kSteps = 4;
   std::shared_ptr<const ProblemMatrices> snapshot_;
-  int step_ = 0;
+  std::size_t analysis_entries_per_step_;
+  int step_ = 0;  // phase: AMD, move, Lambda's analysis, the augmented one's
   NodeOrder order_;
   std::shared_ptr<ProblemMatrices> reordered_;
   double seconds_ = 0;

@@ -9,25 +9,39 @@
 
 namespace cplslam {
 
+namespace {
+
+// Checks that `symbolic` covers a leading part of `upper` and sizes the
+// elimination tree and column counts for all of it; returns that part's size.
 template <typename Scalar>
-void extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper, CholeskySymbolic* symbolic) {
+long begin_extension(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper, CholeskySymbolic* symbolic) {
   const long n = upper.cols();
   const long n0 = static_cast<long>(symbolic->size());
   if (upper.rows() != n || n < n0 || !upper.isCompressed())
     throw std::invalid_argument("extend_symbolic: a compressed square matrix of at least " + std::to_string(n0) +
                                 " columns is needed, got " + std::to_string(upper.rows()) + " x " +
                                 std::to_string(n));
+  if (symbolic->row_start.size() != static_cast<std::size_t>(n0) + 1)
+    throw std::invalid_argument("extend_symbolic: the row pattern covers " +
+                                std::to_string(symbolic->row_start.size() - 1) + " rows, the analysis " +
+                                std::to_string(n0));
+  symbolic->parent.resize(static_cast<std::size_t>(n), -1);
+  symbolic->column_counts.resize(static_cast<std::size_t>(n), 1);
+  symbolic->row_start.reserve(static_cast<std::size_t>(n) + 1);
+  return n0;
+}
+
+// Traces rows from, from + 1, ... of L until all n are, or until at least
+// `budget` entries of L have been (at least one row); returns the next row.
+template <typename Scalar>
+long trace_rows(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper, CholeskySymbolic* symbolic,
+                long from, std::size_t budget) {
+  const long n = upper.cols();
   std::vector<long>& parent = symbolic->parent;
   std::vector<long>& count = symbolic->column_counts;
-  parent.resize(static_cast<std::size_t>(n), -1);
-  count.resize(static_cast<std::size_t>(n), 1);
   std::vector<int>& row_start = symbolic->row_start;
   std::vector<int>& columns = symbolic->row_columns;
   std::vector<int>& offsets = symbolic->row_offsets;
-  if (row_start.size() != static_cast<std::size_t>(n0) + 1)
-    throw std::invalid_argument("extend_symbolic: the row pattern covers " + std::to_string(row_start.size() - 1) +
-                                " rows, the analysis " + std::to_string(n0));
-  row_start.reserve(static_cast<std::size_t>(n) + 1);
   const long* outer = upper.outerIndexPtr();
   const long* inner = upper.innerIndexPtr();
   // Row k of L: walk up from each row i < k of column k until a node already
@@ -39,7 +53,9 @@ void extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& u
   // paths are listed last one first, each in the order walked.
   std::vector<int> path_columns(static_cast<std::size_t>(n)), path_offsets(static_cast<std::size_t>(n));
   std::vector<std::size_t> path_start;
-  for (long k = n0; k < n; ++k) {
+  std::size_t traced = 0;
+  long k = from;
+  while (k < n && (k == from || traced < budget)) {
     seen[static_cast<std::size_t>(k)] = k;
     std::size_t walked = 0;
     path_start.clear();
@@ -71,10 +87,18 @@ void extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& u
         row_offsets[out] = path_offsets[t];
       }
     row_start.push_back(static_cast<int>(columns.size()));
+    traced += walked;
+    ++k;
   }
+  return k;
+}
+
+// Flops, nonzeros and the split for two threads, once every row is traced.
+void finish_extension(CholeskySymbolic* symbolic) {
+  const long n = static_cast<long>(symbolic->size());
   symbolic->flops = 0;
   symbolic->nonzeros = 0;
-  for (const long c : count) {
+  for (const long c : symbolic->column_counts) {
     symbolic->flops += static_cast<double>(c) * static_cast<double>(c);
     symbolic->nonzeros += static_cast<double>(c);
   }
@@ -82,14 +106,44 @@ void extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& u
   if (symbolic->flops < CholeskySymbolic::kPartitionFlops) {
     split.reset();
   } else if (split == nullptr || 16 * (n - split->covered) > n) {
-    auto fresh = std::make_shared<SubtreePartition>(partition_subtrees(parent, count));
-    count_own_rows(row_start, columns, fresh.get());
+    auto fresh = std::make_shared<SubtreePartition>(partition_subtrees(symbolic->parent, symbolic->column_counts));
+    count_own_rows(symbolic->row_start, symbolic->row_columns, fresh.get());
     split = std::move(fresh);
   }
+}
+
+}  // namespace
+
+template <typename Scalar>
+void extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper, CholeskySymbolic* symbolic) {
+  trace_rows(upper, symbolic, begin_extension(upper, symbolic), std::numeric_limits<std::size_t>::max());
+  finish_extension(symbolic);
+}
+
+template <typename Scalar>
+bool extend_symbolic_partly(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper,
+                            CholeskySymbolic* symbolic, std::size_t max_entries) {
+  const long traced_rows = static_cast<long>(symbolic->row_start.size()) - 1;
+  long from = traced_rows;
+  if (static_cast<long>(symbolic->size()) == traced_rows) {
+    from = begin_extension(upper, symbolic);  // not under way: starts one
+  } else if (static_cast<long>(symbolic->size()) != upper.cols() || traced_rows > upper.cols() ||
+             !upper.isCompressed()) {
+    throw std::invalid_argument("extend_symbolic_partly: an analysis under way of a matrix with " +
+                                std::to_string(symbolic->size()) + " columns, continued with one of " +
+                                std::to_string(upper.cols()));
+  }
+  if (trace_rows(upper, symbolic, from, max_entries) < upper.cols()) return false;
+  finish_extension(symbolic);
+  return true;
 }
 
 template void extend_symbolic(const Eigen::SparseMatrix<double, Eigen::ColMajor, long>&, CholeskySymbolic*);
 template void extend_symbolic(const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, long>&,
                               CholeskySymbolic*);
+template bool extend_symbolic_partly(const Eigen::SparseMatrix<double, Eigen::ColMajor, long>&, CholeskySymbolic*,
+                                     std::size_t);
+template bool extend_symbolic_partly(const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, long>&,
+                                     CholeskySymbolic*, std::size_t);
 
 }  // namespace cplslam

@@ -9,6 +9,7 @@
 
 #include <Eigen/SparseCore>
 #include <complex>
+#include <cstddef>
 #include <memory>
 #include <vector>
 
@@ -49,8 +50,22 @@ struct CholeskySymbolic {
 template <typename Scalar>
 void extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper, CholeskySymbolic* symbolic);
 
+// The same in pieces, so that an idle re-ordering can stop between them for a
+// measurement (StepwiseReordering): traces the rows of L after those traced so
+// far until at least `max_entries` entries of L are (at least one row), and
+// returns true once all of `upper` is analyzed (then as extend_symbolic leaves
+// it: the same analysis, bit for bit). Before that, `symbolic` is an analysis
+// under way, to be continued only by this function with the same `upper`.
+template <typename Scalar>
+bool extend_symbolic_partly(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper,
+                            CholeskySymbolic* symbolic, std::size_t max_entries);
+
 extern template void extend_symbolic(const Eigen::SparseMatrix<double, Eigen::ColMajor, long>&, CholeskySymbolic*);
 extern template void extend_symbolic(const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, long>&,
                                      CholeskySymbolic*);
+extern template bool extend_symbolic_partly(const Eigen::SparseMatrix<double, Eigen::ColMajor, long>&,
+                                            CholeskySymbolic*, std::size_t);
+extern template bool extend_symbolic_partly(const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, long>&,
+                                            CholeskySymbolic*, std::size_t);
 
 }  // namespace cplslam

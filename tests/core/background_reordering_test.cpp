@@ -62,6 +62,20 @@ TEST(StepwiseReordering, StepByStepIsTheWholeJob) {
   EXPECT_EQ(r.problem->lambda_symbolic.row_offsets, whole.lambda_symbolic.row_offsets);
   EXPECT_GE(r.seconds, 0);
   EXPECT_THROW(StepwiseReordering{nullptr}, std::logic_error);
+
+  // The analyses in pieces of a few entries of L: more steps, the same result.
+  StepwiseReordering pieces(snapshot, 16);
+  int m = 0;
+  for (; !pieces.done(); ++m) pieces.step();
+  EXPECT_GT(m, 6);
+  const ReorderingResult p = pieces.take();
+  EXPECT_EQ(p.problem->node_order, whole.node_order);
+  EXPECT_EQ(p.problem->augmented_symbolic.row_columns, whole.augmented_symbolic.row_columns);
+  EXPECT_EQ(p.problem->augmented_symbolic.row_offsets, whole.augmented_symbolic.row_offsets);
+  EXPECT_EQ(p.problem->augmented_symbolic.parent, whole.augmented_symbolic.parent);
+  EXPECT_EQ(p.problem->lambda_symbolic.row_columns, whole.lambda_symbolic.row_columns);
+  EXPECT_EQ(p.problem->lambda_symbolic.column_counts, whole.lambda_symbolic.column_counts);
+  EXPECT_EQ(p.problem->augmented_symbolic.flops, whole.augmented_symbolic.flops);
 }
 
 TEST(BackgroundReordering, NeedsMatricesToStart) {

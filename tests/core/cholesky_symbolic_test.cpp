@@ -56,6 +56,53 @@ TEST(CholeskySymbolic, ExtendingToTrailingRowsEqualsAnalyzingTheGrownMatrix) {
   EXPECT_THROW(extend_symbolic(small, &s), std::invalid_argument);
 }
 
+void expect_same_analysis(const CholeskySymbolic& a, const CholeskySymbolic& b) {
+  EXPECT_EQ(a.parent, b.parent);
+  EXPECT_EQ(a.column_counts, b.column_counts);
+  EXPECT_EQ(a.row_start, b.row_start);
+  EXPECT_EQ(a.row_columns, b.row_columns);
+  EXPECT_EQ(a.row_offsets, b.row_offsets);
+  EXPECT_EQ(a.flops, b.flops);
+  EXPECT_EQ(a.nonzeros, b.nonzeros);
+  EXPECT_EQ(a.partition != nullptr, b.partition != nullptr);
+}
+
+TEST(CholeskySymbolic, AnalyzingInPiecesEqualsTheWholeAnalysis) {
+  // As an idle re-ordering analyzes (StepwiseReordering): a few entries of L
+  // per call, from nothing or from the analysis of a leading part.
+  const ComplexSparse small = grown_upper(40, 40, 9);
+  const ComplexSparse big = grown_upper(40, 55, 9);
+  CholeskySymbolic whole;
+  extend_symbolic(big, &whole);
+  for (const std::size_t entries : {std::size_t{1}, std::size_t{25}, std::size_t{1} << 20}) {
+    SCOPED_TRACE(entries);
+    CholeskySymbolic from_scratch;
+    int calls = 1;
+    while (!extend_symbolic_partly(big, &from_scratch, entries)) ++calls;
+    expect_same_analysis(from_scratch, whole);
+    if (entries == 1) {
+      EXPECT_GT(calls, 40);  // a row with entries per call (rows without go along)
+      EXPECT_LE(calls, 55);
+    } else if (entries == 25) {
+      EXPECT_GT(calls, 2);
+      EXPECT_LT(calls, 55);
+    } else {
+      EXPECT_EQ(calls, 1);
+    }
+    CholeskySymbolic extended;
+    extend_symbolic(small, &extended);
+    while (!extend_symbolic_partly(big, &extended, entries)) {
+    }
+    expect_same_analysis(extended, whole);
+    EXPECT_TRUE(extend_symbolic_partly(big, &extended, entries));  // done: nothing to add
+    expect_same_analysis(extended, whole);
+  }
+  // An analysis under way continues only on its own matrix.
+  CholeskySymbolic under_way;
+  ASSERT_FALSE(extend_symbolic_partly(big, &under_way, 1));
+  EXPECT_THROW(extend_symbolic_partly(small, &under_way, 1), std::invalid_argument);
+}
+
 TEST(CholeskySymbolic, RowPatternIsLsRowsInTopologicalOrder) {
   // Row k lists exactly the columns j < k with L(k, j) != 0 (by elimination
   // on the pattern: eliminating j joins all its later neighbours), each
