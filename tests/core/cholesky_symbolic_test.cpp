@@ -30,6 +30,17 @@ void expect_as_cholmod(const ComplexSparse& upper, const CholeskySymbolic& s) {
   EXPECT_DOUBLE_EQ(s.nonzeros, reference.factor_nonzeros());
 }
 
+void expect_same_analysis(const CholeskySymbolic& a, const CholeskySymbolic& b) {
+  EXPECT_EQ(a.parent, b.parent);
+  EXPECT_EQ(a.column_counts, b.column_counts);
+  EXPECT_EQ(a.row_start, b.row_start);
+  EXPECT_EQ(a.row_columns, b.row_columns);
+  EXPECT_EQ(a.row_offsets, b.row_offsets);
+  EXPECT_EQ(a.flops, b.flops);
+  EXPECT_EQ(a.nonzeros, b.nonzeros);
+  EXPECT_EQ(a.partition != nullptr, b.partition != nullptr);
+}
+
 TEST(CholeskySymbolic, MatchesCholmodsAnalysis) {
   for (const unsigned seed : {1u, 2u, 3u}) {
     const ComplexSparse upper = grown_upper(60, 60, seed);
@@ -49,22 +60,8 @@ TEST(CholeskySymbolic, ExtendingToTrailingRowsEqualsAnalyzingTheGrownMatrix) {
   expect_as_cholmod(big, s);
   CholeskySymbolic whole;
   extend_symbolic(big, &whole);
-  EXPECT_EQ(s.parent, whole.parent);
-  EXPECT_EQ(s.row_start, whole.row_start);
-  EXPECT_EQ(s.row_columns, whole.row_columns);
-  EXPECT_EQ(s.row_offsets, whole.row_offsets);
+  expect_same_analysis(s, whole);
   EXPECT_THROW(extend_symbolic(small, &s), std::invalid_argument);
-}
-
-void expect_same_analysis(const CholeskySymbolic& a, const CholeskySymbolic& b) {
-  EXPECT_EQ(a.parent, b.parent);
-  EXPECT_EQ(a.column_counts, b.column_counts);
-  EXPECT_EQ(a.row_start, b.row_start);
-  EXPECT_EQ(a.row_columns, b.row_columns);
-  EXPECT_EQ(a.row_offsets, b.row_offsets);
-  EXPECT_EQ(a.flops, b.flops);
-  EXPECT_EQ(a.nonzeros, b.nonzeros);
-  EXPECT_EQ(a.partition != nullptr, b.partition != nullptr);
 }
 
 TEST(CholeskySymbolic, AnalyzingInPiecesEqualsTheWholeAnalysis) {
