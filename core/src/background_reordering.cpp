@@ -18,6 +18,7 @@ StepwiseReordering::StepwiseReordering(std::shared_ptr<const ProblemMatrices> sn
 
 void StepwiseReordering::step() {
   const auto t0 = std::chrono::steady_clock::now();
+  bool phase_done = true;  // the analyses' phases take several calls
   switch (step_) {
     case 0:
       order_ = amd_node_order(*snapshot_);
@@ -29,23 +30,19 @@ void StepwiseReordering::step() {
       reordered_ = std::move(p);
       break;
     }
+    // (reordered_problem_matrices left both analyses empty: started here)
     case 2:
-    case 3: {
-      // (reordered_problem_matrices left both analyses empty: started here)
-      const bool lambda = step_ == 2;
-      const bool analyzed =
-          lambda ? extend_symbolic_partly(reordered_->lambda_upper, &reordered_->lambda_symbolic,
-                                          analysis_entries_per_step_)
-                 : extend_symbolic_partly(reordered_->augmented_upper, &reordered_->augmented_symbolic,
+      phase_done = extend_symbolic_partly(reordered_->lambda_upper, &reordered_->lambda_symbolic,
                                           analysis_entries_per_step_);
-      seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (analyzed) ++step_;
-      return;
-    }
+      break;
+    case 3:
+      phase_done = extend_symbolic_partly(reordered_->augmented_upper, &reordered_->augmented_symbolic,
+                                          analysis_entries_per_step_);
+      break;
     default:
       throw std::logic_error("StepwiseReordering::step after the last step");
   }
-  ++step_;
+  if (phase_done) ++step_;
   seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

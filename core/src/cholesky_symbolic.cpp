@@ -127,8 +127,7 @@ bool extend_symbolic_partly(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, l
   long from = traced_rows;
   if (static_cast<long>(symbolic->size()) == traced_rows) {
     from = begin_extension(upper, symbolic);  // not under way: starts one
-  } else if (static_cast<long>(symbolic->size()) != upper.cols() || traced_rows > upper.cols() ||
-             !upper.isCompressed()) {
+  } else if (static_cast<long>(symbolic->size()) != upper.cols() || !upper.isCompressed()) {
     throw std::invalid_argument("extend_symbolic_partly: an analysis under way of a matrix with " +
                                 std::to_string(symbolic->size()) + " columns, continued with one of " +
                                 std::to_string(upper.cols()));
