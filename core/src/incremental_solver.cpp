@@ -17,6 +17,13 @@
 #include "solve_pipeline.h"
 
 namespace cplslam {
+namespace {
+
+// The least factorization flops at which SolverOptions::max_extended_fill_growth
+// applies (intel's whole augmented factor takes 3.4e5 flops, M3500's 2e6).
+constexpr double kMinExtendedFlopsLimit = 1e5;
+
+}  // namespace
 
 struct IncrementalSolver::WarmStart {
   Eigen::MatrixXcd y;  // rows for poses 0 .. y.rows()-1 (compact indices)
@@ -36,6 +43,7 @@ struct IncrementalSolver::WarmStart {
   // elimination order problem->node_order.
   std::shared_ptr<const ProblemMatrices> problem;
   double fill_at_amd = 0;  // factorization flops per graph entry right after AMD ordered
+  std::size_t amd_nodes = 0;  // ... nodes (poses + landmarks) of the graph AMD ordered
   bool reorder = true;
   BackgroundReordering reordering;  // of an older `problem` (prepare_in_background)
   std::optional<StepwiseReordering> stepwise;  // one prepare() stopped part way
@@ -57,10 +65,14 @@ struct IncrementalSolver::WarmStart {
   // between steps): solves go on with the current order meanwhile.
   bool reordering_under_way() const { return reordering.running() || stepwise.has_value(); }
   void adopt(BackgroundReordering::Result r) {
+    // Of a graph older than the current order's (a solve ordered afresh
+    // meanwhile, max_extended_fill_growth): dropped.
+    if (r.problem->node_order.size() < amd_nodes) return;
     // The re-ordered matrices are of a prefix of the graph (maybe older than
     // `problem`'s): the next solve extends their order by the nodes since
     // and assembles the measurements since, as after any solve.
     fill_at_amd = r.problem->augmented_symbolic.flops / static_cast<double>(r.problem->entries());
+    amd_nodes = r.problem->node_order.size();
     problem = std::move(r.problem);
     reorder = false;
     prepare_seconds += r.seconds;
@@ -286,6 +298,8 @@ bool IncrementalSolver::prepare_in_background() {
 
 bool IncrementalSolver::preparing() const { return warm_->reordering_under_way(); }
 
+bool IncrementalSolver::prepare_due() const { return warm_->reordering_under_way() || reorder_due(); }
+
 void IncrementalSolver::adopt_reordering(bool wait) {
   std::optional<BackgroundReordering::Result> r;
   try {
@@ -325,6 +339,11 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
       extended.push_back(landmark_node(l));
     for (std::size_t k = warm_->problem->num_poses; k < graph_.num_poses(); ++k) extended.push_back(static_cast<long>(k));
     hints.node_order = &extended;
+    // (Not below kMinExtendedFlopsLimit in all: on small graphs the growth
+    // is erratic and a fresh order saves nothing that counts.)
+    hints.max_extended_flops_per_entry =
+        std::max((1 + options.max_extended_fill_growth) * warm_->fill_at_amd,
+                 kMinExtendedFlopsLimit / static_cast<double>(GraphPrefix::of(graph_).entries()));
   }
   // Only the new measurements are assembled into the kept matrices (with the
   // extended order; anew with AMD's): in place if nothing else holds them (a
@@ -356,7 +375,11 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   warm_->certified = std::move(internals.certified);
   // Factorization cost per graph entry: re-order with AMD once it has grown.
   const double fill = internals.augmented_factor_flops / static_cast<double>(GraphPrefix::of(graph_).entries());
-  if (hints.node_order == nullptr) warm_->fill_at_amd = fill;
+  if (sol.stats.reordered) {
+    warm_->fill_at_amd = fill;
+    warm_->amd_nodes = graph_.num_poses() + graph_.num_landmarks();
+    warm_->stepwise.reset();  // of an older graph (a background one is dropped when it is taken)
+  }
   const double growth = warm_->busy ? std::max(options.reorder_fill_growth, options.busy_reorder_fill_growth)
                                     : options.reorder_fill_growth;
   warm_->reorder = fill > (1 + growth) * warm_->fill_at_amd;

@@ -32,6 +32,11 @@ struct SolveInternals {
 struct SolveHints {
   const Eigen::MatrixXcd* warm_start = nullptr;  // Y, n x r, rows on the unit sphere
   const NodeOrder* node_order = nullptr;         // instead of AMD's
+  // ... unless its augmented factor would need more flops per graph entry
+  // than this (> 0): then the solve orders with AMD after all (a burst of
+  // measurements appended to an old order, see SolverOptions::
+  // max_extended_fill_growth). SolveInternals and Solution::stats say which.
+  double max_extended_flops_per_entry = 0;
   // The previous solve's matrices (SolveInternals::problem), if the graph has
   // only grown since: grown into new matrices (grow_problem_matrices; these
   // stay as they are), so that with a node_order that extends theirs only

@@ -55,6 +55,15 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
     grow_problem_matrices(kept != nullptr ? *kept : none, graph, hints.node_order, grown.get());
     kept = std::move(grown);
   }
+  bool reordered = hints.node_order == nullptr;
+  if (!reordered && hints.max_extended_flops_per_entry > 0 &&
+      kept->augmented_symbolic.flops > hints.max_extended_flops_per_entry * static_cast<double>(kept->entries())) {
+    // The kept entries moved into AMD's order (none assembled again).
+    auto fresh = std::make_shared<ProblemMatrices>();
+    grow_problem_matrices(*kept, graph, nullptr, fresh.get());
+    kept = std::move(fresh);
+    reordered = true;
+  }
   const ProblemMatrices& problem = *kept;
   const DataMatrix m(problem);
   const auto augmented = std::make_shared<AugmentedSystem>(problem);
@@ -73,7 +82,7 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
                                  augmented.get(), previous != nullptr ? &previous->shift : nullptr);
   CertificateChecker checker(problem, *augmented);
   sol.stats.time_build = seconds_since(t0);
-  sol.stats.reordered = hints.node_order == nullptr;
+  sol.stats.reordered = reordered;
 
   t0 = std::chrono::steady_clock::now();
   const Eigen::Index n = static_cast<Eigen::Index>(graph.num_poses());

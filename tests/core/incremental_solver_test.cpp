@@ -144,9 +144,13 @@ StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& optio
     c.shifted += s.stats.shifted_preconditioner ? 1 : 0;
     c.certified += s.certificate.certified ? 1 : 0;
     c.adopted += s.stats.time_prepare > 0 ? 1 : 0;
+    const bool due = inc.prepare_due();
     if (idle == Idle::kPrepareInBackground) {
       const double f = s.certificate.objective;
-      if (inc.prepare_in_background()) {
+      const bool running = inc.preparing();
+      const bool started = inc.prepare_in_background();
+      EXPECT_EQ(started, due && !running);
+      if (started) {
         ++c.prepared;
         EXPECT_TRUE(inc.preparing());
         EXPECT_FALSE(inc.prepare_in_background());  // one at a time
@@ -155,15 +159,21 @@ StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& optio
     }
     if (idle == Idle::kPrepareOneStepAtATime) {
       int asked = 0;
-      if (inc.prepare([&asked] { return asked++ > 0; })) {  // one step per call
+      const bool worked = inc.prepare([&asked] { return asked++ > 0; });  // one step per call
+      EXPECT_EQ(worked, due);
+      if (worked) {
         ++c.prepared;
         c.stopped += inc.preparing() ? 1 : 0;
       }
+      EXPECT_EQ(inc.prepare_due(), inc.preparing());  // stopped part way, or done
     }
     if (idle == Idle::kPrepare) {
       const double f = s.certificate.objective;
-      if (inc.prepare()) {
+      const bool worked = inc.prepare();
+      EXPECT_EQ(worked, due);
+      if (worked) {
         ++c.prepared;
+        EXPECT_FALSE(inc.prepare_due());
         EXPECT_FALSE(inc.prepare());  // done: until the next solve's fill grows
       }
       EXPECT_EQ(&inc.solution(), &s);
@@ -251,6 +261,82 @@ TEST(IncrementalSolver, PrepareInBackgroundReordersWhileSolvesGoOnWithTheCurrent
   EXPECT_EQ(bg.reordered, 1);
   EXPECT_EQ(bg.certified, bg.solves);
   EXPECT_NEAR(bg.refined_objective, batch, 1e-8 * batch);
+}
+
+// Streams `steps` up to the first solve after which a re-ordering is due,
+// and leaves it stopped after one step (prepare() told that a measurement
+// arrived). Returns the number of steps taken, 0 if none came due.
+std::size_t stream_until_a_reordering_is_under_way(IncrementalSolver& inc, const std::vector<Step>& steps) {
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    if (solve_step(inc, steps[k]) == nullptr) continue;
+    int asked = 0;
+    if (inc.prepare([&asked] { return asked++ > 0; }) && inc.preparing()) return k + 1;
+  }
+  return 0;
+}
+
+TEST(IncrementalSolver, ABurstOfMeasurementsIsOrderedAfreshEvenWhileAReorderingIsUnderWay) {
+  // While a re-ordering is under way solves extend the kept order; hundreds
+  // of poses appended to it at once would fill the factor far beyond
+  // max_extended_fill_growth (cplslamd fed a stream faster than it solves).
+  const auto s = testing::square_loops(40, 10, 0.05, 0.02, true);
+  const std::vector<Step> steps = online_steps(s.graph);
+  const double batch = solve(s.graph).certificate.objective;
+  for (const bool limited : {true, false}) {
+    SCOPED_TRACE(limited ? "limited" : "unlimited");
+    SolverOptions options;
+    options.reorder_fill_growth = 1e-9;  // due at the first growth
+    if (!limited) options.max_extended_fill_growth = 1e9;  // never
+    IncrementalSolver inc(options);
+    const std::size_t taken = stream_until_a_reordering_is_under_way(inc, steps);
+    ASSERT_GT(taken, 0u);
+    ASSERT_LT(taken, steps.size() / 4);
+    for (std::size_t k = taken; k < steps.size(); ++k) {
+      for (const auto& m : steps[k].poses) inc.add(m);
+      for (const auto& m : steps[k].landmarks) inc.add(m);
+    }
+    const Solution& burst = inc.solve();
+    EXPECT_TRUE(burst.certificate.certified);
+    EXPECT_EQ(burst.stats.reordered, limited);
+    EXPECT_EQ(inc.preparing(), !limited);  // the older graph's re-ordering is dropped
+    if (limited) EXPECT_FALSE(inc.prepare());  // and nothing is due: the order is fresh
+    EXPECT_NEAR(inc.refine().certificate.objective, batch, 1e-8 * batch);
+  }
+}
+
+TEST(IncrementalSolver, ABackgroundReorderingOfAnOlderGraphThanTheOrderIsDropped) {
+  // A background re-ordering of the graph's first half starts right before
+  // a burst solve of the rest, which orders afresh itself (here beyond 2x
+  // the fill). If the job is still running then (nearly always: the solve
+  // starts at once), the solve does not wait and its result comes later,
+  // older than the solve's order: prepare() takes it and drops it. (If it
+  // had finished, the burst solve adopted it before extending, and the same
+  // checks hold.)
+  const auto s = testing::square_loops(40, 10, 0.05, 0.02, true);
+  const std::vector<Step> steps = online_steps(s.graph);
+  SolverOptions options;
+  options.reorder_fill_growth = 1e-9;
+  options.max_extended_fill_growth = 1;
+  IncrementalSolver inc(options);
+  std::size_t half = 0;  // the first solve of the second half after which a re-ordering is due
+  while (half < steps.size() * 3 / 4 &&
+         !(solve_step(inc, steps[half++]) != nullptr && half >= steps.size() / 2 && inc.prepare_due())) {
+  }
+  ASSERT_LT(half, steps.size() * 3 / 4) << "no re-ordering came due";
+  for (std::size_t k = half; k + 1 < steps.size(); ++k) {
+    for (const auto& m : steps[k].poses) inc.add(m);
+    for (const auto& m : steps[k].landmarks) inc.add(m);
+  }
+  ASSERT_TRUE(inc.prepare_in_background());  // of the first half's matrices
+  const Solution& burst = inc.solve();
+  EXPECT_TRUE(burst.stats.reordered);
+  inc.prepare();  // waits for the background job, if still running
+  EXPECT_FALSE(inc.preparing());
+  solve_step(inc, steps.back());
+  const Solution& refined = inc.refine();  // (a solve, also if the last step was a leaf)
+  EXPECT_EQ(refined.stats.time_prepare, 0) << "started from the older graph's re-ordering";
+  EXPECT_FALSE(refined.stats.reordered);
+  EXPECT_TRUE(refined.certificate.certified);
 }
 
 TEST(IncrementalSolver, PreconditionsWithThePreviousCertifiedShiftAndEndsAtTheSameOptimum) {

@@ -83,6 +83,9 @@ class IncrementalSolver {
   // "a measurement is queued", so that an idle re-ordering delays the next
   // solve by at most one step).
   bool prepare(const std::function<bool()>& interrupted = {});
+  // Whether prepare() would find work: a re-ordering is due, stopped part
+  // way, or running in the background.
+  bool prepare_due() const;
   // The same on another thread, returning at once (true if it started one):
   // cplslamd calls it once the queue is empty after a map. A solve() while it
   // runs does not wait: it goes on with the current order and takes the

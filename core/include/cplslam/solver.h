@@ -106,6 +106,14 @@ struct SolverOptions {
   // time there is), 8 interleaved runs: intel p50 0.322 -> 0.260 ms with a
   // fixed 0.5, p99 3.25 -> 3.11; M3500 p50 0.403 -> 0.306, waits 326 -> 109 ms.
   double busy_reorder_fill_growth = 0.5;
+  // ... and, whatever is under way, the growth beyond which a solve does not
+  // extend the kept order at all but orders afresh itself (a re-ordering
+  // under way then is of an older graph and is dropped). Only a burst of
+  // measurements gets there: cplslamd fed intel at 3000 poses/s, its
+  // re-orderings interrupted by every arrival, grew the fill 6000x and its
+  // solves to 0.6 s. Streamed pose by pose the growth stays below 5.2x on
+  // the benchmarks (in process) and below 10x in cplslamd's lock-step.
+  double max_extended_fill_growth = 7;
   // IncrementalSolver: after a certified solve, precondition the next with
   // its S + eta I plus the new measurements (the previous multipliers shift
   // the rotation block) rather than M + delta I; see preconditioner.h.
