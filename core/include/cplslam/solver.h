@@ -112,7 +112,9 @@ struct SolverOptions {
   // measurements gets there: cplslamd fed intel at 3000 poses/s, its
   // re-orderings interrupted by every arrival, grew the fill 6000x and its
   // solves to 0.6 s. Streamed pose by pose the growth stays below 5.2x on
-  // the benchmarks (in process) and below 10x in cplslamd's lock-step.
+  // the benchmarks in process; in cplslamd's lock-step it reached 9.9x on
+  // intel, but at 272 poses, where the factor's 2.5e4 flops are below the
+  // 1e5 that the limit needs to apply (incremental_solver.cpp).
   double max_extended_fill_growth = 7;
   // IncrementalSolver: after a certified solve, precondition the next with
   // its S + eta I plus the new measurements (the previous multipliers shift
