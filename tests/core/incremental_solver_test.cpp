@@ -255,7 +255,12 @@ TEST(IncrementalSolver, PrepareInBackgroundReordersWhileSolvesGoOnWithTheCurrent
   // every one is certified and the stream ends at the batch optimum.
   const auto s = testing::square_loops(20, 4, 0.05, 0.02, true);
   const double batch = solve(s.graph).certificate.objective;
-  const StreamCounts bg = stream_counts(s.graph, SolverOptions{}, false, Idle::kPrepareInBackground);
+  // (Without max_extended_fill_growth: on a loaded machine the job at idle
+  // priority can lag so far behind that a solve orders afresh itself, which
+  // ABurstOfMeasurements... tests.)
+  SolverOptions options;
+  options.max_extended_fill_growth = 1e9;
+  const StreamCounts bg = stream_counts(s.graph, options, false, Idle::kPrepareInBackground);
   EXPECT_GE(bg.prepared, 1);
   EXPECT_LE(bg.adopted, bg.prepared);
   EXPECT_EQ(bg.reordered, 1);
