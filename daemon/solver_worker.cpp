@@ -5,6 +5,7 @@
 #include <cmath>
 #include <exception>
 #include <string>
+#include <thread>
 #include <utility>
 #include <variant>
 
@@ -205,11 +206,22 @@ bool SolverWorker::refine() {
 bool SolverWorker::prepare() {
   log_prepare_error();  // of the last background re-ordering, before trying again
   try {
+    if (prepare_mode_ == PrepareMode::kBackground) return solver_.prepare_in_background();
     // Idle: stop between the re-ordering's steps once a measurement waits
-    // (the rest at the next idle moment; that solve keeps the current order).
-    return prepare_mode_ == PrepareMode::kBackground
-               ? solver_.prepare_in_background()
-               : solver_.prepare([this] { return abandon_ || queue_.size() > 0; });
+    // (the rest at the next idle moment; that solve keeps the current order),
+    // but only after the first step, so that each idle moment gets one done
+    // even when the next measurement comes at once. And yield the core
+    // between steps: a process woken by the map just published (the
+    // front-end) then runs first. Without, lock-step intel's front-end got
+    // some maps only after the whole re-ordering (publication to receipt up
+    // to 1.3-1.5 ms on 20 of 1728 steps); with, at most one step later
+    // (5 alternating runs: p99 1.93-1.98 ms against 1.96-2.14).
+    bool first = true;
+    return solver_.prepare([this, &first] {
+      if (std::exchange(first, false)) return abandon_.load();
+      std::this_thread::yield();
+      return abandon_ || queue_.size() > 0;
+    });
   } catch (const std::exception& e) {
     log_.log_event("prepare_error", e.what());
     return false;

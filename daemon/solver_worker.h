@@ -45,8 +45,9 @@ class SolverWorker {
   // map was published. Exposed for tests; run() calls it.
   bool refine();
   // Where prepare() runs the next solve's start-up work (a due re-ordering):
-  // kIdle on this thread (IncrementalSolver::prepare; a measurement arriving
-  // meanwhile waits, in its wait_ms), kBackground on another thread
+  // kIdle on this thread (IncrementalSolver::prepare, a step at a time,
+  // yielding the core between steps; a measurement arriving meanwhile waits
+  // for the step under way, in its wait_ms), kBackground on another thread
   // (IncrementalSolver::prepare_in_background; nothing waits, the first solve
   // after it is ready starts from it, and solves share the cores with it
   // meanwhile). Measured on 2 cores, lock-step intel, 4 runs each:
