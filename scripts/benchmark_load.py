@@ -6,13 +6,13 @@ update, so the queue and memory must stay bounded and latency must not explode.
 
 Prints per dataset and rate: measurements/s sustained (stream length over the
 time until the last measurement is in a map), updates, end-to-end latency
-p50/p99/max per step, the largest queue depth seen, the daemon's peak RSS,
+p50/p99/max per step, the daemon's longest solve, the largest queue depth seen, the daemon's peak RSS,
 measurements the replayer resent from gap reports (first transmissions that did
 not arrive), datagrams the kernel dropped for a full socket buffer in the
 namespace, and whether the final map is certified at the batch optimum.
 
 Usage (the venv's Python, for the lcm module):
-  build/venv/bin/python scripts/benchmark_load.py [--rate 10] [--build-dir build] [NAME ...]
+  build/venv/bin/python scripts/benchmark_load.py [--rate 10] [--multipliers 1,10,max] [--build-dir build] [NAME ...]
 """
 import argparse
 import json
@@ -35,17 +35,33 @@ def main():
     ap.add_argument("--build-dir", default=os.path.join(ROOT, "build"))
     ap.add_argument("--datasets", default=os.path.join(os.path.dirname(ROOT), "shared", "datasets", "2D"))
     ap.add_argument("--rate", type=float, default=10.0, help="the robot's pose rate, steps/s (1x)")
+    ap.add_argument("--multipliers", default="1,10,max",
+                    help="rates to run, as multiples of --rate or 'max' (as fast as possible); e.g. "
+                         "1,10,20,30,50,max also covers the rates just beyond what the daemon solves as it "
+                         "comes, where its re-orderings get no idle moment")
     ap.add_argument("names", nargs="*", default=DEFAULT)
     args = ap.parse_args()
+    pacings = []
+    for word in args.multipliers.split(","):
+        word = word.strip()
+        if word == "max":
+            pacings.append(("max", []))
+            continue
+        try:
+            k = float(word)
+        except ValueError:
+            ap.error(f"--multipliers: '{word}' is neither a number nor 'max'")
+        if not k > 0:
+            ap.error(f"--multipliers: {word} is not positive")
+        pacings.append((f"{k:g}x ({k * args.rate:g}/s)", ["--rate", str(k * args.rate)]))
     print("dataset | rate | measurements | sustained meas/s | updates | p50 ms | p99 ms | max ms | "
-          "max queue | daemon peak MB | resent | kernel UDP drops | final certified | final F = batch")
+          "longest solve ms | max queue | daemon peak MB | resent | kernel UDP drops | final certified | "
+          "final F = batch")
     for name in args.names:
         path = os.path.join(args.datasets, name + ".g2o")
         batch = json.loads(subprocess.run([os.path.join(args.build_dir, "core", "cplslam-solve"), "--json", path],
                                           capture_output=True, text=True).stdout)["objective"]
-        for label, pacing in ((f"1x ({args.rate:g}/s)", ["--rate", str(args.rate)]),
-                              (f"10x ({10 * args.rate:g}/s)", ["--rate", str(10 * args.rate)]),
-                              ("max", [])):
+        for label, pacing in pacings:
             with tempfile.TemporaryDirectory() as tmp:
                 try:
                     paths = lcm_netns.run_stream(args.build_dir, path, tmp, pacing + ["--drain", "60"])
@@ -66,6 +82,7 @@ def main():
             print(" | ".join(str(x) for x in [
                 name, label, n_meas, f"{n_meas / max(t_end - t_begin, 1e-9):.0f}", len(updates),
                 f"{logs.percentile(ms, 0.5):.2f}", f"{logs.percentile(ms, 0.99):.1f}", f"{max(ms):.1f}",
+                f"{max(u.get('solve_ms') or 0 for u in updates):.1f}",
                 max(u.get("queue_depth", 0) for u in updates), f"{rss:.1f}",
                 resent.group(1) if resent else "?", drops,
                 "yes" if last["certified"] else "NO",
