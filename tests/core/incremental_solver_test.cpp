@@ -268,6 +268,14 @@ TEST(IncrementalSolver, PrepareInBackgroundReordersWhileSolvesGoOnWithTheCurrent
   EXPECT_NEAR(bg.refined_objective, batch, 1e-8 * batch);
 }
 
+// Adds the measurements of steps [from, to) without solving (a burst).
+void add_steps(IncrementalSolver& inc, const std::vector<Step>& steps, std::size_t from, std::size_t to) {
+  for (std::size_t k = from; k < to; ++k) {
+    for (const auto& m : steps[k].poses) inc.add(m);
+    for (const auto& m : steps[k].landmarks) inc.add(m);
+  }
+}
+
 // Streams `steps` up to the first solve after which a re-ordering is due,
 // and leaves it stopped after one step (prepare() told that a measurement
 // arrived). Returns the number of steps taken, 0 if none came due.
@@ -296,15 +304,14 @@ TEST(IncrementalSolver, ABurstOfMeasurementsIsOrderedAfreshEvenWhileAReorderingI
     const std::size_t taken = stream_until_a_reordering_is_under_way(inc, steps);
     ASSERT_GT(taken, 0u);
     ASSERT_LT(taken, steps.size() / 4);
-    for (std::size_t k = taken; k < steps.size(); ++k) {
-      for (const auto& m : steps[k].poses) inc.add(m);
-      for (const auto& m : steps[k].landmarks) inc.add(m);
-    }
+    add_steps(inc, steps, taken, steps.size());
     const Solution& burst = inc.solve();
     EXPECT_TRUE(burst.certificate.certified);
     EXPECT_EQ(burst.stats.reordered, limited);
     EXPECT_EQ(inc.preparing(), !limited);  // the older graph's re-ordering is dropped
-    if (limited) EXPECT_FALSE(inc.prepare());  // and nothing is due: the order is fresh
+    if (limited) {
+      EXPECT_FALSE(inc.prepare());  // and nothing is due: the order is fresh
+    }
     EXPECT_NEAR(inc.refine().certificate.objective, batch, 1e-8 * batch);
   }
 }
@@ -328,10 +335,7 @@ TEST(IncrementalSolver, ABackgroundReorderingOfAnOlderGraphThanTheOrderIsDropped
          !(solve_step(inc, steps[half++]) != nullptr && half >= steps.size() / 2 && inc.prepare_due())) {
   }
   ASSERT_LT(half, steps.size() * 3 / 4) << "no re-ordering came due";
-  for (std::size_t k = half; k + 1 < steps.size(); ++k) {
-    for (const auto& m : steps[k].poses) inc.add(m);
-    for (const auto& m : steps[k].landmarks) inc.add(m);
-  }
+  add_steps(inc, steps, half, steps.size() - 1);
   ASSERT_TRUE(inc.prepare_in_background());  // of the first half's matrices
   const Solution& burst = inc.solve();
   EXPECT_TRUE(burst.stats.reordered);

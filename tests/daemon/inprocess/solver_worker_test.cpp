@@ -23,6 +23,18 @@ namespace {
 using testing::landmark_msg;
 using testing::pose_msg;
 
+// Update log lines whose prepare_ms is > 0 (solves that started from a
+// re-ordering done while idle).
+int updates_with_prepare_time(const std::string& log) {
+  int n = 0;
+  std::istringstream lines(log);
+  for (std::string line; std::getline(lines, line);) {
+    const auto at = line.find("\"prepare_ms\":");
+    if (at != std::string::npos && std::stod(line.substr(at + 13)) > 0) ++n;
+  }
+  return n;
+}
+
 class SolverWorkerTest : public ::testing::Test {
  protected:
   template <typename Msg>
@@ -238,12 +250,7 @@ void SolverWorkerTest::stream_with_idle_prepares(SolverWorker::PrepareMode mode)
   }
   queue.close();
   t.join();
-  int prepared = 0;
-  std::istringstream lines(log_text_.str());
-  for (std::string line; std::getline(lines, line);) {
-    const auto at = line.find("\"prepare_ms\":");
-    if (at != std::string::npos && std::stod(line.substr(at + 13)) > 0) ++prepared;
-  }
+  const int prepared = updates_with_prepare_time(log_text_.str());
   // On its own thread (SCHED_IDLE) the re-ordering may not get a core
   // during the pauses when other tests load the machine: only the idle mode
   // must have used one (IncrementalSolver's tests check the adoption itself).
@@ -277,12 +284,7 @@ TEST_F(SolverWorkerTest, EachIdlePrepareDoesAStepEvenIfTheNextMeasurementIsQueue
     w.update(queue.take_all(std::chrono::milliseconds(0)));
   }
   ASSERT_GE(stopped_with_one_queued, 8) << "too few re-orderings due to tell";
-  int adopted = 0;
-  std::istringstream lines(log_text_.str());
-  for (std::string line; std::getline(lines, line);) {
-    const auto at = line.find("\"prepare_ms\":");
-    if (at != std::string::npos && std::stod(line.substr(at + 13)) > 0) ++adopted;
-  }
+  const int adopted = updates_with_prepare_time(log_text_.str());
   EXPECT_GE(adopted, 2) << log_text_.str();
   for (const auto& m : out) EXPECT_TRUE(m.certified) << "map " << m.map_sequence;
   EXPECT_EQ(out.back().num_poses, 30);
