@@ -16,6 +16,7 @@ add_library(cplslam_daemon_base STATIC
   journal_compaction.cpp
   journal_file.cpp
   gap_tracker.cpp
+  idle_priority.cpp
 )
 target_include_directories(cplslam_daemon_base PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(cplslam_daemon_base PUBLIC cplslam_core cplslam_lcmtypes Threads::Threads)

@@ -135,6 +135,7 @@ void Daemon::on_message(MessageKind kind, const void* data, std::size_t size,
   if (!r.accepted.empty()) {
     stats_.count_accepted(static_cast<std::int64_t>(r.accepted.size()));
     queue_.push(std::move(r.accepted));
+    worker_->measurement_queued();
   }
 }
 

@@ -5,11 +5,11 @@
 #include <cmath>
 #include <exception>
 #include <string>
-#include <thread>
 #include <utility>
 #include <variant>
 
 #include "cplslam/errors.h"
+#include "daemon/idle_priority.h"
 #include "daemon/messages.h"
 
 namespace cplslam::daemon {
@@ -208,24 +208,30 @@ bool SolverWorker::prepare() {
   try {
     if (prepare_mode_ == PrepareMode::kBackground) return solver_.prepare_in_background();
     // Idle: stop between the re-ordering's steps once a measurement waits
-    // (the rest at the next idle moment; that solve keeps the current order),
-    // but only after the first step, so that each idle moment gets one done
-    // even when the next measurement comes at once. And yield the core
-    // between steps: a process woken by the map just published (the
-    // front-end) then runs first. Without, lock-step intel's front-end got
-    // some maps only after the whole re-ordering (publication to receipt up
-    // to 1.3-1.5 ms on 20 of 1728 steps); with, at most one step later
-    // (5 alternating runs: p99 1.93-1.98 ms against 1.96-2.14).
-    bool first = true;
-    return solver_.prepare([this, &first] {
-      if (std::exchange(first, false)) return abandon_.load();
-      std::this_thread::yield();
-      return abandon_ || queue_.size() > 0;
-    });
+    // (the rest at the next idle moment; that solve keeps the current
+    // order), at idle priority where the process may come back from it.
+    IdlePriorityScope idle;
+    {
+      std::lock_guard<std::mutex> lock(idle_mutex_);
+      idle_scope_ = &idle;
+    }
+    struct Unregister {
+      SolverWorker* w;
+      ~Unregister() {
+        std::lock_guard<std::mutex> lock(w->idle_mutex_);
+        w->idle_scope_ = nullptr;
+      }
+    } unregister{this};
+    return solver_.prepare([this] { return abandon_ || queue_.size() > 0; });
   } catch (const std::exception& e) {
     log_.log_event("prepare_error", e.what());
     return false;
   }
+}
+
+void SolverWorker::measurement_queued() {
+  std::lock_guard<std::mutex> lock(idle_mutex_);
+  if (idle_scope_ != nullptr) idle_scope_->restore();
 }
 
 void SolverWorker::log_prepare_error() {

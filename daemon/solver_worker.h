@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <optional>
 #include <vector>
 
@@ -14,6 +15,7 @@
 
 #include "cplslam/incremental_solver.h"
 #include "daemon/daemon_stats.h"
+#include "daemon/idle_priority.h"
 #include "daemon/journal.h"
 #include "daemon/measurement_queue.h"
 #include "daemon/update_log.h"
@@ -45,9 +47,10 @@ class SolverWorker {
   // map was published. Exposed for tests; run() calls it.
   bool refine();
   // Where prepare() runs the next solve's start-up work (a due re-ordering):
-  // kIdle on this thread (IncrementalSolver::prepare, a step at a time,
-  // yielding the core between steps; a measurement arriving meanwhile waits
-  // for the step under way, in its wait_ms), kBackground on another thread
+  // kIdle on this thread (IncrementalSolver::prepare, a step at a time, at
+  // idle priority where the process may come back from it, IdlePriorityScope;
+  // a measurement arriving meanwhile waits for the step under way, in its
+  // wait_ms), kBackground on another thread
   // (IncrementalSolver::prepare_in_background; nothing waits, the first solve
   // after it is ready starts from it, and solves share the cores with it
   // meanwhile). Measured on 2 cores, lock-step intel, 4 runs each:
@@ -60,6 +63,10 @@ class SolverWorker {
   // A failure is logged (event "prepare_error") and leaves the work due for
   // the next idle moment (or the next solve). Returns true if there was work.
   bool prepare();
+  // The receive thread, after queueing a measurement: an idle re-ordering
+  // under way goes on at the solver thread's own priority (IdlePriorityScope)
+  // until it stops at its next step. Thread-safe.
+  void measurement_queued();
   // Requests the loop to stop after the current solve (which always runs to
   // its end: a half-finished solve is never published), skipping what is
   // still queued. Thread-safe.
@@ -116,6 +123,8 @@ class SolverWorker {
   std::chrono::microseconds spin_after_update_{0};
   PrepareMode prepare_mode_ = PrepareMode::kIdle;
   std::function<void(const std::string&)> on_fatal_;
+  std::mutex idle_mutex_;
+  IdlePriorityScope* idle_scope_ = nullptr;  // prepare()'s, while it runs at idle priority
 
   // Added to the solver but not yet connected to the graph, in arrival order
   // (mirrors the solver's pending list, to know which measurements a map includes).

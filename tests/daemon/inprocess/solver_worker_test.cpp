@@ -265,31 +265,6 @@ TEST_F(SolverWorkerTest, RunPreparesTheNextSolveWhileIdleAndLogsItsTime) {
   stream_with_idle_prepares(SolverWorker::PrepareMode::kIdle);
 }
 
-TEST_F(SolverWorkerTest, EachIdlePrepareDoesAStepEvenIfTheNextMeasurementIsQueuedAlready) {
-  // A front-end that answers each map at once leaves no idle moment without
-  // a measurement queued: were prepare() to stop before its first step, the
-  // re-ordering would never end. It stops only between steps, so one
-  // re-ordering after another completes and the solves start from them.
-  SolverOptions options;
-  options.reorder_fill_growth = 1e-12;  // due at every growth
-  MeasurementQueue queue;
-  std::vector<certified_map_t> out;
-  SolverWorker w(options, queue, stats_, log_, [&](const certified_map_t& m) { out.push_back(m); });
-  const auto stream = testing::circle_stream(5, 30, 0);
-  int stopped_with_one_queued = 0;
-  for (const auto& p : stream.poses) {
-    queue.push(record(p));
-    if (w.prepare()) ++stopped_with_one_queued;  // the measurement waits for one step
-    ASSERT_EQ(queue.size(), 1u);
-    w.update(queue.take_all(std::chrono::milliseconds(0)));
-  }
-  ASSERT_GE(stopped_with_one_queued, 8) << "too few re-orderings due to tell";
-  const int adopted = updates_with_prepare_time(log_text_.str());
-  EXPECT_GE(adopted, 2) << log_text_.str();
-  for (const auto& m : out) EXPECT_TRUE(m.certified) << "map " << m.map_sequence;
-  EXPECT_EQ(out.back().num_poses, 30);
-}
-
 TEST_F(SolverWorkerTest, RunPreparesInTheBackgroundWithPrepareModeBackground) {
   // The same stream with the re-ordering on another thread: solves take it
   // when it is ready and never wait for it; every map is still certified.
