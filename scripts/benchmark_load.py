@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Load benchmark (issue 6): each dataset streamed to cplslamd at a robot-like
-rate, at 10x that rate and as fast as possible (no lock-step), inside a private
+rate, at 10x and 30x that rate and as fast as possible (no lock-step), inside a private
 network namespace (needs root). The daemon coalesces whatever is queued into one
 update, so the queue and memory must stay bounded and latency must not explode.
 
@@ -12,7 +12,7 @@ not arrive), datagrams the kernel dropped for a full socket buffer in the
 namespace, and whether the final map is certified at the batch optimum.
 
 Usage (the venv's Python, for the lcm module):
-  build/venv/bin/python scripts/benchmark_load.py [--rate 10] [--multipliers 1,10,max] [--build-dir build] [NAME ...]
+  build/venv/bin/python scripts/benchmark_load.py [--rate 10] [--multipliers 1,10,30,max] [--build-dir build] [NAME ...]
 """
 import argparse
 import json
@@ -35,10 +35,11 @@ def main():
     ap.add_argument("--build-dir", default=os.path.join(ROOT, "build"))
     ap.add_argument("--datasets", default=os.path.join(os.path.dirname(ROOT), "shared", "datasets", "2D"))
     ap.add_argument("--rate", type=float, default=10.0, help="the robot's pose rate, steps/s (1x)")
-    ap.add_argument("--multipliers", default="1,10,max",
-                    help="rates to run, as multiples of --rate or 'max' (as fast as possible); e.g. "
-                         "1,10,20,30,50,max also covers the rates just beyond what the daemon solves as it "
-                         "comes, where its re-orderings get no idle moment")
+    ap.add_argument("--multipliers", default="1,10,30,max",
+                    help="rates to run, as multiples of --rate or 'max' (as fast as possible); with "
+                         "--rate 100, 30x is just beyond what the daemon solves as it comes, where its "
+                         "re-orderings get no idle moment (before max_extended_fill_growth, solves there "
+                         "ran away to seconds)")
     ap.add_argument("names", nargs="*", default=DEFAULT)
     args = ap.parse_args()
     pacings = []
