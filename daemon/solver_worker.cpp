@@ -209,7 +209,9 @@ bool SolverWorker::prepare() {
     if (prepare_mode_ == PrepareMode::kBackground) return solver_.prepare_in_background();
     // Idle: stop between the re-ordering's steps once a measurement waits
     // (the rest at the next idle moment; that solve keeps the current
-    // order), at idle priority where the process may come back from it.
+    // order), at idle priority where the process may come back from it
+    // (only when there is work: no policy switches after every map).
+    if (!solver_.prepare_due()) return false;
     IdlePriorityScope idle;
     {
       std::lock_guard<std::mutex> lock(idle_mutex_);
