@@ -45,6 +45,9 @@ target_include_directories(cplslam-solve PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/too
 target_link_libraries(cplslam-solve PRIVATE cplslam_core)
 install(TARGETS cplslam-solve RUNTIME DESTINATION bin)
 
-# timeX-style benchmark beside the module (not a test): incremental latency.
+# timeX-style benchmarks beside the module (not tests): incremental latency,
+# and one solve of a backlog sent at once.
 add_executable(time_incremental bench/time_incremental.cpp)
 target_link_libraries(time_incremental PRIVATE cplslam_core)
+add_executable(time_burst bench/time_burst.cpp)
+target_link_libraries(time_burst PRIVATE cplslam_core)

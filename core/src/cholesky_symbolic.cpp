@@ -32,10 +32,13 @@ long begin_extension(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& u
 }
 
 // Traces rows from, from + 1, ... of L until all n are, or until at least
-// `budget` entries of L have been (at least one row); returns the next row.
+// `budget` entries of L have been (at least one row), or until the flops of
+// the factor (the sum of squared column counts, which only grows as rows are
+// traced) pass `max_added_flops` over what they were at `from`; returns the
+// next row.
 template <typename Scalar>
 long trace_rows(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper, CholeskySymbolic* symbolic,
-                long from, std::size_t budget) {
+                long from, std::size_t budget, double max_added_flops = kNoFlopsLimit) {
   const long n = upper.cols();
   std::vector<long>& parent = symbolic->parent;
   std::vector<long>& count = symbolic->column_counts;
@@ -54,8 +57,9 @@ long trace_rows(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper,
   std::vector<int> path_columns(static_cast<std::size_t>(n)), path_offsets(static_cast<std::size_t>(n));
   std::vector<std::size_t> path_start;
   std::size_t traced = 0;
+  long added_flops = 0;  // (c + 1)^2 - c^2 for each count c raised
   long k = from;
-  while (k < n && (k == from || traced < budget)) {
+  while (k < n && (k == from || (traced < budget && static_cast<double>(added_flops) <= max_added_flops))) {
     seen[static_cast<std::size_t>(k)] = k;
     std::size_t walked = 0;
     path_start.clear();
@@ -66,6 +70,7 @@ long trace_rows(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper,
         seen[sj] = k;
         path_columns[walked] = static_cast<int>(j);
         path_offsets[walked++] = static_cast<int>(count[sj]);
+        added_flops += 2 * count[sj] + 1;
         ++count[sj];  // L(k, j) != 0
         if (parent[sj] < 0) parent[sj] = k;
         j = parent[sj];
@@ -115,9 +120,16 @@ void finish_extension(CholeskySymbolic* symbolic) {
 }  // namespace
 
 template <typename Scalar>
-void extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper, CholeskySymbolic* symbolic) {
-  trace_rows(upper, symbolic, begin_extension(upper, symbolic), std::numeric_limits<std::size_t>::max());
+bool extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper, CholeskySymbolic* symbolic,
+                     double max_flops) {
+  const long n0 = begin_extension(upper, symbolic);
+  // The flops so far: the old columns' (complete for the old rows) and the
+  // new columns' diagonals.
+  const double flops = symbolic->flops + static_cast<double>(upper.cols() - n0);
+  if (trace_rows(upper, symbolic, n0, std::numeric_limits<std::size_t>::max(), max_flops - flops) < upper.cols())
+    return false;
   finish_extension(symbolic);
+  return symbolic->flops <= max_flops;  // (the last row may have passed it)
 }
 
 template <typename Scalar>
@@ -137,9 +149,9 @@ bool extend_symbolic_partly(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, l
   return true;
 }
 
-template void extend_symbolic(const Eigen::SparseMatrix<double, Eigen::ColMajor, long>&, CholeskySymbolic*);
-template void extend_symbolic(const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, long>&,
-                              CholeskySymbolic*);
+template bool extend_symbolic(const Eigen::SparseMatrix<double, Eigen::ColMajor, long>&, CholeskySymbolic*, double);
+template bool extend_symbolic(const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, long>&,
+                              CholeskySymbolic*, double);
 template bool extend_symbolic_partly(const Eigen::SparseMatrix<double, Eigen::ColMajor, long>&, CholeskySymbolic*,
                                      std::size_t);
 template bool extend_symbolic_partly(const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, long>&,

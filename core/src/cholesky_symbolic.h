@@ -10,6 +10,7 @@
 #include <Eigen/SparseCore>
 #include <complex>
 #include <cstddef>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -39,7 +40,11 @@ struct CholeskySymbolic {
   std::shared_ptr<const SubtreePartition> partition;
   static constexpr double kPartitionFlops = 1e5;
   std::size_t size() const { return parent.size(); }
+  // Every row traced (not an analysis under way or stopped part way).
+  bool complete() const { return row_start.size() == parent.size() + 1; }
 };
+
+inline constexpr double kNoFlopsLimit = std::numeric_limits<double>::infinity();
 
 // Extends `symbolic`, valid for the leading symbolic->size() rows and columns
 // of `upper` (whose pattern there must not have changed since), to all of
@@ -47,8 +52,15 @@ struct CholeskySymbolic {
 // rows of column k of `upper` (its row subtree). An empty `symbolic` gives the
 // whole analysis. Throws std::invalid_argument if `upper` is smaller, or if
 // L would have 2^31 nonzeros or more (the row pattern's 32-bit indices).
+// Returns whether L's flops (CholeskySymbolic::flops) are at most
+// `max_flops`, and stops as soon as they are known not to be: the counts
+// only grow as rows are traced, so a too costly order is told apart after
+// about max_flops' worth of tracing, not all of L's. `symbolic` is then an
+// analysis stopped part way (not complete() unless the last row passed the
+// limit), to be dropped.
 template <typename Scalar>
-void extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper, CholeskySymbolic* symbolic);
+bool extend_symbolic(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper, CholeskySymbolic* symbolic,
+                     double max_flops = kNoFlopsLimit);
 
 // The same in pieces, so that an idle re-ordering can stop between them for a
 // measurement (StepwiseReordering): traces the rows of L after those traced so
@@ -60,9 +72,10 @@ template <typename Scalar>
 bool extend_symbolic_partly(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, long>& upper,
                             CholeskySymbolic* symbolic, std::size_t max_entries);
 
-extern template void extend_symbolic(const Eigen::SparseMatrix<double, Eigen::ColMajor, long>&, CholeskySymbolic*);
-extern template void extend_symbolic(const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, long>&,
-                                     CholeskySymbolic*);
+extern template bool extend_symbolic(const Eigen::SparseMatrix<double, Eigen::ColMajor, long>&, CholeskySymbolic*,
+                                     double);
+extern template bool extend_symbolic(const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, long>&,
+                                     CholeskySymbolic*, double);
 extern template bool extend_symbolic_partly(const Eigen::SparseMatrix<double, Eigen::ColMajor, long>&,
                                             CholeskySymbolic*, std::size_t);
 extern template bool extend_symbolic_partly(const Eigen::SparseMatrix<std::complex<double>, Eigen::ColMajor, long>&,

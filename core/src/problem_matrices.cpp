@@ -184,11 +184,13 @@ SpIndex add_terms(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& o
 
 // The symbolic analysis of `upper` into *out: `kept` extended if upper's
 // leading `unchanged` columns have kept's pattern and kept covers no more
-// (then returns true), else anew.
+// (then *extended is true), else anew. Returns false, as soon as known, if
+// the factor would need more than `max_flops` (extend_symbolic).
 template <typename Scalar>
 bool analysis_of(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& upper, const CholeskySymbolic& kept,
-                 SpIndex unchanged, CholeskySymbolic* out) {
+                 SpIndex unchanged, CholeskySymbolic* out, bool* extended_out, double max_flops = kNoFlopsLimit) {
   const bool extended = kept.size() > 0 && static_cast<SpIndex>(kept.size()) <= unchanged;
+  *extended_out = extended;
   *out = CholeskySymbolic{};
   if (extended) {
     // Room for the rows traced next, so that they need no second copy.
@@ -200,8 +202,7 @@ bool analysis_of(const Eigen::SparseMatrix<Scalar, Eigen::ColMajor, SpIndex>& up
     out->column_counts = kept.column_counts;
     out->row_start = kept.row_start;
   }
-  extend_symbolic(upper, out);
-  return extended;
+  return extend_symbolic(upper, out, max_flops);
 }
 
 // f(d) for each diagonal entry d of Gamma~ (Lambda's, then Q's).
@@ -289,16 +290,32 @@ bool is_up_to_date(const ProblemMatrices& problem, const MeasurementGraph& graph
          problem.num_landmark_measurements == graph.landmark_measurements().size();
 }
 
+namespace {
+
+// `p`, assembled for all of `graph` but in an order whose augmented factor
+// would need more flops than allowed (its analyses stopped part way), moved
+// into AMD's order (no entry assembled again) and analyzed.
+void grow_in_amd_order_instead(const MeasurementGraph& graph, ProblemMatrices* p) {
+  p->lambda_symbolic = CholeskySymbolic{};
+  p->augmented_symbolic = CholeskySymbolic{};
+  ProblemMatrices fresh;
+  grow_problem_matrices(*p, graph, nullptr, &fresh, kNoFlopsLimit);
+  fresh.fell_back_to_amd = true;
+  p->swap(fresh);
+}
+
+}  // namespace
+
 bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* node_order, ProblemMatrices* problem) {
   if (is_up_to_date(*problem, graph, node_order)) return true;
   ProblemMatrices grown;
-  const bool reused = grow_problem_matrices(*problem, graph, node_order, &grown);
+  const bool reused = grow_problem_matrices(*problem, graph, node_order, &grown, kNoFlopsLimit);
   problem->swap(grown);  // (no-throw)
   return reused;
 }
 
 bool grow_problem_matrices(const ProblemMatrices& old_problem, const MeasurementGraph& graph,
-                           const NodeOrder* node_order, ProblemMatrices* grown) {
+                           const NodeOrder* node_order, ProblemMatrices* grown, double max_augmented_flops) {
   if (grown == &old_problem) throw std::logic_error("grow_problem_matrices: `grown` must be another object");
   const bool reuse = is_prefix(old_problem, graph);
   const bool extend = reuse && node_order != nullptr && extends(old_problem, *node_order);
@@ -331,18 +348,27 @@ bool grow_problem_matrices(const ProblemMatrices& old_problem, const Measurement
   // Only rows of L for the new variables are traced if the old ones keep
   // their rows and pattern (a new pose's measurements to old ones, not a
   // late loop closure between two old poses).
+  // The augmented analysis first: in an order that fills too much it stops
+  // early, and these matrices (for all of the graph) are moved into AMD's.
+  // (Lambda's factor is bounded by K's: same node order, a sub-pattern.)
   const CholeskySymbolic none;
-  const bool lambda_extended =
-      analysis_of(p.lambda_upper, extend ? old.lambda_symbolic : none, lambda_unchanged, &p.lambda_symbolic);
-  const bool augmented_extended = analysis_of(p.augmented_upper, extend ? old.augmented_symbolic : none,
-                                              augmented_unchanged, &p.augmented_symbolic);
+  bool lambda_extended = false, augmented_extended = false;
+  if (!analysis_of(p.augmented_upper, extend ? old.augmented_symbolic : none, augmented_unchanged,
+                   &p.augmented_symbolic, &augmented_extended, node_order != nullptr ? max_augmented_flops : kNoFlopsLimit)) {
+    grow_in_amd_order_instead(graph, &p);
+    grown->swap(p);
+    return reuse;
+  }
+  analysis_of(p.lambda_upper, extend ? old.lambda_symbolic : none, lambda_unchanged, &p.lambda_symbolic,
+              &lambda_extended);
   p.symbolic_extended = lambda_extended && augmented_extended;
   p.scale = diagonal_scale(p);
   grown->swap(p);
   return reuse;
 }
 
-bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& graph, const NodeOrder* node_order) {
+bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& graph, const NodeOrder* node_order,
+                                    double max_augmented_flops) {
   if (p->num_poses == 0 || node_order == nullptr || !is_prefix(*p, graph) || !extends(*p, *node_order))
     return false;
   // The grown layout (sizes and orderings, O(n)): the new terms' coordinates.
@@ -369,10 +395,15 @@ bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& 
   add_in_place(&p->q, sn, sn, q_terms);
   p->theta.swap(theta);
   swap_layout(layout, *p);  // (layout is dropped)
-  // The old columns kept their pattern: only the new rows of L are traced.
+  // The old columns kept their pattern: only the new rows of L are traced
+  // (the augmented ones first, as in grow_problem_matrices).
+  if (!extend_symbolic(p->augmented_upper, &p->augmented_symbolic, max_augmented_flops)) {
+    grow_in_amd_order_instead(graph, p);
+    return true;
+  }
   extend_symbolic(p->lambda_upper, &p->lambda_symbolic);
-  extend_symbolic(p->augmented_upper, &p->augmented_symbolic);
   p->symbolic_extended = true;
+  p->fell_back_to_amd = false;
   // Diagonals only grow (every weight is positive): the scale is the old one
   // or a diagonal the new terms touched.
   double most = 0;
@@ -431,6 +462,7 @@ void ProblemMatrices::swap(ProblemMatrices& other) noexcept {
   std::swap(augmented_symbolic, other.augmented_symbolic);
   std::swap(scale, other.scale);
   std::swap(symbolic_extended, other.symbolic_extended);
+  std::swap(fell_back_to_amd, other.fell_back_to_amd);
 }
 
 AugmentedMatrix::AugmentedMatrix(const ProblemMatrices& p)

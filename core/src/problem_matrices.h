@@ -51,6 +51,10 @@ struct ProblemMatrices : GraphPrefix {
   // variables' rows (the old columns kept their pattern), instead of
   // analyzing afresh.
   bool symbolic_extended = false;
+  // The last update was asked for an order whose augmented factor would have
+  // needed more flops than allowed (grow_problem_matrices'
+  // max_augmented_flops), and eliminates in AMD's order instead.
+  bool fell_back_to_amd = false;
 
   void swap(ProblemMatrices& other) noexcept;
 
@@ -77,8 +81,14 @@ bool update_problem_matrices(const MeasurementGraph& graph, const NodeOrder* nod
 // The same into *grown (another object), leaving `old` as it is: what the
 // incremental solver does, so that a re-ordering on another thread can keep
 // reading the matrices it started from (reordered_problem_matrices).
+// If the augmented factor in `node_order` would need more than
+// `max_augmented_flops`, the grown matrices eliminate in AMD's order instead
+// (grown->fell_back_to_amd); the analysis in `node_order` stops as soon as
+// that is known (extend_symbolic), so a burst of measurements appended to an
+// old order costs about max_augmented_flops' worth of tracing, not all of
+// its fill.
 bool grow_problem_matrices(const ProblemMatrices& old, const MeasurementGraph& graph, const NodeOrder* node_order,
-                           ProblemMatrices* grown);
+                           ProblemMatrices* grown, double max_augmented_flops = kNoFlopsLimit);
 
 // What grow_problem_matrices gives, into `p` itself, when it can be done in
 // place: `p` was assembled for a prefix of `graph`, `node_order` extends its
@@ -89,7 +99,10 @@ bool grow_problem_matrices(const ProblemMatrices& old, const MeasurementGraph& g
 // Returns false, `p` unchanged, otherwise (the caller then grows a copy). For
 // matrices nobody else reads (IncrementalSolver's, when no re-ordering holds
 // them); an exception may leave `p` half grown, to be dropped.
-bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& graph, const NodeOrder* node_order);
+// With `max_augmented_flops` as in grow_problem_matrices (then `p` is grown
+// into AMD's order, returning true).
+bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& graph, const NodeOrder* node_order,
+                                    double max_augmented_flops = kNoFlopsLimit);
 
 // The median diagonal entry of Gamma~ (Lambda's and Q's): the size of a
 // typical variable's weight, which one heavy measurement does not move (the

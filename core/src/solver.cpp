@@ -44,21 +44,26 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   // the caller owns them alone (SolveHints::own_problem).
   std::shared_ptr<const ProblemMatrices> kept =
       hints.own_problem != nullptr ? std::shared_ptr<const ProblemMatrices>(hints.own_problem) : hints.problem;
+  // A grow in the hinted order that would fill too much grows in AMD's
+  // instead (ProblemMatrices::fell_back_to_amd), telling so early.
+  const double max_flops = hints.max_extended_flops_per_entry > 0
+                               ? hints.max_extended_flops_per_entry *
+                                     static_cast<double>(GraphPrefix::of(graph).entries())
+                               : kNoFlopsLimit;
   // (is_up_to_date compares the whole node order: asked once)
-  const bool current =
-      kept != nullptr && (is_up_to_date(*kept, graph, hints.node_order) ||
-                          (hints.own_problem != nullptr &&
-                           grow_problem_matrices_in_place(hints.own_problem.get(), graph, hints.node_order)));
-  if (!current) {
+  const bool up_to_date = kept != nullptr && is_up_to_date(*kept, graph, hints.node_order);
+  const bool grown_in_place = !up_to_date && kept != nullptr && hints.own_problem != nullptr &&
+                              grow_problem_matrices_in_place(hints.own_problem.get(), graph, hints.node_order, max_flops);
+  if (!up_to_date && !grown_in_place) {
     auto grown = std::make_shared<ProblemMatrices>();
     const ProblemMatrices none;
-    grow_problem_matrices(kept != nullptr ? *kept : none, graph, hints.node_order, grown.get());
+    grow_problem_matrices(kept != nullptr ? *kept : none, graph, hints.node_order, grown.get(), max_flops);
     kept = std::move(grown);
   }
-  bool reordered = hints.node_order == nullptr;
-  if (!reordered && hints.max_extended_flops_per_entry > 0 &&
-      kept->augmented_symbolic.flops > hints.max_extended_flops_per_entry * static_cast<double>(kept->entries())) {
-    // The kept entries moved into AMD's order (none assembled again).
+  bool reordered = hints.node_order == nullptr || (!up_to_date && kept->fell_back_to_amd);
+  if (!reordered && kept->augmented_symbolic.flops > max_flops) {
+    // Up to date, but analyzed under a looser limit: the kept entries moved
+    // into AMD's order (none assembled again).
     auto fresh = std::make_shared<ProblemMatrices>();
     grow_problem_matrices(*kept, graph, nullptr, fresh.get());
     kept = std::move(fresh);

@@ -100,6 +100,33 @@ TEST(CholeskySymbolic, AnalyzingInPiecesEqualsTheWholeAnalysis) {
   EXPECT_THROW(extend_symbolic_partly(small, &under_way, 1), std::invalid_argument);
 }
 
+TEST(CholeskySymbolic, AFlopsLimitStopsTheAnalysisAsSoonAsItIsPassed) {
+  // What a solve asks of an extended order (SolverOptions::
+  // max_extended_fill_growth): the analysis, or an early "too costly".
+  const ComplexSparse small = grown_upper(40, 40, 9);
+  const ComplexSparse big = grown_upper(40, 55, 9);
+  CholeskySymbolic whole;
+  ASSERT_TRUE(extend_symbolic(big, &whole));
+  CholeskySymbolic kept;
+  ASSERT_TRUE(extend_symbolic(small, &kept));
+  ASSERT_LT(kept.flops + 15, whole.flops);
+  for (const CholeskySymbolic& from : {CholeskySymbolic{}, kept}) {
+    SCOPED_TRACE(from.size());
+    CholeskySymbolic at_limit = from;
+    EXPECT_TRUE(extend_symbolic(big, &at_limit, whole.flops));
+    expect_same_analysis(at_limit, whole);
+    CholeskySymbolic over = from;
+    EXPECT_FALSE(extend_symbolic(big, &over, whole.flops - 1));
+    // A limit passed by the first new rows: the rest is not traced.
+    CholeskySymbolic early = from;
+    EXPECT_FALSE(extend_symbolic(big, &early, from.flops + 15));
+    EXPECT_FALSE(early.complete());
+    EXPECT_LT(early.row_start.size(), 55u);
+    EXPECT_GT(early.row_start.size(), from.size() + 1);  // (at least one row)
+    EXPECT_THROW(extend_symbolic(big, &early), std::invalid_argument);  // not to be continued
+  }
+}
+
 TEST(CholeskySymbolic, RowPatternIsLsRowsInTopologicalOrder) {
   // Row k lists exactly the columns j < k with L(k, j) != 0 (by elimination
   // on the pattern: eliminating j joins all its later neighbours), each

@@ -137,6 +137,40 @@ TEST(ProblemMatrices, GrowingInPlaceEqualsGrowingACopy) {
   EXPECT_FALSE(grow_problem_matrices_in_place(&empty, g, &same));
 }
 
+TEST(ProblemMatrices, AnOrderWhoseFactorWouldNeedTooManyFlopsGivesWayToAmds) {
+  // A burst (30 poses appended to the order of the first 5), grown with a
+  // limit on the augmented factor's flops in that order: just above it the
+  // order is kept; below it the matrices are AMD's, as if assembled anew.
+  const auto s = testing::square_loops(12, 3, 0.05, 0.02, true);
+  const ProblemMatrices kept = build_problem_matrices(online_prefix(s.graph, 5));
+  const MeasurementGraph g = online_prefix(s.graph, 35);
+  const NodeOrder order = extended(kept.node_order, kept, g);
+  const ProblemMatrices in_order = build_problem_matrices(g, &order);
+  const ProblemMatrices amd = build_problem_matrices(g);
+  ASSERT_NE(in_order.node_order, amd.node_order);
+  const double flops = in_order.augmented_symbolic.flops;
+  for (const bool in_place : {false, true}) {
+    SCOPED_TRACE(in_place ? "in place" : "into a copy");
+    for (const double limit : {flops, flops - 1}) {
+      SCOPED_TRACE(limit);
+      ProblemMatrices grown;
+      if (in_place) {
+        grown = kept;
+        ASSERT_TRUE(grow_problem_matrices_in_place(&grown, g, &order, limit));
+      } else {
+        ASSERT_TRUE(grow_problem_matrices(kept, g, &order, &grown, limit));
+      }
+      EXPECT_EQ(grown.fell_back_to_amd, limit < flops);
+      expect_same(grown, limit < flops ? amd : in_order);
+      // Grown on from AMD's order: the flag tells of the last grow only.
+      const MeasurementGraph next = online_prefix(s.graph, 36);
+      const NodeOrder next_order = extended(grown.node_order, grown, next);
+      ASSERT_TRUE(grow_problem_matrices_in_place(&grown, next, &next_order));
+      EXPECT_FALSE(grown.fell_back_to_amd);
+    }
+  }
+}
+
 TEST(ProblemMatrices, AMeasurementBetweenOldPosesIsAddedToTheKeptColumns) {
   const auto s = testing::square_loops(10, 2, 0.05, 0.02, true);
   MeasurementGraph g = online_prefix(s.graph, 19);
