@@ -319,33 +319,40 @@ TEST(IncrementalSolver, ABurstOfMeasurementsIsOrderedAfreshEvenWhileAReorderingI
 TEST(IncrementalSolver, ABackgroundReorderingOfAnOlderGraphThanTheOrderIsDropped) {
   // A background re-ordering of the graph's first half starts right before
   // a burst solve of the rest, which orders afresh itself (here beyond 2x
-  // the fill). If the job is still running then (nearly always: the solve
-  // starts at once), the solve does not wait and its result comes later,
-  // older than the solve's order: prepare() takes it and drops it. (If it
-  // had finished, the burst solve adopted it before extending, and the same
-  // checks hold.)
+  // the fill). If the job is still running then, the solve does not wait
+  // and the job's result comes later, older than the solve's order:
+  // prepare() takes it and drops it. If it had finished (the solve starts
+  // microseconds after it, but a loaded machine may deschedule this thread),
+  // the burst solve adopted it before extending, the same checks hold, and
+  // the attempt is repeated: the drop itself must be seen at least once.
   const auto s = testing::square_loops(40, 10, 0.05, 0.02, true);
   const std::vector<Step> steps = online_steps(s.graph);
   SolverOptions options;
   options.reorder_fill_growth = 1e-9;
   options.max_extended_fill_growth = 1;
-  IncrementalSolver inc(options);
-  std::size_t half = 0;  // the first solve of the second half after which a re-ordering is due
-  while (half < steps.size() * 3 / 4 &&
-         !(solve_step(inc, steps[half++]) != nullptr && half >= steps.size() / 2 && inc.prepare_due())) {
+  bool dropped = false;
+  for (int attempt = 0; attempt < 5 && !dropped; ++attempt) {
+    SCOPED_TRACE(attempt);
+    IncrementalSolver inc(options);
+    std::size_t half = 0;  // the first solve of the second half after which a re-ordering is due
+    while (half < steps.size() * 3 / 4 &&
+           !(solve_step(inc, steps[half++]) != nullptr && half >= steps.size() / 2 && inc.prepare_due())) {
+    }
+    ASSERT_LT(half, steps.size() * 3 / 4) << "no re-ordering came due";
+    add_steps(inc, steps, half, steps.size() - 1);
+    ASSERT_TRUE(inc.prepare_in_background());  // of the first half's matrices
+    const Solution& burst = inc.solve();
+    EXPECT_TRUE(burst.stats.reordered);
+    dropped = inc.preparing();  // the job was not taken before the solve
+    inc.prepare();              // waits for it, if still running
+    EXPECT_FALSE(inc.preparing());
+    solve_step(inc, steps.back());
+    const Solution& refined = inc.refine();  // (a solve, also if the last step was a leaf)
+    EXPECT_EQ(refined.stats.time_prepare, 0) << "started from the older graph's re-ordering";
+    EXPECT_FALSE(refined.stats.reordered);
+    EXPECT_TRUE(refined.certificate.certified);
   }
-  ASSERT_LT(half, steps.size() * 3 / 4) << "no re-ordering came due";
-  add_steps(inc, steps, half, steps.size() - 1);
-  ASSERT_TRUE(inc.prepare_in_background());  // of the first half's matrices
-  const Solution& burst = inc.solve();
-  EXPECT_TRUE(burst.stats.reordered);
-  inc.prepare();  // waits for the background job, if still running
-  EXPECT_FALSE(inc.preparing());
-  solve_step(inc, steps.back());
-  const Solution& refined = inc.refine();  // (a solve, also if the last step was a leaf)
-  EXPECT_EQ(refined.stats.time_prepare, 0) << "started from the older graph's re-ordering";
-  EXPECT_FALSE(refined.stats.reordered);
-  EXPECT_TRUE(refined.certificate.certified);
+  EXPECT_TRUE(dropped) << "the background job finished before the burst solve in each of 5 attempts";
 }
 
 TEST(IncrementalSolver, PreconditionsWithThePreviousCertifiedShiftAndEndsAtTheSameOptimum) {
