@@ -114,7 +114,9 @@ struct SolverOptions {
   // solves to 0.6 s. Streamed pose by pose the growth stays below 5.2x on
   // the benchmarks in process; in cplslamd's lock-step it reached 9.9x on
   // intel, but at 272 poses, where the factor's 2.5e4 flops are below the
-  // 1e5 that the limit needs to apply (incremental_solver.cpp).
+  // 1e5 that the limit needs to apply (incremental_solver.cpp). The
+  // extended order's analysis stops once its flops pass the limit, so the
+  // order given up costs about that much (core/bench/time_burst).
   double max_extended_fill_growth = 7;
   // IncrementalSolver: after a certified solve, precondition the next with
   // its S + eta I plus the new measurements (the previous multipliers shift
