@@ -15,6 +15,7 @@
 
 #include "cplslam/graph_reader.h"
 #include "cplslam/incremental_solver.h"
+#include "online_steps.h"
 #include "cplslam/solver.h"
 
 int main(int argc, char** argv) {
@@ -41,18 +42,12 @@ int main(int argc, char** argv) {
               "reordered", "cert", "burst F", "batch F", "rel dF");
   for (const std::string& file : files) {
     const cplslam::MeasurementGraph g = cplslam::read_graph_file(file);
-    // Online order by first appearance: step k carries the measurements
-    // whose newest pose is k.
-    std::vector<std::vector<const cplslam::PoseMeasurement*>> pose_steps(g.num_poses());
-    std::vector<std::vector<const cplslam::LandmarkMeasurement*>> landmark_steps(g.num_poses());
-    for (const auto& m : g.pose_measurements())
-      pose_steps[std::max(*g.pose_index(m.from), *g.pose_index(m.to))].push_back(&m);
-    for (const auto& m : g.landmark_measurements()) landmark_steps[*g.pose_index(m.pose)].push_back(&m);
+    const std::vector<cplslam::bench::OnlineStep> steps = cplslam::bench::online_steps(g);
     cplslam::IncrementalSolver inc(options);
     const std::size_t streamed = std::min(from, g.num_poses());
     for (std::size_t k = 0; k < g.num_poses(); ++k) {
-      for (const auto* m : pose_steps[k]) inc.add(*m);
-      for (const auto* m : landmark_steps[k]) inc.add(*m);
+      for (const auto* m : steps[k].poses) inc.add(*m);
+      for (const auto* m : steps[k].landmarks) inc.add(*m);
       if (k < streamed && inc.num_unsolved() > 0) {
         inc.solve();
         inc.prepare();

@@ -28,6 +28,7 @@
 
 #include "cplslam/graph_reader.h"
 #include "cplslam/incremental_solver.h"
+#include "online_steps.h"
 
 namespace {
 
@@ -59,13 +60,7 @@ int main(int argc, char** argv) {
   FILE* dump = std::getenv("CPLSLAM_DUMP") != nullptr ? std::fopen(std::getenv("CPLSLAM_DUMP"), "w") : nullptr;
   for (int a = 1; a < argc; ++a) {
     const cplslam::MeasurementGraph g = cplslam::read_graph_file(argv[a]);
-    // Online order by first appearance: step k carries the measurements whose
-    // newest pose is k.
-    std::vector<std::vector<const cplslam::PoseMeasurement*>> pose_steps(g.num_poses());
-    std::vector<std::vector<const cplslam::LandmarkMeasurement*>> lm_steps(g.num_poses());
-    for (const auto& m : g.pose_measurements())
-      pose_steps[std::max(*g.pose_index(m.from), *g.pose_index(m.to))].push_back(&m);
-    for (const auto& m : g.landmark_measurements()) lm_steps[*g.pose_index(m.pose)].push_back(&m);
+    const std::vector<cplslam::bench::OnlineStep> steps = cplslam::bench::online_steps(g);
     cplslam::SolverOptions options;
     if (const char* r0 = std::getenv("CPLSLAM_R0")) options.r0 = std::atoi(r0);
     if (std::getenv("CPLSLAM_ROTATION_BLOCK") != nullptr) options.rotation_block_preconditioner = true;
@@ -106,8 +101,8 @@ int main(int argc, char** argv) {
         while (std::chrono::steady_clock::now() < until) {}
       }
       const auto t0 = std::chrono::steady_clock::now();
-      for (const auto* m : pose_steps[k]) inc.add(*m);
-      for (const auto* m : lm_steps[k]) inc.add(*m);
+      for (const auto* m : steps[k].poses) inc.add(*m);
+      for (const auto* m : steps[k].landmarks) inc.add(*m);
       if (inc.num_unsolved() == 0) continue;
       const cplslam::Solution& s = k >= profile_from ? late_solve(inc) : inc.solve();
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
