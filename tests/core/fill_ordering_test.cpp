@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <memory>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -98,6 +99,37 @@ TEST(FillOrdering, SolveInAGivenOrderFindsTheSameCertifiedOptimum) {
   ASSERT_NE(internals.problem, nullptr);
   EXPECT_EQ(internals.problem->node_order, natural);
   EXPECT_NEAR(given.certificate.objective, amd.certificate.objective, 1e-9 * amd.certificate.objective);
+}
+
+TEST(FillOrdering, AGivenOrderWhoseFactorNeedsTooManyFlopsGivesWayToAmds) {
+  // SolveHints::max_extended_flops_per_entry, both when the solve assembles
+  // the matrices in the given order and when it is handed them up to date.
+  const auto s = testing::square_loops(15, 3, 0.05, 0.02, true);
+  const MeasurementGraph& g = s.graph;
+  NodeOrder natural;
+  for (std::size_t l = 0; l < g.num_landmarks(); ++l) natural.push_back(landmark_node(l));
+  for (std::size_t k = 0; k < g.num_poses(); ++k) natural.push_back(static_cast<long>(k));
+  const auto in_natural = std::make_shared<const ProblemMatrices>(build_problem_matrices(g, &natural));
+  const ProblemMatrices amd = build_problem_matrices(g);
+  const double entries = static_cast<double>(GraphPrefix::of(g).entries());
+  const double natural_per_entry = in_natural->augmented_symbolic.flops / entries;
+  ASSERT_GT(in_natural->augmented_symbolic.flops, amd.augmented_symbolic.flops);
+  for (const bool handed : {false, true}) {
+    SCOPED_TRACE(handed ? "handed the matrices" : "assembles them");
+    for (const double limit : {1.001 * natural_per_entry, 0.999 * natural_per_entry}) {
+      SCOPED_TRACE(limit);
+      SolveHints hints;
+      hints.node_order = &natural;
+      hints.max_extended_flops_per_entry = limit;
+      if (handed) hints.problem = in_natural;
+      SolveInternals internals;
+      const Solution sol = solve_from(g, SolverOptions{}, hints, &internals);
+      const bool over = limit < natural_per_entry;
+      EXPECT_EQ(sol.stats.reordered, over);
+      EXPECT_EQ(internals.problem->node_order, over ? amd.node_order : natural);
+      EXPECT_TRUE(sol.certificate.certified);
+    }
+  }
 }
 
 }  // namespace
