@@ -353,8 +353,9 @@ bool grow_problem_matrices(const ProblemMatrices& old_problem, const Measurement
   // (Lambda's factor is bounded by K's: same node order, a sub-pattern.)
   const CholeskySymbolic none;
   bool lambda_extended = false, augmented_extended = false;
+  const double max_flops = node_order != nullptr ? max_augmented_flops : kNoFlopsLimit;
   if (!analysis_of(p.augmented_upper, extend ? old.augmented_symbolic : none, augmented_unchanged,
-                   &p.augmented_symbolic, &augmented_extended, node_order != nullptr ? max_augmented_flops : kNoFlopsLimit)) {
+                   &p.augmented_symbolic, &augmented_extended, max_flops)) {
     grow_in_amd_order_instead(graph, &p);
     grown->swap(p);
     return reuse;

@@ -52,8 +52,9 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
                                : kNoFlopsLimit;
   // (is_up_to_date compares the whole node order: asked once)
   const bool up_to_date = kept != nullptr && is_up_to_date(*kept, graph, hints.node_order);
-  const bool grown_in_place = !up_to_date && kept != nullptr && hints.own_problem != nullptr &&
-                              grow_problem_matrices_in_place(hints.own_problem.get(), graph, hints.node_order, max_flops);
+  const bool grown_in_place =
+      !up_to_date && kept != nullptr && hints.own_problem != nullptr &&
+      grow_problem_matrices_in_place(hints.own_problem.get(), graph, hints.node_order, max_flops);
   if (!up_to_date && !grown_in_place) {
     auto grown = std::make_shared<ProblemMatrices>();
     const ProblemMatrices none;
