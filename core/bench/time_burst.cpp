@@ -4,8 +4,11 @@
 // front-end that sends a backlog in one go. The solve extends the kept
 // elimination order unless that would fill the factor beyond
 // SolverOptions::max_extended_fill_growth; then it orders with AMD itself.
-// Usage: time_burst [--from K] [--growth G] FILE [FILE...]
-//        (K: poses streamed first, default 1000; G: max_extended_fill_growth)
+// Usage: time_burst [--from K] [--growth G] [--runs R] FILE [FILE...]
+//        (K: poses streamed first, default 1000; G: max_extended_fill_growth;
+//        R: runs per file, default 3, each from a fresh solver: the times are
+//        their medians, with the fastest and slowest run beside them)
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -20,11 +23,14 @@
 
 int main(int argc, char** argv) {
   std::size_t from = 1000;
+  int runs = 3;
   cplslam::SolverOptions options;
   std::vector<std::string> files;
   for (int a = 1; a < argc; ++a) {
     if (std::strcmp(argv[a], "--from") == 0 && a + 1 < argc) {
       from = static_cast<std::size_t>(std::atol(argv[++a]));
+    } else if (std::strcmp(argv[a], "--runs") == 0 && a + 1 < argc) {
+      runs = std::max(1, std::atoi(argv[++a]));
     } else if (std::strcmp(argv[a], "--growth") == 0 && a + 1 < argc) {
       options.max_extended_fill_growth = std::atof(argv[++a]);
     } else if (argv[a][0] == '-') {
@@ -35,33 +41,47 @@ int main(int argc, char** argv) {
     }
   }
   if (files.empty()) {
-    std::fprintf(stderr, "usage: time_burst [--from K] [--growth G] FILE [FILE...]\n");
+    std::fprintf(stderr, "usage: time_burst [--from K] [--growth G] [--runs R] FILE [FILE...]\n");
     return 2;
   }
-  std::printf("%-16s %6s %6s %10s %9s %9s %5s %14s %14s %8s\n", "dataset", "n", "from", "burst ms", "build ms",
-              "reordered", "cert", "burst F", "batch F", "rel dF");
+  std::printf("%-16s %6s %6s %20s %20s %9s %5s %14s %14s %8s\n", "dataset", "n", "from", "burst ms (min-max)",
+              "build ms (min-max)", "reordered", "cert", "burst F", "batch F", "rel dF");
   for (const std::string& file : files) {
     const cplslam::MeasurementGraph g = cplslam::read_graph_file(file);
     const std::vector<cplslam::bench::OnlineStep> steps = cplslam::bench::online_steps(g);
-    cplslam::IncrementalSolver inc(options);
     const std::size_t streamed = std::min(from, g.num_poses());
-    for (std::size_t k = 0; k < g.num_poses(); ++k) {
-      for (const auto* m : steps[k].poses) inc.add(*m);
-      for (const auto* m : steps[k].landmarks) inc.add(*m);
-      if (k < streamed && inc.num_unsolved() > 0) {
-        inc.solve();
-        inc.prepare();
+    std::vector<double> burst_ms, build_ms;
+    bool reordered = false, certified = false;
+    double objective = 0;
+    for (int run = 0; run < runs; ++run) {
+      cplslam::IncrementalSolver inc(options);
+      for (std::size_t k = 0; k < g.num_poses(); ++k) {
+        for (const auto* m : steps[k].poses) inc.add(*m);
+        for (const auto* m : steps[k].landmarks) inc.add(*m);
+        if (k < streamed && inc.num_unsolved() > 0) {
+          inc.solve();
+          inc.prepare();
+        }
       }
+      const auto t0 = std::chrono::steady_clock::now();
+      const cplslam::Solution& s = inc.solve();
+      burst_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      build_ms.push_back(1e3 * s.stats.time_build);
+      reordered = s.stats.reordered;
+      certified = s.certificate.certified;
+      objective = s.certificate.objective;
     }
-    const auto t0 = std::chrono::steady_clock::now();
-    const cplslam::Solution& s = inc.solve();
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const double batch = cplslam::solve(g).certificate.objective;
-    std::string name = file.substr(file.find_last_of('/') + 1);
-    std::printf("%-16s %6zu %6zu %10.1f %9.1f %9s %5s %14.8g %14.8g %8.1e\n", name.c_str(), g.num_poses(), streamed,
-                ms, 1e3 * s.stats.time_build, s.stats.reordered ? "AMD" : "extended",
-                s.certificate.certified ? "yes" : "no", s.certificate.objective, batch,
-                (s.certificate.objective - batch) / batch);
+    auto summary = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      char text[64];
+      std::snprintf(text, sizeof text, "%.1f (%.1f-%.1f)", v[v.size() / 2], v.front(), v.back());
+      return std::string(text);
+    };
+    const std::string name = file.substr(file.find_last_of('/') + 1);
+    std::printf("%-16s %6zu %6zu %20s %20s %9s %5s %14.8g %14.8g %8.1e\n", name.c_str(), g.num_poses(), streamed,
+                summary(burst_ms).c_str(), summary(build_ms).c_str(), reordered ? "AMD" : "extended",
+                certified ? "yes" : "no", objective, batch, (objective - batch) / batch);
   }
   return 0;
 }
