@@ -223,6 +223,122 @@ CPLSLAM_KERNEL void gather_subtract_rows(Complex* y, const long* i, const double
 #define CPLSLAM_SSE2_KERNELS 0
 #endif
 
+// Two complex numbers per operation, for the loops whose operands come in
+// pairs: the two right-hand sides of a row-by-row substitution at rank 2
+// (adjacent in memory), and two entries of a factorization's column (two
+// rows of x, loaded and stored half by half). Written with GCC's generic
+// vectors, so one definition serves both copies: the AVX copy gets one
+// 256-bit operation per pair, the baseline two SSE2 ones. Each lane does
+// what the sse2 loops above do for its complex number (the same multiplies,
+// adds and subtracts in the same order), so the results are bitwise the same
+// (measured on city10000's augmented factor, 2026-12-16, 6 alternating
+// runs: its rank-2 solve by L and L^H one-threaded, median 6.42 -> 5.18 ms,
+// two-threaded 4.27 -> 3.21; its factorization, where the scatter is a
+// smaller share, fastest run 35.3 -> 33.9 ms one-threaded).
+#if CPLSLAM_SSE2_KERNELS && defined(__GNUC__)
+namespace pairs {
+
+// (No function here takes or returns a Pair by value: without AVX that
+// changes the ABI, and GCC warns even where every call is inlined.)
+typedef double Pair __attribute__((vector_size(32)));  // [re, im, re, im]
+typedef double Half __attribute__((vector_size(16)));  // [re, im]
+
+// Unaligned loads and stores of two complex numbers, or one.
+CPLSLAM_KERNEL void load(Pair* r, const Complex* v) { std::memcpy(r, static_cast<const void*>(v), sizeof *r); }
+CPLSLAM_KERNEL void store(Complex* v, const Pair& r) { std::memcpy(static_cast<void*>(v), &r, sizeof r); }
+CPLSLAM_KERNEL Half load_half(const Complex* v) {
+  Half r;
+  std::memcpy(&r, static_cast<const void*>(v), sizeof r);
+  return r;
+}
+CPLSLAM_KERNEL void store_half(Complex* v, Half r) { std::memcpy(static_cast<void*>(v), &r, sizeof r); }
+#define CPLSLAM_PAIR_SWAP(r) __builtin_shufflevector(r, r, 1, 0, 3, 2)
+
+// sse2::scatter_subtract, two entries (two rows of x) at a time; the last
+// one of an odd count alone.
+CPLSLAM_KERNEL void scatter_subtract(Complex* x, const long* rows, const Complex* l, long begin, long end, Complex y) {
+  const Pair yr = {y.real(), y.real(), y.real(), y.real()};
+  const Pair yi = {-y.imag(), y.imag(), -y.imag(), y.imag()};
+  long q = begin;
+  for (; q + 1 < end; q += 2) {
+    Complex* t0 = x + rows[q];
+    Complex* t1 = x + rows[q + 1];
+    Pair v;
+    load(&v, l + q);
+    const Pair t = __builtin_shufflevector(load_half(t0), load_half(t1), 0, 1, 2, 3);
+    const Pair r = t - (v * yr + CPLSLAM_PAIR_SWAP(v) * yi);
+    store_half(t0, __builtin_shufflevector(r, r, 0, 1));
+    store_half(t1, __builtin_shufflevector(r, r, 2, 3));
+  }
+  if (q < end) {
+    Complex* t = x + rows[q];
+    const Half v = load_half(l + q);
+    const Half hr = {y.real(), y.real()}, hi = {-y.imag(), y.imag()};
+    store_half(t, load_half(t) - (v * hr + __builtin_shufflevector(v, v, 1, 0) * hi));
+  }
+}
+
+// sse2::scatter_subtract_rows<2>, both right-hand sides at once.
+CPLSLAM_KERNEL void scatter_subtract_rows(Complex* x, const long* i, const Complex* l, long begin, long end,
+                                          const Complex* y) {
+  const Pair yr = {y[0].real(), y[0].real(), y[1].real(), y[1].real()};
+  const Pair yi = {-y[0].imag(), y[0].imag(), -y[1].imag(), y[1].imag()};
+  for (long q = begin; q < end; ++q) {
+    const Half v = load_half(l + q);
+    Complex* xi = x + i[q] * 2;
+    Pair t;
+    load(&t, xi);
+    store(xi, t - (__builtin_shufflevector(v, v, 0, 1, 0, 1) * yr + __builtin_shufflevector(v, v, 1, 0, 1, 0) * yi));
+  }
+}
+
+CPLSLAM_KERNEL void scatter_subtract_rows(Complex* x, const long* i, const double* l, long begin, long end,
+                                          const Complex* y) {
+  Pair yc;
+  load(&yc, y);
+  for (long q = begin; q < end; ++q) {
+    Complex* xi = x + i[q] * 2;
+    Pair t;
+    load(&t, xi);
+    store(xi, t - Pair{l[q], l[q], l[q], l[q]} * yc);
+  }
+}
+
+// sse2::gather_subtract_rows<2>: conj(v) * x as x * [vr, vr] + swap(x) *
+// [vi, -vi], for both right-hand sides.
+CPLSLAM_KERNEL void gather_subtract_rows(Complex* y, const long* i, const Complex* l, long begin, long end,
+                                         const Complex* x) {
+  Pair sum;
+  load(&sum, y);
+  for (long q = begin; q < end; ++q) {
+    const Complex v = l[q];
+    Pair xi;
+    load(&xi, x + i[q] * 2);
+    sum = sum - (xi * Pair{v.real(), v.real(), v.real(), v.real()} +
+                 CPLSLAM_PAIR_SWAP(xi) * Pair{v.imag(), -v.imag(), v.imag(), -v.imag()});
+  }
+  store(y, sum);
+}
+
+CPLSLAM_KERNEL void gather_subtract_rows(Complex* y, const long* i, const double* l, long begin, long end,
+                                         const Complex* x) {
+  Pair sum;
+  load(&sum, y);
+  for (long q = begin; q < end; ++q) {
+    Pair xi;
+    load(&xi, x + i[q] * 2);
+    sum = sum - Pair{l[q], l[q], l[q], l[q]} * xi;
+  }
+  store(y, sum);
+}
+
+#undef CPLSLAM_PAIR_SWAP
+}  // namespace pairs
+#define CPLSLAM_PAIR_KERNELS 1
+#else
+#define CPLSLAM_PAIR_KERNELS 0
+#endif
+
 // Whether the SSE2 loops serve these types.
 template <typename Scalar, typename X, typename Index>
 constexpr bool has_sse2_loop = CPLSLAM_SSE2_KERNELS && std::is_same_v<X, Complex> && std::is_same_v<Index, long> &&
@@ -232,9 +348,9 @@ constexpr bool has_sse2_loop = CPLSLAM_SSE2_KERNELS && std::is_same_v<X, Complex
 // a dense row (the up-looking factorization's inner loop).
 template <typename Scalar, typename Index>
 CPLSLAM_KERNEL void scatter_subtract(Scalar* x, const Index* rows, const Scalar* l, Index begin, Index end, Scalar y) {
-#if CPLSLAM_SSE2_KERNELS
+#if CPLSLAM_PAIR_KERNELS
   if constexpr (std::is_same_v<Scalar, Complex> && std::is_same_v<Index, long>) {
-    return sse2::scatter_subtract(x, rows, l, begin, end, y);
+    return pairs::scatter_subtract(x, rows, l, begin, end, y);
   }
 #endif
   for (Index q = begin; q < end; ++q) x[rows[q]] -= l[q] * y;
@@ -286,6 +402,9 @@ CPLSLAM_KERNEL Complex hermitian_column(Complex* out, const Index* rows, const C
 // L times K right-hand sides stored row by row (forward substitution).
 template <int K, typename Scalar, typename X, typename Index>
 CPLSLAM_KERNEL void scatter_subtract_rows(X* x, const Index* i, const Scalar* l, Index begin, Index end, const X* y) {
+#if CPLSLAM_PAIR_KERNELS
+  if constexpr (K == 2 && has_sse2_loop<Scalar, X, Index>) return pairs::scatter_subtract_rows(x, i, l, begin, end, y);
+#endif
 #if CPLSLAM_SSE2_KERNELS
   if constexpr ((K == 1 || K == 2) && has_sse2_loop<Scalar, X, Index>) {
     return sse2::scatter_subtract_rows<K>(x, i, l, begin, end, y);
@@ -302,6 +421,9 @@ CPLSLAM_KERNEL void scatter_subtract_rows(X* x, const Index* i, const Scalar* l,
 // adjoint substitution's gather, the K sums kept in registers.
 template <int K, typename Scalar, typename X, typename Index>
 CPLSLAM_KERNEL void gather_subtract_rows(X* y, const Index* i, const Scalar* l, Index begin, Index end, const X* x) {
+#if CPLSLAM_PAIR_KERNELS
+  if constexpr (K == 2 && has_sse2_loop<Scalar, X, Index>) return pairs::gather_subtract_rows(y, i, l, begin, end, x);
+#endif
 #if CPLSLAM_SSE2_KERNELS
   if constexpr ((K == 1 || K == 2) && has_sse2_loop<Scalar, X, Index>) {
     return sse2::gather_subtract_rows<K>(y, i, l, begin, end, x);
