@@ -255,7 +255,7 @@ CPLSLAM_KERNEL void store_half(Complex* v, Half r) { std::memcpy(static_cast<voi
 #define CPLSLAM_PAIR_SWAP(r) __builtin_shufflevector(r, r, 1, 0, 3, 2)
 
 // sse2::scatter_subtract, two entries (two rows of x) at a time; the last
-// one of an odd count alone.
+// one of an odd count by sse2::scatter_subtract itself.
 CPLSLAM_KERNEL void scatter_subtract(Complex* x, const long* rows, const Complex* l, long begin, long end, Complex y) {
   const Pair yr = {y.real(), y.real(), y.real(), y.real()};
   const Pair yi = {-y.imag(), y.imag(), -y.imag(), y.imag()};
@@ -270,12 +270,7 @@ CPLSLAM_KERNEL void scatter_subtract(Complex* x, const long* rows, const Complex
     store_half(t0, __builtin_shufflevector(r, r, 0, 1));
     store_half(t1, __builtin_shufflevector(r, r, 2, 3));
   }
-  if (q < end) {
-    Complex* t = x + rows[q];
-    const Half v = load_half(l + q);
-    const Half hr = {y.real(), y.real()}, hi = {-y.imag(), y.imag()};
-    store_half(t, load_half(t) - (v * hr + __builtin_shufflevector(v, v, 1, 0) * hi));
-  }
+  sse2::scatter_subtract(x, rows, l, q, end, y);  // the odd last entry, if any
 }
 
 // sse2::scatter_subtract_rows<2>, both right-hand sides at once.
