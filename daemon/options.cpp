@@ -78,6 +78,11 @@ std::string usage() {
          "  --reorder-fill-growth G  re-order (AMD) once the certificate's factorization has\n"
          "                           grown by this fraction in flops per graph entry since the\n"
          "                           last ordering (default 0.1)\n"
+         "  --dissection-flops-per-node F\n"
+         "                           from F factorization flops per node of the last ordering\n"
+         "                           on, each re-ordering also tries nested dissection on\n"
+         "                           another thread at idle priority and keeps it if it needs\n"
+         "                           fewer flops than AMD's; 0 never (default 1000)\n"
          "  --threads N              1 or 2: with 2, large factorizations (from ~1000 poses)\n"
          "                           run half of their rows on a second thread; the maps are\n"
          "                           the same numbers either way (default 2, or 1 if\n"
@@ -162,6 +167,10 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       o.solver.reorder_fill_growth = parse_double(flag, next());
       if (!(o.solver.reorder_fill_growth > 0) || o.solver.reorder_fill_growth > 1e3)
         throw std::invalid_argument("--reorder-fill-growth: must be in (0, 1000]");
+    } else if (flag == "--dissection-flops-per-node") {
+      o.solver.dissection_flops_per_node = parse_double(flag, next());
+      if (!(o.solver.dissection_flops_per_node >= 0))
+        throw std::invalid_argument("--dissection-flops-per-node: must be >= 0");
     } else if (flag == "--threads") {
       o.solver_threads = parse_int(flag, next());
       if (o.solver_threads != 1 && o.solver_threads != 2) throw std::invalid_argument("--threads: must be 1 or 2");

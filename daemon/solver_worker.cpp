@@ -165,6 +165,7 @@ Clock::time_point SolverWorker::publish_solution(const Solution& solution, std::
   u.publish_ms = ms_between(t1, published);
   u.certify_ms = solution.stats.time_certify * 1e3;
   u.prepare_ms = solution.stats.time_prepare * 1e3;
+  u.dissection = solution.stats.dissection_order;
   u.rank = solution.certificate.rank;
   u.escalations = solution.stats.rank_escalations;
   u.iterations = solution.stats.rtr_iterations;

@@ -116,6 +116,7 @@ void UpdateLog::log_update(const UpdateRecord& u) {
       .boolean("certified", u.certified)
       .boolean("trivial", u.trivial)
       .boolean("refined", u.refined)
+      .boolean("dissection", u.dissection)
       .num("objective", u.objective)
       .num("relative_gap", u.relative_gap);
   if (!u.error.empty()) o.str("error", u.error);

@@ -43,6 +43,7 @@ struct UpdateRecord {
   bool certified = false;
   bool trivial = false;            // certificate extended without a solve (leaf poses / first sightings)
   bool refined = false;            // solved to the batch tolerance (certified_map_t.refined)
+  bool dissection = false;         // in a nested dissection order (SolveStatistics::dissection_order)
   double objective = 0;
   double relative_gap = 0;
   std::string error;               // non-empty if the solve failed

@@ -5,7 +5,7 @@
 //        CPLSLAM_R0=r for the staircase's starting rank, CPLSLAM_ROTATION_BLOCK=1
 //        for the rotation-block preconditioner, CPLSLAM_GRAD_TOL=x for grad_tol_rel,
 //        CPLSLAM_STREAM_TOL=x for streaming_grad_tol_rel, CPLSLAM_REORDER=x for
-//        reorder_fill_growth, CPLSLAM_SHIFTED_PRECON=0|1, CPLSLAM_UPDATE_RATIO=x, CPLSLAM_SLEEP_US=us idle
+//        reorder_fill_growth, CPLSLAM_DISSECTION=x for dissection_flops_per_node, CPLSLAM_SHIFTED_PRECON=0|1, CPLSLAM_UPDATE_RATIO=x, CPLSLAM_SLEEP_US=us idle
 //        before each step, as between lock-step updates, CPLSLAM_SPIN_US=us polling
 //        before each step, as cplslamd --spin-us, CPLSLAM_ETA_REL=x, CPLSLAM_STREAM_POLISH_TOL=x,
 //        CPLSLAM_STREAM_KAPPA=x, CPLSLAM_STREAM_MIN_TCG=k,
@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
     if (const char* g = std::getenv("CPLSLAM_GRAD_TOL")) options.grad_tol_rel = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_STREAM_TOL")) options.streaming_grad_tol_rel = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_REORDER")) options.reorder_fill_growth = std::atof(g);
+    if (const char* g = std::getenv("CPLSLAM_DISSECTION")) options.dissection_flops_per_node = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_SHIFTED_PRECON")) options.shifted_preconditioner = std::atoi(g) != 0;
     if (const char* g = std::getenv("CPLSLAM_UPDATE_RATIO")) options.preconditioner_update_ratio = std::atof(g);
     if (const char* g = std::getenv("CPLSLAM_ETA_REL")) options.eta_rel = std::atof(g);
@@ -76,7 +77,7 @@ int main(int argc, char** argv) {
     if (const char* g = std::getenv("CPLSLAM_STREAM_MIN_TCG")) options.streaming_min_tcg_iterations = std::atoi(g);
     cplslam::IncrementalSolver inc(options);
     std::vector<double> ms;
-    int trivial = 0, certified = 0, shifted = 0, reordered = 0, updated = 0;
+    int trivial = 0, certified = 0, shifted = 0, reordered = 0, updated = 0, dissected = 0;
     double t_build = 0, t_opt = 0, t_cert = 0, t_rec = 0, rtr = 0;
     const auto t_start = std::chrono::steady_clock::now();
     const int spin_us = std::getenv("CPLSLAM_SPIN_US") != nullptr ? std::atoi(std::getenv("CPLSLAM_SPIN_US")) : 0;
@@ -142,6 +143,7 @@ int main(int argc, char** argv) {
       rtr += s.stats.rtr_iterations;
       shifted += s.stats.shifted_preconditioner ? 1 : 0;
       reordered += s.stats.reordered ? 1 : 0;
+      dissected += s.stats.dissection_order ? 1 : 0;
       updated += s.stats.updated_preconditioner ? 1 : 0;
       certified += s.certificate.certified ? 1 : 0;
     }
@@ -176,8 +178,9 @@ int main(int argc, char** argv) {
                   percentile(batch_gaps, 1), percentile(streamed_excess, 0), percentile(streamed_excess, 0.5),
                   percentile(streamed_excess, 1));
     if (prepared > 0)
-      std::printf("    prepare() between steps (not in the step times): %d times, %.2f ms each\n", prepared,
-                  1e3 * t_prepare / prepared);
+      std::printf("    prepare() between steps (not in the step times): %d times, %.2f ms each; nested dissection "
+                  "tried %zu times, kept %zu (%d solves in its orders)\n",
+                  prepared, 1e3 * t_prepare / prepared, inc.dissections_tried(), inc.dissection_orders(), dissected);
     std::fflush(stdout);
   }
   return 0;

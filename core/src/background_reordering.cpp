@@ -10,9 +10,18 @@
 
 namespace cplslam {
 
+double fill_per_entry(const ProblemMatrices& p) {
+  return p.augmented_symbolic.flops / static_cast<double>(p.entries());
+}
+
+bool replaces(const ReorderingResult& r, std::size_t ordered_entries, double fill_at_order) {
+  const std::size_t entries = r.problem->entries();
+  return entries > ordered_entries || (entries == ordered_entries && fill_per_entry(*r.problem) < fill_at_order);
+}
+
 StepwiseReordering::StepwiseReordering(std::shared_ptr<const ProblemMatrices> snapshot,
-                                       std::size_t analysis_entries_per_step)
-    : snapshot_(std::move(snapshot)), analysis_entries_per_step_(analysis_entries_per_step) {
+                                       std::size_t analysis_entries_per_step, NodeOrdering method)
+    : snapshot_(std::move(snapshot)), analysis_entries_per_step_(analysis_entries_per_step), method_(method) {
   if (snapshot_ == nullptr) throw std::logic_error("StepwiseReordering without matrices");
 }
 
@@ -21,7 +30,7 @@ void StepwiseReordering::step() {
   bool phase_done = true;  // the analyses' phases take several calls
   switch (step_) {
     case 0:
-      order_ = amd_node_order(*snapshot_);
+      order_ = node_order(method_, *snapshot_);
       break;
     case 1: {
       auto p = std::make_shared<ProblemMatrices>();
@@ -50,12 +59,14 @@ ReorderingResult StepwiseReordering::take() {
   if (!done() || reordered_ == nullptr) throw std::logic_error("StepwiseReordering::take before the last step, or twice");
   ReorderingResult r;
   r.problem = std::move(reordered_);
+  r.method = method_;
   r.seconds = seconds_;
   return r;
 }
 
-BackgroundReordering::Result BackgroundReordering::reorder(std::shared_ptr<const ProblemMatrices> snapshot) {
-  StepwiseReordering steps(std::move(snapshot));
+BackgroundReordering::Result BackgroundReordering::reorder(std::shared_ptr<const ProblemMatrices> snapshot,
+                                                          NodeOrdering method) {
+  StepwiseReordering steps(std::move(snapshot), StepwiseReordering::kAnalysisEntriesPerStep, method);
   while (!steps.done()) steps.step();
   return steps.take();
 }
@@ -78,13 +89,13 @@ BackgroundReordering::~BackgroundReordering() {
   if (job_.valid()) job_.wait();
 }
 
-void BackgroundReordering::start(std::shared_ptr<const ProblemMatrices> snapshot) {
+void BackgroundReordering::start(std::shared_ptr<const ProblemMatrices> snapshot, NodeOrdering method) {
   if (job_.valid()) throw std::logic_error("BackgroundReordering::start while a job is running");
   if (snapshot == nullptr) throw std::logic_error("BackgroundReordering::start without matrices");
   // The lambda owns the snapshot: the job outlives no caller's data.
-  job_ = std::async(std::launch::async, [snapshot = std::move(snapshot)] {
+  job_ = std::async(std::launch::async, [snapshot = std::move(snapshot), method] {
     run_when_idle();
-    return reorder(snapshot);
+    return reorder(snapshot, method);
   });
 }
 

@@ -1,4 +1,4 @@
-// A fresh AMD elimination order for the incremental solver's kept matrices,
+// A fresh elimination order (AMD's, or nested dissection's) for the incremental solver's kept matrices,
 // computed in steps that an idle thread can stop between when work arrives
 // (StepwiseReordering, IncrementalSolver::prepare), or on another thread
 // while solves go on with the current order
@@ -20,12 +20,24 @@
 namespace cplslam {
 
 struct ReorderingResult {
-  // The snapshot in AMD's order of its own node graph (reordered_problem_matrices).
+  // The snapshot in the method's order of its own node graph (reordered_problem_matrices).
   std::shared_ptr<const ProblemMatrices> problem;
+  NodeOrdering method = NodeOrdering::kAmd;
   double seconds = 0;  // the job's time (its steps', on the thread that ran them)
 };
 
-// The re-ordering of a snapshot in steps (AMD on the node graph; the entries
+// Augmented factorization flops per graph entry (GraphPrefix::entries) of
+// `p`'s order: what the incremental solver measures fill by.
+double fill_per_entry(const ProblemMatrices& p);
+
+// Whether `r` replaces the current order, computed for a graph of
+// `ordered_entries` entries at `fill_at_order` flops per entry: a result of
+// an older graph never does (a solve ordered afresh meanwhile), one of a
+// newer graph always, one of the same graph (the other method's order of the
+// snapshot the current one came from) only if it needs fewer flops.
+bool replaces(const ReorderingResult& r, std::size_t ordered_entries, double fill_at_order);
+
+// The re-ordering of a snapshot in steps (AMD, or another method, on the node graph; the entries
 // moved into the new order; Lambda's symbolic analysis; the augmented
 // matrix's), so that cplslamd's solver thread, which re-orders while its
 // queue is empty, is at most one step late for the next measurement. The two
@@ -38,7 +50,8 @@ class StepwiseReordering {
  public:
   static constexpr std::size_t kAnalysisEntriesPerStep = 8192;
   explicit StepwiseReordering(std::shared_ptr<const ProblemMatrices> snapshot,
-                              std::size_t analysis_entries_per_step = kAnalysisEntriesPerStep);
+                              std::size_t analysis_entries_per_step = kAnalysisEntriesPerStep,
+                              NodeOrdering method = NodeOrdering::kAmd);
   bool done() const { return step_ == kSteps; }
   // Does the next step (std::logic_error once done()).
   void step();
@@ -49,7 +62,8 @@ class StepwiseReordering {
   static constexpr int kSteps = 4;
   std::shared_ptr<const ProblemMatrices> snapshot_;
   std::size_t analysis_entries_per_step_;
-  int step_ = 0;  // phase: AMD, move, Lambda's analysis, the augmented one's
+  NodeOrdering method_;
+  int step_ = 0;  // phase: the order, move, Lambda's analysis, the augmented one's
   NodeOrder order_;
   std::shared_ptr<ProblemMatrices> reordered_;
   double seconds_ = 0;
@@ -60,7 +74,7 @@ class BackgroundReordering {
   using Result = ReorderingResult;
 
   // The job itself, on the calling thread (all of StepwiseReordering's steps).
-  static Result reorder(std::shared_ptr<const ProblemMatrices> snapshot);
+  static Result reorder(std::shared_ptr<const ProblemMatrices> snapshot, NodeOrdering method = NodeOrdering::kAmd);
 
   BackgroundReordering() = default;
   BackgroundReordering(const BackgroundReordering&) = delete;
@@ -69,7 +83,7 @@ class BackgroundReordering {
 
   // Starts re-ordering `snapshot` on a new thread. Throws std::logic_error if
   // a job is running already (take() it first).
-  void start(std::shared_ptr<const ProblemMatrices> snapshot);
+  void start(std::shared_ptr<const ProblemMatrices> snapshot, NodeOrdering method = NodeOrdering::kAmd);
   // A job was started and its result not taken yet.
   bool running() const { return job_.valid(); }
   // The result, if the job has finished (or, with `wait`, once it has);

@@ -21,6 +21,10 @@ NodeOrder amd_node_order(const MeasurementGraph& graph) {
 }
 
 NodeOrder amd_node_order(std::size_t num_poses, std::size_t num_landmarks, const NodeEdges& edges) {
+  return node_order(NodeOrdering::kAmd, num_poses, num_landmarks, edges);
+}
+
+NodeOrder node_order(NodeOrdering method, std::size_t num_poses, std::size_t num_landmarks, const NodeEdges& edges) {
   const long n = static_cast<long>(num_poses);
   const long nodes = n + static_cast<long>(num_landmarks);
   std::vector<Eigen::Triplet<double, long>> t;
@@ -29,7 +33,7 @@ NodeOrder amd_node_order(std::size_t num_poses, std::size_t num_landmarks, const
   for (const auto& [a, b] : edges) t.emplace_back(std::max(a, b), std::min(a, b), 1.0);
   Eigen::SparseMatrix<double, Eigen::ColMajor, long> pattern;
   assemble_columns(nodes, nodes, t, &pattern);  // (duplicate edges summed: the same pattern)
-  NodeOrder order = amd_ordering(pattern);
+  NodeOrder order = method == NodeOrdering::kAmd ? amd_ordering(pattern) : nested_dissection_ordering(pattern);
   for (long& node : order)
     if (node >= n) node = landmark_node(static_cast<std::size_t>(node - n));
   return order;

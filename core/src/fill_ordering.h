@@ -31,12 +31,25 @@ struct FillOrderings {
 using NodeOrder = std::vector<long>;
 inline long landmark_node(std::size_t l) { return -1 - static_cast<long>(l); }
 
+// How a node order is computed. AMD is the default everywhere; nested
+// dissection (CHOLMOD's, on METIS) gives less fill on large grid-like pose
+// graphs and more on every other benchmark, at several times AMD's cost:
+// augmented factor flops against AMD's (2026-12-15) city10000 0.82x, kitti_00
+// 0.92-1.02x, M3500 1.11-1.29x, intel 1.09-1.29x, victoriaPark 1.51-1.65x,
+// cityTrees10000 1.60-1.96x; 54-74 ms on city10000's 10000 nodes against
+// AMD's 9-16. So the incremental solver only tries it beside AMD, off its own
+// thread, on graphs whose AMD factor is dense per node, and keeps the order
+// with fewer flops (SolverOptions::dissection_flops_per_node).
+enum class NodeOrdering { kAmd, kNestedDissection };
+
 // AMD on the node graph.
 NodeOrder amd_node_order(const MeasurementGraph& graph);
 // The same from its edges: pose k is node k, landmark l node num_poses + l
 // (an edge may appear more than once).
 using NodeEdges = std::vector<std::pair<long, long>>;
 NodeOrder amd_node_order(std::size_t num_poses, std::size_t num_landmarks, const NodeEdges& edges);
+// Either method on those edges.
+NodeOrder node_order(NodeOrdering method, std::size_t num_poses, std::size_t num_landmarks, const NodeEdges& edges);
 
 // Beta rows are [landmarks, poses 1..n-1] as in ProblemMatrices (N = n' + n - 1),
 // the augmented rows [beta, z_0..z_{n-1}]. Throws std::invalid_argument if

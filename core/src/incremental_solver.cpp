@@ -42,10 +42,18 @@ struct IncrementalSolver::WarmStart {
   // num_landmarks landmarks: compact indices grow by appearance), in its
   // elimination order problem->node_order.
   std::shared_ptr<const ProblemMatrices> problem;
-  double fill_at_amd = 0;  // factorization flops per graph entry right after AMD ordered
-  std::size_t amd_nodes = 0;  // ... nodes (poses + landmarks) of the graph AMD ordered
+  // The current order's augmented factorization flops per graph entry right
+  // after it was computed, and per node; the entries of the graph it ordered;
+  // its method.
+  double fill_at_order = 0;
+  double flops_per_node_at_order = 0;
+  std::size_t ordered_entries = 0;
+  NodeOrdering ordered_by = NodeOrdering::kAmd;
   bool reorder = true;
   BackgroundReordering reordering;  // of an older `problem` (prepare_in_background)
+  // Nested dissection of the same snapshot as the AMD re-ordering under way,
+  // beside it on its own thread (SolverOptions::dissection_flops_per_node).
+  BackgroundReordering dissection;
   std::optional<StepwiseReordering> stepwise;  // one prepare() stopped part way
   bool stepwise_interrupted = false;  // ... which prepare() had to stop at least once
   bool busy = false;  // the last re-ordering adopted was interrupted (busy_reorder_fill_growth)
@@ -64,18 +72,20 @@ struct IncrementalSolver::WarmStart {
   // Whether a re-ordering is under way (on another thread, or stopped
   // between steps): solves go on with the current order meanwhile.
   bool reordering_under_way() const { return reordering.running() || stepwise.has_value(); }
-  void adopt(BackgroundReordering::Result r) {
-    // Of a graph older than the current order's (a solve ordered afresh
-    // meanwhile, max_extended_fill_growth): dropped.
-    if (r.problem->node_order.size() < amd_nodes) return;
+  // Whether `r` was adopted.
+  bool adopt(BackgroundReordering::Result r) {
+    if (!replaces(r, ordered_entries, fill_at_order)) return false;
     // The re-ordered matrices are of a prefix of the graph (maybe older than
     // `problem`'s): the next solve extends their order by the nodes since
     // and assembles the measurements since, as after any solve.
-    fill_at_amd = r.problem->augmented_symbolic.flops / static_cast<double>(r.problem->entries());
-    amd_nodes = r.problem->node_order.size();
+    fill_at_order = fill_per_entry(*r.problem);
+    flops_per_node_at_order = r.problem->augmented_symbolic.flops / static_cast<double>(r.problem->node_order.size());
+    ordered_entries = r.problem->entries();
+    ordered_by = r.method;
     problem = std::move(r.problem);
     reorder = false;
     prepare_seconds += r.seconds;
+    return true;
   }
   CertifiedFactor certified;  // of the last solve (proved() if it proved S + eta I > 0)
 };
@@ -261,6 +271,14 @@ bool IncrementalSolver::reorder_due() const {
   return warm_->reorder && warm_->problem != nullptr && options_.reorder_fill_growth > 0;
 }
 
+void IncrementalSolver::try_dissection() {
+  if (options_.dissection_flops_per_node <= 0 || warm_->dissection.running() ||
+      warm_->flops_per_node_at_order < options_.dissection_flops_per_node)
+    return;
+  warm_->dissection.start(warm_->problem, NodeOrdering::kNestedDissection);
+  ++dissections_tried_;
+}
+
 bool IncrementalSolver::prepare(const std::function<bool()>& interrupted) {
   if (warm_->reordering.running()) {
     adopt_reordering(true);
@@ -270,6 +288,7 @@ bool IncrementalSolver::prepare(const std::function<bool()>& interrupted) {
     if (!reorder_due()) return false;
     warm_->stepwise.emplace(warm_->problem);
     warm_->stepwise_interrupted = false;
+    try_dissection();
   }
   while (!warm_->stepwise->done()) {
     if (interrupted && interrupted()) {
@@ -286,6 +305,8 @@ bool IncrementalSolver::prepare(const std::function<bool()>& interrupted) {
   warm_->adopt(warm_->stepwise->take());
   warm_->busy = warm_->stepwise_interrupted;
   warm_->stepwise.reset();
+  // Called to do all of it (no `interrupted`): also the other method's.
+  if (!interrupted) adopt_dissection(true);
   return true;
 }
 
@@ -293,6 +314,7 @@ bool IncrementalSolver::prepare_in_background() {
   if (warm_->reordering.running() || !reorder_due()) return false;
   warm_->stepwise.reset();  // the job starts from the newest matrices instead
   warm_->reordering.start(warm_->problem);
+  try_dissection();
   return true;
 }
 
@@ -312,6 +334,17 @@ void IncrementalSolver::adopt_reordering(bool wait) {
   if (r) warm_->adopt(std::move(*r));
 }
 
+void IncrementalSolver::adopt_dissection(bool wait) {
+  std::optional<BackgroundReordering::Result> r;
+  try {
+    r = warm_->dissection.take(wait);
+  } catch (const std::exception& e) {
+    warm_->prepare_error = e.what();  // (AMD's order stays: nothing is due)
+    return;
+  }
+  if (r && warm_->adopt(std::move(*r))) ++dissection_orders_;
+}
+
 std::string IncrementalSolver::take_prepare_error() {
   std::string e;
   e.swap(warm_->prepare_error);
@@ -323,6 +356,8 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   SolveInternals internals;
   Solution sol;
   adopt_reordering(false);  // if one has finished meanwhile (never waits)
+  adopt_dissection(false);
+  const bool dissected = warm_->ordered_by == NodeOrdering::kNestedDissection;
   const double prepare_seconds = warm_->prepare_seconds;
   warm_->prepare_seconds = 0;
   // The previous elimination order with new landmarks, then new poses last:
@@ -342,7 +377,7 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
     // (Not below kMinExtendedFlopsLimit in all: on small graphs the growth
     // is erratic and a fresh order saves nothing that counts.)
     hints.max_extended_flops_per_entry =
-        std::max((1 + options.max_extended_fill_growth) * warm_->fill_at_amd,
+        std::max((1 + options.max_extended_fill_growth) * warm_->fill_at_order,
                  kMinExtendedFlopsLimit / static_cast<double>(GraphPrefix::of(graph_).entries()));
   }
   // Only the new measurements are assembled into the kept matrices (with the
@@ -371,18 +406,23 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   sol = solve_from(graph_, options, hints, &internals);
   sol.stats.shifted_preconditioner = internals.used_shifted_preconditioner;
   sol.stats.time_prepare = prepare_seconds;
+  sol.stats.dissection_order = dissected && !sol.stats.reordered;
   sol.stats.updated_preconditioner = internals.used_updated_preconditioner;
   warm_->certified = std::move(internals.certified);
-  // Factorization cost per graph entry: re-order with AMD once it has grown.
-  const double fill = internals.augmented_factor_flops / static_cast<double>(GraphPrefix::of(graph_).entries());
-  if (sol.stats.reordered) {
-    warm_->fill_at_amd = fill;
-    warm_->amd_nodes = graph_.num_poses() + graph_.num_landmarks();
+  // Factorization cost per graph entry: re-order once it has grown.
+  const double entries = static_cast<double>(GraphPrefix::of(graph_).entries());
+  const double fill = internals.augmented_factor_flops / entries;
+  if (sol.stats.reordered) {  // (by AMD)
+    warm_->fill_at_order = fill;
+    warm_->flops_per_node_at_order =
+        internals.augmented_factor_flops / static_cast<double>(graph_.num_poses() + graph_.num_landmarks());
+    warm_->ordered_entries = GraphPrefix::of(graph_).entries();
+    warm_->ordered_by = NodeOrdering::kAmd;
     warm_->stepwise.reset();  // of an older graph (a background one is dropped when it is taken)
   }
   const double growth = warm_->busy ? std::max(options.reorder_fill_growth, options.busy_reorder_fill_growth)
                                     : options.reorder_fill_growth;
-  warm_->reorder = fill > (1 + growth) * warm_->fill_at_amd;
+  warm_->reorder = fill > (1 + growth) * warm_->fill_at_order;
   warm_->problem = std::move(internals.problem);
   // Return to the lowest rank for the next warm start: keep the leading r0
   // right-singular directions of Y (exact when the relaxation is tight).

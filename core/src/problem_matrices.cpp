@@ -416,7 +416,9 @@ bool grow_problem_matrices_in_place(ProblemMatrices* p, const MeasurementGraph& 
   return true;
 }
 
-NodeOrder amd_node_order(const ProblemMatrices& p) {
+NodeOrder amd_node_order(const ProblemMatrices& p) { return node_order(NodeOrdering::kAmd, p); }
+
+NodeOrder node_order(NodeOrdering method, const ProblemMatrices& p) {
   // The node graph of amd_node_order(graph) (pose k is node k, landmark l
   // node n + l, an edge per measured pair), from Q (every pose pair: the
   // connection Laplacian) and Theta's landmark rows (every sighting).
@@ -432,7 +434,7 @@ NodeOrder amd_node_order(const ProblemMatrices& p) {
       const SpIndex beta = p.orderings.beta[static_cast<std::size_t>(it.row())];
       if (beta < nl) edges.emplace_back(n + beta, c);
     }
-  return amd_node_order(p.num_poses, p.num_landmarks, edges);
+  return node_order(method, p.num_poses, p.num_landmarks, edges);
 }
 
 ProblemMatrices reordered_problem_matrices(const ProblemMatrices& old, const NodeOrder& order, bool analyze) {

@@ -117,6 +117,8 @@ bool is_up_to_date(const ProblemMatrices& problem, const MeasurementGraph& graph
 // AMD on the node graph `p` was assembled from: amd_node_order(graph) for
 // that graph, read off p's own matrices (no graph needed).
 NodeOrder amd_node_order(const ProblemMatrices& p);
+// Either method (fill_ordering.h) on that node graph.
+NodeOrder node_order(NodeOrdering method, const ProblemMatrices& p);
 
 // `p` with its nodes eliminated in `order` (a permutation of p's nodes): the
 // entries move to their new rows, none is assembled again, and both

@@ -61,6 +61,7 @@ void check_options(const SolverOptions& o) {
   require_at_least("reorder_fill_growth", o.reorder_fill_growth, 0);
   require_at_least("busy_reorder_fill_growth", o.busy_reorder_fill_growth, 0);
   require_at_least("max_extended_fill_growth", o.max_extended_fill_growth, 0);
+  require_at_least("dissection_flops_per_node", o.dissection_flops_per_node, 0);
   require_at_least("preconditioner_update_ratio", o.preconditioner_update_ratio, 0);
 }
 

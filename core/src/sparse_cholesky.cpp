@@ -520,6 +520,24 @@ std::vector<SuiteSparse_long> amd_ordering(
   return perm;
 }
 
+std::vector<SuiteSparse_long> nested_dissection_ordering(
+    const Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>& lower) {
+  const std::size_t n = static_cast<std::size_t>(lower.rows());
+  std::vector<SuiteSparse_long> perm(n), component_parent(n), component(n);
+  if (perm.empty()) return perm;
+  cholmod_common common;
+  cholmod_l_start(&common);
+  common.print = 0;
+  cholmod_sparse a = view_of(lower);
+  const SuiteSparse_long components =
+      cholmod_l_nested_dissection(&a, nullptr, 0, perm.data(), component_parent.data(), component.data(), &common);
+  const int status = common.status;
+  cholmod_l_finish(&common);
+  if (components < 0 || status < CHOLMOD_OK)
+    throw std::runtime_error("CHOLMOD nested dissection ordering failed (status " + std::to_string(status) + ")");
+  return perm;
+}
+
 template class SparseCholesky<double>;
 template class SparseCholesky<std::complex<double>>;
 template void permute_symmetric(const Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>&,

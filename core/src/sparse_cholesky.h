@@ -168,6 +168,11 @@ std::vector<SuiteSparse_long> inverse_permutation(const std::vector<SuiteSparse_
 // (values ignored): perm[k] = the variable to eliminate k-th.
 std::vector<SuiteSparse_long> amd_ordering(
     const Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>& lower);
+// The same by CHOLMOD's nested dissection (METIS's node bisector applied
+// recursively, then constrained COLAMD): less fill than AMD's on large
+// grid-like graphs, at several times AMD's cost (fill_ordering.h).
+std::vector<SuiteSparse_long> nested_dissection_ordering(
+    const Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>& lower);
 
 extern template class SparseCholesky<double>;
 extern template class SparseCholesky<std::complex<double>>;

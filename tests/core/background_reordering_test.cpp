@@ -78,6 +78,41 @@ TEST(StepwiseReordering, StepByStepIsTheWholeJob) {
   EXPECT_EQ(p.problem->augmented_symbolic.flops, whole.augmented_symbolic.flops);
 }
 
+TEST(BackgroundReordering, NestedDissectionIsTheSameJobInItsOwnOrder) {
+  const auto s = testing::square_loops(40, 6, 0.05, 0.02, true);
+  const auto snapshot = std::make_shared<const ProblemMatrices>(build_problem_matrices(s.graph));
+  BackgroundReordering job;
+  job.start(snapshot, NodeOrdering::kNestedDissection);
+  const std::optional<BackgroundReordering::Result> r = job.take(true);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->method, NodeOrdering::kNestedDissection);
+  const NodeOrder order = node_order(NodeOrdering::kNestedDissection, *snapshot);
+  EXPECT_EQ(r->problem->node_order, order);
+  EXPECT_EQ(r->problem->augmented_symbolic.flops, reordered_problem_matrices(*snapshot, order).augmented_symbolic.flops);
+  EXPECT_EQ(BackgroundReordering::reorder(snapshot).method, NodeOrdering::kAmd);
+}
+
+TEST(BackgroundReordering, ReplacesTheCurrentOrderIfOfANewerGraphOrOfTheSameWithFewerFlops) {
+  // Each method's order of the same snapshot: nested dissection needs fewer
+  // flops than AMD on three laps with landmarks (0.94x), more on a lattice
+  // walked row by row (1.22x).
+  for (const bool laps : {true, false}) {
+    const auto s = laps ? testing::square_loops(40, 6, 0.05, 0.02, true) : testing::lattice_walk(30, 30, 0.05, 0.02);
+    const auto snapshot = std::make_shared<const ProblemMatrices>(build_problem_matrices(s.graph));
+    const ReorderingResult amd = BackgroundReordering::reorder(snapshot, NodeOrdering::kAmd);
+    const ReorderingResult nd = BackgroundReordering::reorder(snapshot, NodeOrdering::kNestedDissection);
+    const std::size_t entries = snapshot->entries();
+    const double amd_fill = fill_per_entry(*amd.problem), nd_fill = fill_per_entry(*nd.problem);
+    EXPECT_EQ(nd_fill < amd_fill, laps) << "AMD " << amd_fill << " nested dissection " << nd_fill;
+    EXPECT_EQ(replaces(nd, entries, amd_fill), laps);  // AMD's came first
+    EXPECT_EQ(replaces(amd, entries, nd_fill), !laps);  // or dissection's
+    EXPECT_FALSE(replaces(amd, entries, amd_fill));    // (no gain)
+    // Of a newer graph than the current order's: always; of an older: never.
+    EXPECT_TRUE(replaces(nd, entries - 1, 0));
+    EXPECT_FALSE(replaces(amd, entries + 1, 1e300));
+  }
+}
+
 TEST(BackgroundReordering, NeedsMatricesToStart) {
   BackgroundReordering job;
   EXPECT_THROW(job.start(nullptr), std::logic_error);

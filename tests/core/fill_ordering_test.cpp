@@ -37,6 +37,19 @@ TEST(FillOrdering, AmdNodeOrderListsEveryPoseAndLandmarkOnce) {
   EXPECT_TRUE(is_permutation_of_iota(slots, order.size()));
 }
 
+TEST(FillOrdering, NestedDissectionListsEveryNodeOnceAndDiffersFromAmdOnALargeGraph) {
+  const auto s = testing::square_loops(40, 6, 0.05, 0.02, true);
+  const ProblemMatrices p = build_problem_matrices(s.graph);
+  const NodeOrder order = node_order(NodeOrdering::kNestedDissection, p);
+  ASSERT_EQ(order.size(), p.node_order.size());
+  std::vector<long> slots;
+  for (const long node : order)
+    slots.push_back(node >= 0 ? node : static_cast<long>(s.graph.num_poses()) - 1 - node);
+  EXPECT_TRUE(is_permutation_of_iota(slots, order.size()));
+  EXPECT_EQ(node_order(NodeOrdering::kAmd, p), amd_node_order(s.graph));
+  EXPECT_NE(order, amd_node_order(s.graph));  // (below 200 nodes CHOLMOD's dissection is CAMD's order)
+}
+
 TEST(FillOrdering, OrderingsFromANodeOrderPermuteBothMatricesAndKeepEachPoseTogether) {
   const auto s = testing::square_loops(12, 2, 0.05, 0.02, true);
   const MeasurementGraph& g = s.graph;

@@ -122,6 +122,9 @@ struct StreamCounts {
   int prepared = 0;  // prepare() calls that re-ordered / background re-orderings started
   int adopted = 0;   // solves that started from a re-ordering done in the background
   int stopped = 0;   // prepare() calls that stopped part way (kPrepareOneStepAtATime)
+  int dissected = 0;  // solves in an order from nested dissection
+  std::size_t dissections_tried = 0, dissection_orders = 0;  // IncrementalSolver's, at the end
+  std::size_t dissections_in_prepare = 0;  // ... of which kept within prepare() (kPrepare)
   double refined_objective = 0;
 };
 // What runs after every solve: nothing, prepare(), prepare_in_background()
@@ -144,6 +147,7 @@ StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& optio
     c.shifted += s.stats.shifted_preconditioner ? 1 : 0;
     c.certified += s.certificate.certified ? 1 : 0;
     c.adopted += s.stats.time_prepare > 0 ? 1 : 0;
+    c.dissected += s.stats.dissection_order ? 1 : 0;
     const bool due = inc.prepare_due();
     if (idle == Idle::kPrepareInBackground) {
       const double f = s.certificate.objective;
@@ -169,7 +173,9 @@ StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& optio
     }
     if (idle == Idle::kPrepare) {
       const double f = s.certificate.objective;
+      const std::size_t dissections = inc.dissection_orders();
       const bool worked = inc.prepare();
+      c.dissections_in_prepare += inc.dissection_orders() - dissections;
       EXPECT_EQ(worked, due);
       if (worked) {
         ++c.prepared;
@@ -185,6 +191,8 @@ StreamCounts stream_counts(const MeasurementGraph& g, const SolverOptions& optio
     EXPECT_FALSE(inc.preparing());
   }
   EXPECT_EQ(inc.take_prepare_error(), "");
+  c.dissections_tried = inc.dissections_tried();
+  c.dissection_orders = inc.dissection_orders();
   c.refined_objective = inc.refine().certificate.objective;
   return c;
 }
@@ -214,6 +222,41 @@ TEST(IncrementalSolver, PrepareReordersWhileIdleSoThatNoLaterSolveHasTo) {
   EXPECT_EQ(idle_amd.reordered, 1);  // the first solve orders; prepare() all the later ones
   EXPECT_EQ(idle_amd.certified, idle_amd.solves);
   EXPECT_NEAR(idle_amd.refined_objective, batch, 1e-8 * batch);
+}
+
+TEST(IncrementalSolver, TriesNestedDissectionBesideAmdAndKeepsItOnlyWhereItNeedsFewerFlops) {
+  // Tried at every re-ordering (a threshold of 1 flop per node): on three
+  // laps of landmark sightings dissection needs fewer flops than AMD (0.94x
+  // for the whole graph) and is kept; on a lattice walked row by row more for
+  // the whole graph (1.11x at 20 x 20), but not for every prefix. Whichever order is
+  // kept (BackgroundReordering.Replaces... tests the choice), every map is
+  // certified and the stream ends at the batch optimum.
+  SolverOptions always;
+  always.dissection_flops_per_node = 1;
+  const auto laps = testing::square_loops(40, 6, 0.05, 0.02, true);
+  const double laps_batch = solve(laps.graph).certificate.objective;
+  const StreamCounts kept = stream_counts(laps.graph, always, true);
+  EXPECT_GE(kept.dissection_orders, 1u);
+  EXPECT_LE(kept.dissection_orders, kept.dissections_tried);
+  EXPECT_GE(kept.dissected, 1);
+  // prepare() without `interrupted` waits for it: none is left to a solve.
+  EXPECT_EQ(kept.dissections_in_prepare, kept.dissection_orders);
+  EXPECT_EQ(kept.certified, kept.solves);
+  EXPECT_NEAR(kept.refined_objective, laps_batch, 1e-8 * laps_batch);
+
+  const auto lattice = testing::lattice_walk(20, 20, 0.05, 0.02);
+  const double lattice_batch = solve(lattice.graph).certificate.objective;
+  const StreamCounts tried = stream_counts(lattice.graph, always, true);
+  EXPECT_GE(tried.dissections_tried, 2u);
+  EXPECT_EQ(tried.certified, tried.solves);
+  EXPECT_NEAR(tried.refined_objective, lattice_batch, 1e-8 * lattice_batch);
+
+  // Not at all below the default threshold (both graphs' AMD orders need
+  // fewer flops per node), nor with 0.
+  EXPECT_EQ(stream_counts(laps.graph, SolverOptions{}, true).dissections_tried, 0u);
+  SolverOptions never;
+  never.dissection_flops_per_node = 0;
+  EXPECT_EQ(stream_counts(laps.graph, never, true).dissections_tried, 0u);
 }
 
 TEST(IncrementalSolver, APrepareThatStopsBetweenStepsGoesOnAtTheNextCall) {

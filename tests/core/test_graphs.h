@@ -73,4 +73,26 @@ inline SyntheticGraph square_loops(int n_per_lap, int laps, double sigma_t, doub
   return s;
 }
 
+// A robot walking a width x rows lattice row by row (east, then west), with
+// odometry and a loop closure to the pose below each one: a grid-like graph.
+inline SyntheticGraph lattice_walk(int width, int rows, double sigma_t, double sigma_r, unsigned seed = 11) {
+  std::mt19937_64 rng(seed);
+  SyntheticGraph s;
+  for (int r = 0; r < rows; ++r)
+    for (int i = 0; i < width; ++i) {
+      const bool east = r % 2 == 0;
+      s.truth.push_back({static_cast<double>(east ? i : width - 1 - i), static_cast<double>(r), east ? 0.0 : M_PI});
+    }
+  const int n = width * rows;
+  const auto index = [width](int x, int r) { return r * width + (r % 2 == 0 ? x : width - 1 - x); };
+  for (int k = 0; k + 1 < n; ++k)
+    s.graph.add_pose_measurement(relative(k, k + 1, s.truth[k], s.truth[k + 1], sigma_t, sigma_r, rng));
+  for (int r = 1; r < rows; ++r)
+    for (int x = 0; x < width; ++x) {
+      const int k = index(x, r), j = index(x, r - 1);
+      s.graph.add_pose_measurement(relative(k, j, s.truth[k], s.truth[j], sigma_t, sigma_r, rng));
+    }
+  return s;
+}
+
 }  // namespace cplslam::testing

@@ -21,13 +21,14 @@ TEST(CommandLine, DefaultsAreDocumented) {
   EXPECT_DOUBLE_EQ(cl.options.refine_idle_s, 0.2);
   EXPECT_DOUBLE_EQ(cl.options.spin_after_update_s, 3e-3);
   EXPECT_DOUBLE_EQ(cl.options.solver.reorder_fill_growth, 0.1);
+  EXPECT_DOUBLE_EQ(cl.options.solver.dissection_flops_per_node, 1000);
   EXPECT_FALSE(cl.options.prepare_in_background);
   EXPECT_EQ(cl.options.solver_threads, 0);
   const std::string help = usage();
   for (const char* s : {"CPLSLAM_POSE", "CPLSLAM_LANDMARK", "CPLSLAM_BATCH", "CPLSLAM_MAP",
                         "CPLSLAM_STATUS", "LCM_DEFAULT_URL", "--lcm-url", "--log",
                         "--status-period", "--refine-idle-ms", "--spin-us", "(default 3000)", "--prepare",
-                        "--reorder-fill-growth", "(default 0.1)", "--threads", "CPLSLAM_THREADS", "SIGTERM"}) {
+                        "--reorder-fill-growth", "(default 0.1)", "--dissection-flops-per-node", "(default 1000)", "--threads", "CPLSLAM_THREADS", "SIGTERM"}) {
     EXPECT_NE(help.find(s), std::string::npos) << s;
   }
 }
@@ -36,7 +37,7 @@ TEST(CommandLine, ParsesEveryFlag) {
   const CommandLine cl = parse_command_line(
       {"--lcm-url", "memq://", "--pose-channel", "P", "--landmark-channel=L", "--batch-channel",
        "B", "--map-channel", "M", "--status-channel", "S", "--log", "/tmp/x.jsonl",
-       "--status-period", "0.25", "--refine-idle-ms", "50", "--spin-us", "250", "--prepare", "background", "--reorder-fill-growth", "0.3", "--threads", "1", "--r0", "3", "--max-rank=5"});
+       "--status-period", "0.25", "--refine-idle-ms", "50", "--spin-us", "250", "--prepare", "background", "--reorder-fill-growth", "0.3", "--dissection-flops-per-node", "0", "--threads", "1", "--r0", "3", "--max-rank=5"});
   EXPECT_EQ(cl.options.lcm_url, "memq://");
   EXPECT_EQ(cl.options.channels.pose, "P");
   EXPECT_EQ(cl.options.channels.landmark, "L");
@@ -52,6 +53,7 @@ TEST(CommandLine, ParsesEveryFlag) {
   EXPECT_TRUE(cl.options.prepare_in_background);
   EXPECT_FALSE(parse_command_line({"--prepare=idle"}).options.prepare_in_background);
   EXPECT_DOUBLE_EQ(cl.options.solver.reorder_fill_growth, 0.3);
+  EXPECT_DOUBLE_EQ(cl.options.solver.dissection_flops_per_node, 0);
   EXPECT_EQ(cl.options.solver_threads, 1);
   EXPECT_EQ(cl.options.solver.r0, 3);
   EXPECT_EQ(cl.options.solver.max_rank, 5);
@@ -76,6 +78,8 @@ TEST(CommandLine, BadInputIsAClearError) {
   EXPECT_EQ(message({"--spin-us", "-1"}), "--spin-us: must be in [0, 1000000]");
   EXPECT_EQ(message({"--prepare", "later"}), "--prepare: must be 'idle' or 'background', not 'later'");
   EXPECT_EQ(message({"--reorder-fill-growth", "0"}), "--reorder-fill-growth: must be in (0, 1000]");
+  EXPECT_EQ(message({"--dissection-flops-per-node", "-1"}), "--dissection-flops-per-node: must be >= 0");
+  EXPECT_EQ(message({"--dissection-flops-per-node", "inf"}), "--dissection-flops-per-node: expected a number, got 'inf'");
   EXPECT_EQ(message({"--r0", "2x"}), "--r0: expected an integer, got '2x'");
   EXPECT_EQ(message({"--threads", "4"}), "--threads: must be 1 or 2");
   EXPECT_EQ(message({"--map-channel="}), "--map-channel: channel name must not be empty");

@@ -46,6 +46,7 @@ TEST(UpdateLog, UpdateLineHasEveryField) {
   u.rank = 2;
   u.escalations = 1;
   u.certified = true;
+  u.dissection = true;
   u.objective = 12.5;
   u.relative_gap = 1e-9;
   log.log_update(u);
@@ -58,7 +59,7 @@ TEST(UpdateLog, UpdateLineHasEveryField) {
         "\"measurements\":4", "\"queue_depth\":1", "\"latency_newest_ms\":1.25",
         "\"latency_oldest_ms\":2.5", "\"wait_ms\":0.125", "\"apply_ms\":0.0625",
         "\"solve_ms\":0.75", "\"publish_ms\":0.3125", "\"prepare_ms\":0.5", "\"certify_ms\":0.25", "\"rank\":2",
-        "\"escalations\":1", "\"certified\":true", "\"trivial\":false", "\"objective\":12.5",
+        "\"escalations\":1", "\"certified\":true", "\"trivial\":false", "\"dissection\":true", "\"objective\":12.5",
         "\"relative_gap\":1.0000000000000001e-09", "\"utime\":"}) {
     EXPECT_NE(line.find(field), std::string::npos) << field << " missing in " << line;
   }

@@ -76,7 +76,10 @@ class IncrementalSolver {
   // reorder_fill_growth), a fresh AMD order, the kept matrices moved into it
   // and their symbolic analyses. Returns whether there was such work (also
   // when it waited for prepare_in_background's). The solution, and what the
-  // next solve() returns, are unchanged by it. With `interrupted`, asked
+  // next solve() returns, are unchanged by it (but for rounding, when it
+  // keeps a nested dissection order that needs fewer flops,
+  // SolverOptions::dissection_flops_per_node: without `interrupted` it waits
+  // for that too, else a later solve takes it once ready). With `interrupted`, asked
   // between the re-ordering's steps (a few hundred microseconds each at
   // intel's size), it stops as soon as that returns true and goes on at the
   // next call; solves meanwhile keep the current order (cplslamd passes
@@ -100,6 +103,10 @@ class IncrementalSolver {
   // The message of the last background re-ordering that failed since the
   // last call ("" if none), and forgets it.
   std::string take_prepare_error();
+  // How many nested dissection orders were computed, and how many of them
+  // kept instead of AMD's (SolverOptions::dissection_flops_per_node).
+  std::size_t dissections_tried() const { return dissections_tried_; }
+  std::size_t dissection_orders() const { return dissection_orders_; }
   const Solution& solution() const { return *solution_; }
   const MeasurementGraph& graph() const { return graph_; }
 
@@ -113,6 +120,11 @@ class IncrementalSolver {
   void record_solved_sizes();
   bool reorder_due() const;  // the kept order's fill grew (SolverOptions::reorder_fill_growth)
   void adopt_reordering(bool wait);  // takes a finished (or, waiting, the running) background one
+  // Starts nested dissection of the kept matrices beside their AMD
+  // re-ordering if the current order is dense enough per node
+  // (SolverOptions::dissection_flops_per_node) and none is running.
+  void try_dissection();
+  void adopt_dissection(bool wait);  // as adopt_reordering, if it needs fewer flops than AMD's
   // Runs the staircase on the whole graph from the previous Y (extended to new
   // poses) with `options`, and keeps its solution and final Y.
   const Solution& solve_warm(const SolverOptions& options);
@@ -123,6 +135,7 @@ class IncrementalSolver {
   std::size_t unsolved_ = 0;
   std::unique_ptr<Solution> solution_;
   bool refined_ = false;  // the solution was solved at grad_tol_rel
+  std::size_t dissections_tried_ = 0, dissection_orders_ = 0;
   struct WarmStart;
   std::unique_ptr<WarmStart> warm_;
 };

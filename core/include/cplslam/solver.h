@@ -94,8 +94,9 @@ struct SolverOptions {
   // IncrementalSolver: keep the previous solve's fill-reducing elimination
   // order, with the nodes added since eliminated last (the old part of the
   // factor keeps its pattern), until the factorization's flops per graph
-  // entry have grown by this fraction over those right after the last AMD
-  // ordering; then the next solve orders afresh. 0 orders every solve.
+  // entry have grown by this fraction over those right after the last
+  // ordering (AMD's, or nested dissection's below); then the next solve
+  // orders afresh. 0 orders every solve.
   // (Measured: 0.1 saves 4% of intel's streamed instructions; 0.5 lets the
   // certificate's factorization grow 2x on M3500.)
   double reorder_fill_growth = 0.1;
@@ -118,6 +119,14 @@ struct SolverOptions {
   // extended order's analysis stops once its flops pass the limit, so the
   // order given up costs about that much (core/bench/time_burst).
   double max_extended_fill_growth = 7;
+  // ... and from which augmented factorization flops per node of the current
+  // order (right after it was computed) a re-ordering also tries nested
+  // dissection on another thread, at idle priority, keeping it only if it
+  // needs fewer flops than AMD's order of the same graph (fill_ordering.h).
+  // AMD's flops per node: city10000 ~2600 (nested dissection 0.82x), every
+  // other benchmark at most ~550 (M3500 549, cityTrees10000 157,
+  // victoriaPark 101, kitti_00 64), where dissection loses. 0: never.
+  double dissection_flops_per_node = 1000;
   // IncrementalSolver: after a certified solve, precondition the next with
   // its S + eta I plus the new measurements (the previous multipliers shift
   // the rotation block) rather than M + delta I; see preconditioner.h.
@@ -174,6 +183,9 @@ struct SolveStatistics {
   // (IncrementalSolver::prepare or prepare_in_background, on its own time
   // before this solve, not in time_build); 0 if none.
   double time_prepare = 0;
+  // Incremental only: the order this solve extended came from nested
+  // dissection (SolverOptions::dissection_flops_per_node).
+  bool dissection_order = false;
   double time_build = 0, time_init = 0, time_optimize = 0, time_certify = 0,
          time_recover = 0;  // seconds
 };
