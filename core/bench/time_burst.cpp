@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -51,8 +52,10 @@ int main(int argc, char** argv) {
     const std::vector<cplslam::bench::OnlineStep> steps = cplslam::bench::online_steps(g);
     const std::size_t streamed = std::min(from, g.num_poses());
     std::vector<double> burst_ms, build_ms;
-    bool reordered = false, certified = false;
-    double objective = 0;
+    // Every run is the same computation from a fresh solver: said if they differ.
+    int reordered = 0, certified = 0;
+    double objective = -std::numeric_limits<double>::infinity();
+    double lowest = std::numeric_limits<double>::infinity();
     for (int run = 0; run < runs; ++run) {
       cplslam::IncrementalSolver inc(options);
       for (std::size_t k = 0; k < g.num_poses(); ++k) {
@@ -67,9 +70,10 @@ int main(int argc, char** argv) {
       const cplslam::Solution& s = inc.solve();
       burst_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       build_ms.push_back(1e3 * s.stats.time_build);
-      reordered = s.stats.reordered;
-      certified = s.certificate.certified;
-      objective = s.certificate.objective;
+      reordered += s.stats.reordered ? 1 : 0;
+      certified += s.certificate.certified ? 1 : 0;
+      objective = std::max(objective, s.certificate.objective);
+      lowest = std::min(lowest, s.certificate.objective);
     }
     const double batch = cplslam::solve(g).certificate.objective;
     auto summary = [](std::vector<double> v) {
@@ -79,9 +83,13 @@ int main(int argc, char** argv) {
       return std::string(text);
     };
     const std::string name = file.substr(file.find_last_of('/') + 1);
+    const auto in_all = [runs](int k, const char* all, const char* none) { return k == runs ? all : k == 0 ? none : "mixed"; };
+    if (lowest != objective)
+      std::fprintf(stderr, "%s: the runs' burst F differ (%.10g to %.10g): the highest is shown\n", name.c_str(), lowest,
+                   objective);
     std::printf("%-16s %6zu %6zu %20s %20s %9s %5s %14.8g %14.8g %8.1e\n", name.c_str(), g.num_poses(), streamed,
-                summary(burst_ms).c_str(), summary(build_ms).c_str(), reordered ? "AMD" : "extended",
-                certified ? "yes" : "no", objective, batch, (objective - batch) / batch);
+                summary(burst_ms).c_str(), summary(build_ms).c_str(), in_all(reordered, "AMD", "extended"),
+                in_all(certified, "yes", "no"), objective, batch, (objective - batch) / batch);
   }
   return 0;
 }
