@@ -410,13 +410,13 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   sol.stats.updated_preconditioner = internals.used_updated_preconditioner;
   warm_->certified = std::move(internals.certified);
   // Factorization cost per graph entry: re-order once it has grown.
-  const double entries = static_cast<double>(GraphPrefix::of(graph_).entries());
-  const double fill = internals.augmented_factor_flops / entries;
+  const std::size_t entries = GraphPrefix::of(graph_).entries();
+  const double fill = internals.augmented_factor_flops / static_cast<double>(entries);
   if (sol.stats.reordered) {  // (by AMD)
     warm_->fill_at_order = fill;
     warm_->flops_per_node_at_order =
         internals.augmented_factor_flops / static_cast<double>(graph_.num_poses() + graph_.num_landmarks());
-    warm_->ordered_entries = GraphPrefix::of(graph_).entries();
+    warm_->ordered_entries = entries;
     warm_->ordered_by = NodeOrdering::kAmd;
     warm_->stepwise.reset();  // of an older graph (a background one is dropped when it is taken)
   }
