@@ -83,10 +83,12 @@ int main(int argc, char** argv) {
       return std::string(text);
     };
     const std::string name = file.substr(file.find_last_of('/') + 1);
-    const auto in_all = [runs](int k, const char* all, const char* none) { return k == runs ? all : k == 0 ? none : "mixed"; };
+    const auto in_all = [runs](int k, const char* all, const char* none) {
+      return k == runs ? all : k == 0 ? none : "mixed";
+    };
     if (lowest != objective)
-      std::fprintf(stderr, "%s: the runs' burst F differ (%.10g to %.10g): the highest is shown\n", name.c_str(), lowest,
-                   objective);
+      std::fprintf(stderr, "%s: the runs' burst F differ (%.10g to %.10g): the highest is shown\n", name.c_str(),
+                   lowest, objective);
     std::printf("%-16s %6zu %6zu %20s %20s %9s %5s %14.8g %14.8g %8.1e\n", name.c_str(), g.num_poses(), streamed,
                 summary(burst_ms).c_str(), summary(build_ms).c_str(), in_all(reordered, "AMD", "extended"),
                 in_all(certified, "yes", "no"), objective, batch, (objective - batch) / batch);

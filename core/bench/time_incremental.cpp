@@ -5,7 +5,8 @@
 //        CPLSLAM_R0=r for the staircase's starting rank, CPLSLAM_ROTATION_BLOCK=1
 //        for the rotation-block preconditioner, CPLSLAM_GRAD_TOL=x for grad_tol_rel,
 //        CPLSLAM_STREAM_TOL=x for streaming_grad_tol_rel, CPLSLAM_REORDER=x for
-//        reorder_fill_growth, CPLSLAM_DISSECTION=x for dissection_flops_per_node, CPLSLAM_SHIFTED_PRECON=0|1, CPLSLAM_UPDATE_RATIO=x, CPLSLAM_SLEEP_US=us idle
+//        reorder_fill_growth, CPLSLAM_DISSECTION=x for dissection_flops_per_node,
+//        CPLSLAM_SHIFTED_PRECON=0|1, CPLSLAM_UPDATE_RATIO=x, CPLSLAM_SLEEP_US=us idle
 //        before each step, as between lock-step updates, CPLSLAM_SPIN_US=us polling
 //        before each step, as cplslamd --spin-us, CPLSLAM_ETA_REL=x, CPLSLAM_STREAM_POLISH_TOL=x,
 //        CPLSLAM_STREAM_KAPPA=x, CPLSLAM_STREAM_MIN_TCG=k,

@@ -1,13 +1,12 @@
-// A fresh elimination order (AMD's, or nested dissection's) for the incremental solver's kept matrices,
-// computed in steps that an idle thread can stop between when work arrives
-// (StepwiseReordering, IncrementalSolver::prepare), or on another thread
-// while solves go on with the current order
-// (IncrementalSolver::prepare_in_background). The job reads only its own
-// snapshot of the matrices, which nobody modifies any more (they are shared
-// const, and a solve grows matrices in place only if nothing else holds them:
-// else into new ones, grow_problem_matrices), so
-// it needs no lock; the solver takes the result when it is ready and never
-// waits for it.
+// A fresh elimination order (AMD's, or nested dissection's) for the
+// incremental solver's kept matrices, computed in steps that an idle thread
+// can stop between when work arrives (StepwiseReordering,
+// IncrementalSolver::prepare), or on another thread while solves go on with
+// the current order (IncrementalSolver::prepare_in_background). The job reads
+// only its own snapshot of the matrices, which nobody modifies any more (they
+// are shared const, and a solve grows matrices in place only if nothing else
+// holds them: else into new ones, grow_problem_matrices), so it needs no lock;
+// the solver takes the result when it is ready and never waits for it.
 #pragma once
 
 #include <cstddef>
@@ -37,8 +36,8 @@ double fill_per_entry(const ProblemMatrices& p);
 // snapshot the current one came from) only if it needs fewer flops.
 bool replaces(const ReorderingResult& r, std::size_t ordered_entries, double fill_at_order);
 
-// The re-ordering of a snapshot in steps (AMD, or another method, on the node graph; the entries
-// moved into the new order; Lambda's symbolic analysis; the augmented
+// The re-ordering of a snapshot in steps (the method's order of the node
+// graph; the entries moved into the new order; Lambda's symbolic analysis; the augmented
 // matrix's), so that cplslamd's solver thread, which re-orders while its
 // queue is empty, is at most one step late for the next measurement. The two
 // analyses go in pieces of about kAnalysisEntriesPerStep entries of L each

@@ -32,8 +32,9 @@ using NodeOrder = std::vector<long>;
 inline long landmark_node(std::size_t l) { return -1 - static_cast<long>(l); }
 
 // How a node order is computed. AMD is the default everywhere; nested
-// dissection (CHOLMOD's, on METIS) gives less fill on large grid-like pose
-// graphs and more on every other benchmark, at several times AMD's cost:
+// dissection (CHOLMOD's, on METIS) gives less fill on city10000 (a large pose
+// graph with many loop closures; not on a lattice walked row by row, test_graphs.h)
+// and more on every other benchmark, at several times AMD's cost:
 // augmented factor flops against AMD's (2026-12-15) city10000 0.82x, kitti_00
 // 0.92-1.02x, M3500 1.11-1.29x, intel 1.09-1.29x, victoriaPark 1.51-1.65x,
 // cityTrees10000 1.60-1.96x; 54-74 ms on city10000's 10000 nodes against

@@ -88,7 +88,8 @@ TEST(BackgroundReordering, NestedDissectionIsTheSameJobInItsOwnOrder) {
   EXPECT_EQ(r->method, NodeOrdering::kNestedDissection);
   const NodeOrder order = node_order(NodeOrdering::kNestedDissection, *snapshot);
   EXPECT_EQ(r->problem->node_order, order);
-  EXPECT_EQ(r->problem->augmented_symbolic.flops, reordered_problem_matrices(*snapshot, order).augmented_symbolic.flops);
+  EXPECT_EQ(r->problem->augmented_symbolic.flops,
+            reordered_problem_matrices(*snapshot, order).augmented_symbolic.flops);
   EXPECT_EQ(BackgroundReordering::reorder(snapshot).method, NodeOrdering::kAmd);
 }
 

@@ -28,7 +28,8 @@ TEST(CommandLine, DefaultsAreDocumented) {
   for (const char* s : {"CPLSLAM_POSE", "CPLSLAM_LANDMARK", "CPLSLAM_BATCH", "CPLSLAM_MAP",
                         "CPLSLAM_STATUS", "LCM_DEFAULT_URL", "--lcm-url", "--log",
                         "--status-period", "--refine-idle-ms", "--spin-us", "(default 3000)", "--prepare",
-                        "--reorder-fill-growth", "(default 0.1)", "--dissection-flops-per-node", "(default 1000)", "--threads", "CPLSLAM_THREADS", "SIGTERM"}) {
+                        "--reorder-fill-growth", "(default 0.1)", "--dissection-flops-per-node", "(default 1000)",
+                        "--threads", "CPLSLAM_THREADS", "SIGTERM"}) {
     EXPECT_NE(help.find(s), std::string::npos) << s;
   }
 }
@@ -37,7 +38,8 @@ TEST(CommandLine, ParsesEveryFlag) {
   const CommandLine cl = parse_command_line(
       {"--lcm-url", "memq://", "--pose-channel", "P", "--landmark-channel=L", "--batch-channel",
        "B", "--map-channel", "M", "--status-channel", "S", "--log", "/tmp/x.jsonl",
-       "--status-period", "0.25", "--refine-idle-ms", "50", "--spin-us", "250", "--prepare", "background", "--reorder-fill-growth", "0.3", "--dissection-flops-per-node", "0", "--threads", "1", "--r0", "3", "--max-rank=5"});
+       "--status-period", "0.25", "--refine-idle-ms", "50", "--spin-us", "250", "--prepare", "background", "--reorder-fill-growth", "0.3",
+       "--dissection-flops-per-node", "0", "--threads", "1", "--r0", "3", "--max-rank=5"});
   EXPECT_EQ(cl.options.lcm_url, "memq://");
   EXPECT_EQ(cl.options.channels.pose, "P");
   EXPECT_EQ(cl.options.channels.landmark, "L");
@@ -79,7 +81,8 @@ TEST(CommandLine, BadInputIsAClearError) {
   EXPECT_EQ(message({"--prepare", "later"}), "--prepare: must be 'idle' or 'background', not 'later'");
   EXPECT_EQ(message({"--reorder-fill-growth", "0"}), "--reorder-fill-growth: must be in (0, 1000]");
   EXPECT_EQ(message({"--dissection-flops-per-node", "-1"}), "--dissection-flops-per-node: must be >= 0");
-  EXPECT_EQ(message({"--dissection-flops-per-node", "inf"}), "--dissection-flops-per-node: expected a number, got 'inf'");
+  EXPECT_EQ(message({"--dissection-flops-per-node", "inf"}),
+            "--dissection-flops-per-node: expected a number, got 'inf'");
   EXPECT_EQ(message({"--r0", "2x"}), "--r0: expected an integer, got '2x'");
   EXPECT_EQ(message({"--threads", "4"}), "--threads: must be 1 or 2");
   EXPECT_EQ(message({"--map-channel="}), "--map-channel: channel name must not be empty");
