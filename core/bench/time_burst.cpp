@@ -20,6 +20,7 @@
 #include "cplslam/graph_reader.h"
 #include "cplslam/incremental_solver.h"
 #include "online_steps.h"
+#include "percentile.h"
 #include "cplslam/solver.h"
 
 int main(int argc, char** argv) {
@@ -76,10 +77,10 @@ int main(int argc, char** argv) {
       lowest = std::min(lowest, s.certificate.objective);
     }
     const double batch = cplslam::solve(g).certificate.objective;
-    auto summary = [](std::vector<double> v) {
-      std::sort(v.begin(), v.end());
+    auto summary = [](const std::vector<double>& v) {
+      using cplslam::bench::percentile;
       char text[64];
-      std::snprintf(text, sizeof text, "%.1f (%.1f-%.1f)", v[v.size() / 2], v.front(), v.back());
+      std::snprintf(text, sizeof text, "%.1f (%.1f-%.1f)", percentile(v, 0.5), percentile(v, 0), percentile(v, 1));
       return std::string(text);
     };
     const std::string name = file.substr(file.find_last_of('/') + 1);

@@ -30,20 +30,16 @@
 #include "cplslam/graph_reader.h"
 #include "cplslam/incremental_solver.h"
 #include "online_steps.h"
+#include "percentile.h"
 
 namespace {
+
+using cplslam::bench::percentile;
 
 // The solves from step CPLSLAM_PROFILE_FROM on go through this function, so
 // that a profiler can collect only them (valgrind --tool=callgrind
 // --toggle-collect=late_solve): the late loop closures that make the p99.
 __attribute__((noinline)) const cplslam::Solution& late_solve(cplslam::IncrementalSolver& inc) { return inc.solve(); }
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const std::size_t k = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
-  return v[std::min(k, v.size() - 1)];
-}
 
 }  // namespace
 
