@@ -241,6 +241,16 @@ TEST(IncrementalSolver, TriesNestedDissectionBesideAmdAndKeepsItOnlyWhereItNeeds
   EXPECT_GE(kept.dissected, 1);
   // prepare() without `interrupted` waits for it: none is left to a solve.
   EXPECT_EQ(kept.dissections_in_prepare, kept.dissection_orders);
+  // As cplslamd runs it (a re-ordering stopped by every arrival, or on
+  // another thread): a solve takes the dissection once it is ready, whenever
+  // that is, and nothing else changes.
+  for (const Idle idle : {Idle::kPrepareOneStepAtATime, Idle::kPrepareInBackground}) {
+    const StreamCounts c = stream_counts(laps.graph, always, false, idle);
+    EXPECT_GE(c.dissections_tried, 1u);
+    EXPECT_LE(c.dissection_orders, c.dissections_tried);
+    EXPECT_EQ(c.certified, c.solves);
+    EXPECT_NEAR(c.refined_objective, laps_batch, 1e-8 * laps_batch);
+  }
   EXPECT_EQ(kept.certified, kept.solves);
   EXPECT_NEAR(kept.refined_objective, laps_batch, 1e-8 * laps_batch);
 
