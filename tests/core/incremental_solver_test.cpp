@@ -228,9 +228,9 @@ TEST(IncrementalSolver, TriesNestedDissectionBesideAmdAndKeepsItOnlyWhereItNeeds
   // Tried at every re-ordering (a threshold of 1 flop per node): on three
   // laps of landmark sightings dissection needs fewer flops than AMD (0.94x
   // for the whole graph) and is kept; on a lattice walked row by row more for
-  // the whole graph (1.11x at 20 x 20), but not for every prefix. Whichever order is
-  // kept (BackgroundReordering.Replaces... tests the choice), every map is
-  // certified and the stream ends at the batch optimum.
+  // the whole graph (1.11x at 20 x 20), but not for every prefix. Whichever
+  // order is kept (BackgroundReordering.Replaces... tests the choice), every
+  // map is certified and the stream ends at the batch optimum.
   SolverOptions always;
   always.dissection_flops_per_node = 1;
   const auto laps = testing::square_loops(40, 6, 0.05, 0.02, true);
@@ -239,6 +239,8 @@ TEST(IncrementalSolver, TriesNestedDissectionBesideAmdAndKeepsItOnlyWhereItNeeds
   EXPECT_GE(kept.dissection_orders, 1u);
   EXPECT_LE(kept.dissection_orders, kept.dissections_tried);
   EXPECT_GE(kept.dissected, 1);
+  EXPECT_EQ(kept.certified, kept.solves);
+  EXPECT_NEAR(kept.refined_objective, laps_batch, 1e-8 * laps_batch);
   // prepare() without `interrupted` waits for it: none is left to a solve.
   EXPECT_EQ(kept.dissections_in_prepare, kept.dissection_orders);
   // As cplslamd runs it (a re-ordering stopped by every arrival, or on
@@ -251,8 +253,6 @@ TEST(IncrementalSolver, TriesNestedDissectionBesideAmdAndKeepsItOnlyWhereItNeeds
     EXPECT_EQ(c.certified, c.solves);
     EXPECT_NEAR(c.refined_objective, laps_batch, 1e-8 * laps_batch);
   }
-  EXPECT_EQ(kept.certified, kept.solves);
-  EXPECT_NEAR(kept.refined_objective, laps_batch, 1e-8 * laps_batch);
 
   const auto lattice = testing::lattice_walk(20, 20, 0.05, 0.02);
   const double lattice_batch = solve(lattice.graph).certificate.objective;
