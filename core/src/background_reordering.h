@@ -52,6 +52,8 @@ class StepwiseReordering {
                               std::size_t analysis_entries_per_step = kAnalysisEntriesPerStep,
                               NodeOrdering method = NodeOrdering::kAmd);
   bool done() const { return step_ == kSteps; }
+  // GraphPrefix::entries() of the snapshot it re-orders.
+  std::size_t snapshot_entries() const { return snapshot_->entries(); }
   // Does the next step (std::logic_error once done()).
   void step();
   // The result once done() (std::logic_error before), once.

@@ -342,7 +342,12 @@ void IncrementalSolver::adopt_dissection(bool wait) {
     warm_->prepare_error = e.what();  // (AMD's order stays: nothing is due)
     return;
   }
-  if (r && warm_->adopt(std::move(*r))) ++dissection_orders_;
+  if (!r || !warm_->adopt(std::move(*r))) return;
+  ++dissection_orders_;
+  // An AMD re-ordering of the same snapshot still under way (prepare() stopped
+  // between its steps) can only lose to it now: dropped, so that a finished
+  // prepare() always leaves an order that nothing replaces.
+  if (warm_->stepwise && warm_->stepwise->snapshot_entries() == warm_->ordered_entries) warm_->stepwise.reset();
 }
 
 std::string IncrementalSolver::take_prepare_error() {
