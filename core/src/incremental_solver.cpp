@@ -72,20 +72,42 @@ struct IncrementalSolver::WarmStart {
   // Whether a re-ordering is under way (on another thread, or stopped
   // between steps): solves go on with the current order meanwhile.
   bool reordering_under_way() const { return reordering.running() || stepwise.has_value(); }
+  // Records a fresh order: its augmented factor's flops, of a graph of
+  // `entries` entries and `nodes` nodes.
+  void record_order(double flops, std::size_t entries, std::size_t nodes, NodeOrdering method) {
+    fill_at_order = flops / static_cast<double>(entries);
+    flops_per_node_at_order = flops / static_cast<double>(nodes);
+    ordered_entries = entries;
+    ordered_by = method;
+    // A re-ordering stopped part way of no newer a snapshot can only lose
+    // to it now (replaces): dropped, so that a finished prepare() always
+    // leaves an order that nothing replaces.
+    if (stepwise && stepwise->snapshot_entries() <= entries) stepwise.reset();
+  }
   // Whether `r` was adopted.
   bool adopt(BackgroundReordering::Result r) {
     if (!replaces(r, ordered_entries, fill_at_order)) return false;
     // The re-ordered matrices are of a prefix of the graph (maybe older than
     // `problem`'s): the next solve extends their order by the nodes since
     // and assembles the measurements since, as after any solve.
-    fill_at_order = fill_per_entry(*r.problem);
-    flops_per_node_at_order = r.problem->augmented_symbolic.flops / static_cast<double>(r.problem->node_order.size());
-    ordered_entries = r.problem->entries();
-    ordered_by = r.method;
+    record_order(r.problem->augmented_symbolic.flops, r.problem->entries(), r.problem->node_order.size(), r.method);
     problem = std::move(r.problem);
     reorder = false;
     prepare_seconds += r.seconds;
     return true;
+  }
+  // Takes `job`'s result if it has finished (or, waiting, once it has) and
+  // adopts it; whether it did. A job's failure is kept for
+  // take_prepare_error() (the current order stays).
+  bool adopt_from(BackgroundReordering& job, bool wait) {
+    std::optional<BackgroundReordering::Result> r;
+    try {
+      r = job.take(wait);
+    } catch (const std::exception& e) {
+      prepare_error = e.what();
+      return false;
+    }
+    return r && adopt(std::move(*r));
   }
   CertifiedFactor certified;  // of the last solve (proved() if it proved S + eta I > 0)
 };
@@ -322,32 +344,12 @@ bool IncrementalSolver::preparing() const { return warm_->reordering_under_way()
 
 bool IncrementalSolver::prepare_due() const { return warm_->reordering_under_way() || reorder_due(); }
 
-void IncrementalSolver::adopt_reordering(bool wait) {
-  std::optional<BackgroundReordering::Result> r;
-  try {
-    r = warm_->reordering.take(wait);
-  } catch (const std::exception& e) {
-    // Still due: the next idle moment tries again, or a solve orders itself.
-    warm_->prepare_error = e.what();
-    return;
-  }
-  if (r) warm_->adopt(std::move(*r));
-}
+// (A failed AMD job leaves the re-ordering due: the next idle moment tries
+// again, or a solve orders itself; a failed dissection leaves AMD's order.)
+void IncrementalSolver::adopt_reordering(bool wait) { warm_->adopt_from(warm_->reordering, wait); }
 
 void IncrementalSolver::adopt_dissection(bool wait) {
-  std::optional<BackgroundReordering::Result> r;
-  try {
-    r = warm_->dissection.take(wait);
-  } catch (const std::exception& e) {
-    warm_->prepare_error = e.what();  // (AMD's order stays: nothing is due)
-    return;
-  }
-  if (!r || !warm_->adopt(std::move(*r))) return;
-  ++dissection_orders_;
-  // An AMD re-ordering of the same snapshot still under way (prepare() stopped
-  // between its steps) can only lose to it now: dropped, so that a finished
-  // prepare() always leaves an order that nothing replaces.
-  if (warm_->stepwise && warm_->stepwise->snapshot_entries() == warm_->ordered_entries) warm_->stepwise.reset();
+  if (warm_->adopt_from(warm_->dissection, wait)) ++dissection_orders_;
 }
 
 std::string IncrementalSolver::take_prepare_error() {
@@ -417,14 +419,10 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   // Factorization cost per graph entry: re-order once it has grown.
   const std::size_t entries = GraphPrefix::of(graph_).entries();
   const double fill = internals.augmented_factor_flops / static_cast<double>(entries);
-  if (sol.stats.reordered) {  // (by AMD)
-    warm_->fill_at_order = fill;
-    warm_->flops_per_node_at_order =
-        internals.augmented_factor_flops / static_cast<double>(graph_.num_poses() + graph_.num_landmarks());
-    warm_->ordered_entries = entries;
-    warm_->ordered_by = NodeOrdering::kAmd;
-    warm_->stepwise.reset();  // of an older graph (a background one is dropped when it is taken)
-  }
+  if (sol.stats.reordered)  // by AMD (a re-ordering stopped part way is of an older graph: dropped;
+                            // a background one is dropped when it is taken)
+    warm_->record_order(internals.augmented_factor_flops, entries, graph_.num_poses() + graph_.num_landmarks(),
+                        NodeOrdering::kAmd);
   const double growth = warm_->busy ? std::max(options.reorder_fill_growth, options.busy_reorder_fill_growth)
                                     : options.reorder_fill_growth;
   warm_->reorder = fill > (1 + growth) * warm_->fill_at_order;
