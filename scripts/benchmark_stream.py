@@ -55,11 +55,15 @@ def run_ours(build_dir, path):
 def run_isam2(path):
     """iSAM2 lock-step in process, as the anchor was measured (its F values match the paper's
     weights diag(tau, tau, kappa); with the files' full information iSAM2 stops with an
-    indeterminate system on MITb and CSAIL): (per-step ms, final F)."""
+    indeterminate system on MITb and CSAIL): (per-step ms, final F), or iSAM2's error message if
+    it stops part way (it is deterministic: the caller does not run it again)."""
     import g2o_graph  # noqa: E402  (needs gtsam: only with --isam2)
     import isam2_online  # noqa: E402
     graph = g2o_graph.read_graph(path)
-    times, poses, landmarks = isam2_online.run(g2o_graph.online_order(graph), "paper")
+    try:
+        times, poses, landmarks = isam2_online.run(g2o_graph.online_order(graph), "paper")
+    except RuntimeError as e:  # e.g. an indeterminate system part way (ais2klinik): a result, not a crash
+        return str(e)
     return [1e3 * t for t in times], g2o_graph.objective(graph, poses, landmarks)
 
 
@@ -94,7 +98,7 @@ def main():
         for _ in range(args.runs):
             ms, updates = run_ours(args.build_dir, path)
             ours.append((ms, updates))
-            if args.isam2:
+            if args.isam2 and not any(isinstance(t, str) for t in theirs):
                 theirs.append(run_isam2(path))
 
         def stat(runs, p):
@@ -107,7 +111,12 @@ def main():
         row = [name, last["n_poses"], len(ours[-1][0]), f"{stat(ours, 0.5):.3f}", f"{stat(ours, 0.9):.3f}",
                f"{stat(ours, 0.99):.2f}", f"{stat(ours, 1.0):.1f}", f"{100 * cert:.1f}%",
                f"{last['objective']:.10g}", f"{batch_objective(args.build_dir, path):.10g}"]
-        if args.isam2:
+        failed = [t for t in theirs if isinstance(t, str)]
+        if failed:
+            print(f"benchmark_stream: {name}: live iSAM2 failed in {len(failed)} of {len(theirs)} runs: "
+                  f"{failed[0]}", file=sys.stderr)
+            row += [f"failed {failed[0].split(':')[0]}", "", "", "", ""]
+        elif args.isam2:
             row += [f"{stat(theirs, 0.5):.3f}", f"{stat(theirs, 0.99):.2f}", f"{theirs[-1][1]:.6g}",
                     f"{stat(ours, 0.5) / stat(theirs, 0.5):.2f}", f"{stat(ours, 0.99) / stat(theirs, 0.99):.2f}"]
         row += list(ref)

@@ -41,6 +41,10 @@ using cplslam::bench::percentile;
 // --toggle-collect=late_solve): the late loop closures that make the p99.
 __attribute__((noinline)) const cplslam::Solution& late_solve(cplslam::IncrementalSolver& inc) { return inc.solve(); }
 
+// |f - batch| relative to batch; an optimum below 1e-9 (kitti_08: odometry
+// only, F ~ 1e-21) counts as 1e-9, so two zeros to rounding do not read 100 %.
+double relative_to_batch(double f, double batch) { return std::abs(f - batch) / std::max(std::abs(batch), 1e-9); }
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -160,13 +164,13 @@ int main(int argc, char** argv) {
                 percentile(ms, 0.9), percentile(ms, 0.99), percentile(ms, 1.0),
                 100.0 * trivial / static_cast<double>(ms.size()),
                 100.0 * certified / static_cast<double>(ms.size()), final_f, batch,
-                std::abs(final_f - batch) / std::abs(batch));
+                relative_to_batch(final_f, batch));
     const double solves = static_cast<double>(ms.size() - static_cast<std::size_t>(trivial));
     std::printf("    per non-trivial solve: build %.2f ms, optimize %.2f ms (%.1f RTR it), certify %.2f ms, "
                 "recover %.2f ms; AMD %.0f%%, shifted preconditioner %.0f%% (updated %.0f%%); last streamed F rel %.1e from "
                 "batch, refine() %.1f ms\n",
                 1e3 * t_build / solves, 1e3 * t_opt / solves, rtr / solves, 1e3 * t_cert / solves,
-                1e3 * t_rec / solves, 100.0 * reordered / solves, 100.0 * shifted / solves, 100.0 * updated / solves, std::abs(streamed_f - batch) / std::abs(batch),
+                1e3 * t_rec / solves, 100.0 * reordered / solves, 100.0 * shifted / solves, 100.0 * updated / solves, relative_to_batch(streamed_f, batch),
                 refine_ms);
     if (check_uncertified)
       std::printf("    uncertified maps: %d, of which the batch solver certifies %d; batch relative gaps of their graphs "
