@@ -52,7 +52,7 @@ def run_ours(build_dir, path):
         return [v for _, v in logs.step_latencies_ms(paths["latency"])], logs.daemon_updates(paths["log"])
 
 
-def run_isam2(path):
+def run_isam2(path, factorization):
     """iSAM2 lock-step in process, as the anchor was measured (its F values match the paper's
     weights diag(tau, tau, kappa); with the files' full information iSAM2 stops with an
     indeterminate system on MITb and CSAIL): (per-step ms, final F), or iSAM2's error message if
@@ -61,7 +61,8 @@ def run_isam2(path):
     import isam2_online  # noqa: E402
     graph = g2o_graph.read_graph(path)
     try:
-        times, poses, landmarks = isam2_online.run(g2o_graph.online_order(graph), "paper")
+        times, poses, landmarks = isam2_online.run(g2o_graph.online_order(graph), "paper",
+                                                   factorization=factorization)
     except RuntimeError as e:  # e.g. an indeterminate system part way (ais2klinik): a result, not a crash
         return str(e)
     return [1e3 * t for t in times], g2o_graph.objective(graph, poses, landmarks)
@@ -95,11 +96,19 @@ def main():
     for name in args.names:
         path = os.path.join(args.datasets, name + ".g2o")
         ours, theirs = [], []
+        factorization = "CHOLESKY"  # ISAM2's default
         for _ in range(args.runs):
             ms, updates = run_ours(args.build_dir, path)
             ours.append((ms, updates))
             if args.isam2 and not any(isinstance(t, str) for t in theirs):
-                theirs.append(run_isam2(path))
+                theirs.append(run_isam2(path, factorization))
+                if isinstance(theirs[-1], str) and factorization == "CHOLESKY":
+                    # What a GTSAM user does next (ais2klinik: indeterminate at pose 9015):
+                    # the same iSAM2 with QR, slower but robust; marked in the table.
+                    print(f"benchmark_stream: {name}: live iSAM2 (Cholesky) failed: {theirs[-1]}; "
+                          "running it with QR factorization instead", file=sys.stderr)
+                    factorization = "QR"
+                    theirs[-1] = run_isam2(path, factorization)
 
         def stat(runs, p):
             return median([logs.percentile(ms, p) if p < 1 else max(ms) for ms, _ in runs])
@@ -117,7 +126,8 @@ def main():
                   f"{failed[0]}", file=sys.stderr)
             row += [f"failed {failed[0].split(':')[0]}", "", "", "", ""]
         elif args.isam2:
-            row += [f"{stat(theirs, 0.5):.3f}", f"{stat(theirs, 0.99):.2f}", f"{theirs[-1][1]:.6g}",
+            qr = " (QR)" if factorization == "QR" else ""
+            row += [f"{stat(theirs, 0.5):.3f}{qr}", f"{stat(theirs, 0.99):.2f}{qr}", f"{theirs[-1][1]:.6g}",
                     f"{stat(ours, 0.5) / stat(theirs, 0.5):.2f}", f"{stat(ours, 0.99) / stat(theirs, 0.99):.2f}"]
         row += list(ref)
         print(" | ".join(str(x) for x in row), flush=True)

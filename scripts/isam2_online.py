@@ -100,9 +100,11 @@ def _initial_pose(step, values):
     return None
 
 
-def run(steps, noise="g2o", relinearize_threshold=0.1, relinearize_skip=1):
-    """Returns (per-step seconds, poses {id: (x, y, theta)}, landmarks {id: (x, y)})."""
+def run(steps, noise="g2o", relinearize_threshold=0.1, relinearize_skip=1, factorization="CHOLESKY"):
+    """Returns (per-step seconds, poses {id: (x, y, theta)}, landmarks {id: (x, y)}).
+    factorization: ISAM2Params' "CHOLESKY" (its default) or "QR"."""
     params = gtsam.ISAM2Params()
+    params.setFactorization(factorization)
     params.setRelinearizeThreshold(relinearize_threshold)
     params.relinearizeSkip = relinearize_skip
     isam = gtsam.ISAM2(params)
