@@ -506,17 +506,30 @@ std::vector<SuiteSparse_long> inverse_permutation(const std::vector<SuiteSparse_
   return pinv;
 }
 
+namespace {
+
+// A CHOLMOD workspace for one ordering call, silent, released on every path.
+struct QuietCholmod {
+  cholmod_common common;
+  QuietCholmod() {
+    cholmod_l_start(&common);
+    common.print = 0;
+  }
+  ~QuietCholmod() { cholmod_l_finish(&common); }
+  QuietCholmod(const QuietCholmod&) = delete;
+  QuietCholmod& operator=(const QuietCholmod&) = delete;
+};
+
+}  // namespace
+
 std::vector<SuiteSparse_long> amd_ordering(
     const Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>& lower) {
   std::vector<SuiteSparse_long> perm(static_cast<std::size_t>(lower.rows()));
   if (perm.empty()) return perm;
-  cholmod_common common;
-  cholmod_l_start(&common);
-  common.print = 0;
+  QuietCholmod cholmod;
   cholmod_sparse a = view_of(lower);
-  const int ok = cholmod_l_amd(&a, nullptr, 0, perm.data(), &common);
-  cholmod_l_finish(&common);
-  if (ok == 0) throw std::runtime_error("CHOLMOD AMD ordering failed");
+  if (cholmod_l_amd(&a, nullptr, 0, perm.data(), &cholmod.common) == 0)
+    throw std::runtime_error("CHOLMOD AMD ordering failed");
   return perm;
 }
 
@@ -525,14 +538,11 @@ std::vector<SuiteSparse_long> nested_dissection_ordering(
   const std::size_t n = static_cast<std::size_t>(lower.rows());
   std::vector<SuiteSparse_long> perm(n), component_parent(n), component(n);
   if (perm.empty()) return perm;
-  cholmod_common common;
-  cholmod_l_start(&common);
-  common.print = 0;
+  QuietCholmod cholmod;
   cholmod_sparse a = view_of(lower);
-  const SuiteSparse_long components =
-      cholmod_l_nested_dissection(&a, nullptr, 0, perm.data(), component_parent.data(), component.data(), &common);
-  const int status = common.status;
-  cholmod_l_finish(&common);
+  const SuiteSparse_long components = cholmod_l_nested_dissection(
+      &a, nullptr, 0, perm.data(), component_parent.data(), component.data(), &cholmod.common);
+  const int status = cholmod.common.status;
   if (components < 0 || status < CHOLMOD_OK)
     throw std::runtime_error("CHOLMOD nested dissection ordering failed (status " + std::to_string(status) + ")");
   return perm;
