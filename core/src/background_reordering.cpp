@@ -6,6 +6,7 @@
 #include <sched.h>
 #endif
 #include <stdexcept>
+#include <thread>
 #include <utility>
 
 namespace cplslam {
@@ -65,9 +66,12 @@ ReorderingResult StepwiseReordering::take() {
 }
 
 BackgroundReordering::Result BackgroundReordering::reorder(std::shared_ptr<const ProblemMatrices> snapshot,
-                                                          NodeOrdering method) {
+                                                          NodeOrdering method, const std::atomic<bool>* abandoned) {
   StepwiseReordering steps(std::move(snapshot), StepwiseReordering::kAnalysisEntriesPerStep, method);
-  while (!steps.done()) steps.step();
+  while (!steps.done()) {
+    if (abandoned != nullptr && abandoned->load(std::memory_order_relaxed)) return Result{};
+    steps.step();
+  }
   return steps.take();
 }
 
@@ -86,17 +90,28 @@ void BackgroundReordering::run_when_idle() {
 }
 
 BackgroundReordering::~BackgroundReordering() {
-  if (job_.valid()) job_.wait();
+  if (abandoned_ != nullptr) abandoned_->store(true, std::memory_order_relaxed);
 }
 
 void BackgroundReordering::start(std::shared_ptr<const ProblemMatrices> snapshot, NodeOrdering method) {
   if (job_.valid()) throw std::logic_error("BackgroundReordering::start while a job is running");
   if (snapshot == nullptr) throw std::logic_error("BackgroundReordering::start without matrices");
-  // The lambda owns the snapshot: the job outlives no caller's data.
-  job_ = std::async(std::launch::async, [snapshot = std::move(snapshot), method] {
+  // The thread owns the snapshot, the flag and the promise: it may outlive
+  // this object (abandoned, see the destructor) and touches nothing else.
+  // (Nothing changes here if the thread cannot be started: start() throws.)
+  std::promise<Result> promise;
+  std::future<Result> job = promise.get_future();
+  auto abandoned = std::make_shared<std::atomic<bool>>(false);
+  std::thread([snapshot = std::move(snapshot), method, abandoned, promise = std::move(promise)]() mutable {
     run_when_idle();
-    return reorder(snapshot, method);
-  });
+    try {
+      promise.set_value(reorder(std::move(snapshot), method, abandoned.get()));
+    } catch (...) {
+      promise.set_exception(std::current_exception());
+    }
+  }).detach();
+  job_ = std::move(job);
+  abandoned_ = std::move(abandoned);
 }
 
 std::optional<BackgroundReordering::Result> BackgroundReordering::take(bool wait) {

@@ -9,6 +9,7 @@
 // the solver takes the result when it is ready and never waits for it.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <future>
 #include <memory>
@@ -75,12 +76,21 @@ class BackgroundReordering {
   using Result = ReorderingResult;
 
   // The job itself, on the calling thread (all of StepwiseReordering's steps).
-  static Result reorder(std::shared_ptr<const ProblemMatrices> snapshot, NodeOrdering method = NodeOrdering::kAmd);
+  // Once `*abandoned` is set it stops before its next step, with no result
+  // (Result::problem null).
+  static Result reorder(std::shared_ptr<const ProblemMatrices> snapshot, NodeOrdering method = NodeOrdering::kAmd,
+                        const std::atomic<bool>* abandoned = nullptr);
 
   BackgroundReordering() = default;
   BackgroundReordering(const BackgroundReordering&) = delete;
   BackgroundReordering& operator=(const BackgroundReordering&) = delete;
-  ~BackgroundReordering();  // waits for a running job
+  // Abandons a running job instead of waiting for it: the job's thread runs
+  // at idle priority, so on a machine that other work keeps busy it may get
+  // almost no CPU (measured: nested dissection of city10000's matrices,
+  // 0.1 s alone, took 35 s beside two busy loops on 2 cores). It stops before
+  // its next step (nested dissection's order is one step) and frees its
+  // snapshot then; its result is dropped.
+  ~BackgroundReordering();
 
   // Starts re-ordering `snapshot` on a new thread. Throws std::logic_error if
   // a job is running already (take() it first).
@@ -94,7 +104,8 @@ class BackgroundReordering {
 
  private:
   static void run_when_idle();  // lowers the calling thread's priority (Linux: SCHED_IDLE)
-  std::future<Result> job_;
+  std::future<Result> job_;     // (of a std::promise: its destruction does not wait)
+  std::shared_ptr<std::atomic<bool>> abandoned_;
 };
 
 }  // namespace cplslam

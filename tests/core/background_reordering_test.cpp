@@ -1,10 +1,14 @@
 // BackgroundReordering: the job on another thread gives what it gives on the
-// calling thread, one job at a time, and a result is taken once.
+// calling thread, one job at a time, and a result is taken once; a job
+// abandoned by its owner's destruction stops and frees what it holds.
 #include "background_reordering.h"
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <stdexcept>
+#include <thread>
 
 #include "test_graphs.h"
 
@@ -111,6 +115,39 @@ TEST(BackgroundReordering, ReplacesTheCurrentOrderIfOfANewerGraphOrOfTheSameWith
     // Of a newer graph than the current order's: always; of an older: never.
     EXPECT_TRUE(replaces(nd, entries - 1, 0));
     EXPECT_FALSE(replaces(amd, entries + 1, 1e300));
+  }
+}
+
+TEST(BackgroundReordering, AnAbandonedJobStopsBeforeItsNextStepWithoutAResult) {
+  NodeOrder reversed;
+  const auto snapshot = reversed_snapshot(&reversed);
+  std::atomic<bool> abandoned{true};
+  EXPECT_EQ(BackgroundReordering::reorder(snapshot, NodeOrdering::kAmd, &abandoned).problem, nullptr);
+  abandoned = false;
+  const BackgroundReordering::Result r = BackgroundReordering::reorder(snapshot, NodeOrdering::kAmd, &abandoned);
+  ASSERT_NE(r.problem, nullptr);
+  EXPECT_EQ(r.problem->node_order, amd_node_order(*snapshot));
+}
+
+// The destructor does not wait for the job (its thread, at idle priority, may
+// get no CPU for seconds on a busy machine): the job ends on its own and frees
+// its snapshot then, whichever of the two came first. (That it did not wait is
+// a timing matter, measured in the destructor's comment, not asserted here.)
+TEST(BackgroundReordering, ItsDestructionLeavesARunningJobToEndOnItsOwnAndFreeItsSnapshot) {
+  for (const NodeOrdering method : {NodeOrdering::kAmd, NodeOrdering::kNestedDissection}) {
+    const auto s = testing::lattice_walk(30, 30, 0.05, 0.02);
+    auto snapshot = std::make_shared<const ProblemMatrices>(build_problem_matrices(s.graph));
+    const std::weak_ptr<const ProblemMatrices> watch = snapshot;
+    {
+      BackgroundReordering job;
+      job.start(std::move(snapshot), method);
+      EXPECT_TRUE(job.running());
+    }
+    // The job alone held the snapshot: it is freed once the job has ended.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (!watch.expired() && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    EXPECT_TRUE(watch.expired()) << "the abandoned job still holds its snapshot after 120 s";
   }
 }
 
