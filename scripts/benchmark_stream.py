@@ -97,18 +97,23 @@ def main():
         path = os.path.join(args.datasets, name + ".g2o")
         ours, theirs = [], []
         factorization = "CHOLESKY"  # ISAM2's default
+        isam2_error = None  # iSAM2 stopped part way (deterministic: not run again)
         for _ in range(args.runs):
             ms, updates = run_ours(args.build_dir, path)
             ours.append((ms, updates))
-            if args.isam2 and not any(isinstance(t, str) for t in theirs):
-                theirs.append(run_isam2(path, factorization))
-                if isinstance(theirs[-1], str) and factorization == "CHOLESKY":
+            if args.isam2 and isam2_error is None:
+                result = run_isam2(path, factorization)
+                if isinstance(result, str) and factorization == "CHOLESKY":
                     # What a GTSAM user does next (ais2klinik: indeterminate at pose 9015):
                     # the same iSAM2 with QR, slower but robust; marked in the table.
-                    print(f"benchmark_stream: {name}: live iSAM2 (Cholesky) failed: {theirs[-1]}; "
+                    print(f"benchmark_stream: {name}: live iSAM2 (Cholesky) failed: {result}; "
                           "running it with QR factorization instead", file=sys.stderr)
                     factorization = "QR"
-                    theirs[-1] = run_isam2(path, factorization)
+                    result = run_isam2(path, factorization)
+                if isinstance(result, str):
+                    isam2_error = result
+                else:
+                    theirs.append(result)
 
         def stat(runs, p):
             return median([logs.percentile(ms, p) if p < 1 else max(ms) for ms, _ in runs])
@@ -120,11 +125,9 @@ def main():
         row = [name, last["n_poses"], len(ours[-1][0]), f"{stat(ours, 0.5):.3f}", f"{stat(ours, 0.9):.3f}",
                f"{stat(ours, 0.99):.2f}", f"{stat(ours, 1.0):.1f}", f"{100 * cert:.1f}%",
                f"{last['objective']:.10g}", f"{batch_objective(args.build_dir, path):.10g}"]
-        failed = [t for t in theirs if isinstance(t, str)]
-        if failed:
-            print(f"benchmark_stream: {name}: live iSAM2 failed in {len(failed)} of {len(theirs)} runs: "
-                  f"{failed[0]}", file=sys.stderr)
-            row += [f"failed {failed[0].split(':')[0]}", "", "", "", ""]
+        if isam2_error is not None:
+            print(f"benchmark_stream: {name}: live iSAM2 ({factorization}) failed: {isam2_error}", file=sys.stderr)
+            row += [f"failed {isam2_error.split(':')[0]}", "", "", "", ""]
         elif args.isam2:
             qr = " (QR)" if factorization == "QR" else ""
             row += [f"{stat(theirs, 0.5):.3f}{qr}", f"{stat(theirs, 0.99):.2f}{qr}", f"{theirs[-1][1]:.6g}",
