@@ -60,7 +60,9 @@ TEST(PoseWeights, RejectsNonPositiveDefinite) {
   {
     Eigen::Matrix3d I;
     I << 1, 0, 0.9, 0, 1, 0.9, 0.9, 0.9, 1;
-    ASSERT_LT(I.eigenvalues().real().minCoeff(), 0);
+    // Positive diagonal, negative determinant: an odd number of negative
+    // eigenvalues (and no general eigensolver, which costs 20 s to compile).
+    ASSERT_LT(I.determinant(), 0);
   }
   EXPECT_EQ(invalid_message([] { pose_weights_from_information({1, 0, 0.9, 1, 0.9, 1}); }), msg);
 }

@@ -6,7 +6,7 @@
 #include <limits>
 #include <random>
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Dense>
 
 #include "certificate.h"
 #include "cplslam/errors.h"
@@ -58,8 +58,11 @@ TEST(DataMatrix, IsHermitianPsdAndMatchesGammaSchurComplement) {
   const DataMatrix m(p);
   const Eigen::MatrixXcd md = dense_m(m);
   EXPECT_LT((md - md.adjoint()).norm(), 1e-9 * md.norm());
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> eig(md);
-  EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-9 * md.norm());
+  // lambda_min(M) > -1e-9 |M|: M + 1e-9 |M| I has a Cholesky factor (cheaper
+  // to compile than a dense Hermitian eigensolver).
+  const Eigen::MatrixXcd shifted =
+      md + 1e-9 * md.norm() * Eigen::MatrixXcd::Identity(md.rows(), md.cols());
+  EXPECT_EQ(shifted.llt().info(), Eigen::Success);
   // Direct Schur complement with dense matrices: Q - Theta^H Lambda^-1 Theta
   // (both stored with Lambda's rows permuted, which leaves M unchanged).
   const Eigen::MatrixXd lambda = Eigen::MatrixXd(p.lambda_upper).selfadjointView<Eigen::Upper>();
