@@ -61,7 +61,7 @@ def step_latencies_ms(path):
 
 
 def percentile(values, p):
-    """Nearest-rank percentile, p in [0, 1] (the convention of demo_summary.py)."""
+    """Nearest-rank percentile, p in [0, 1] (demo_summary.py and the benchmarks use it)."""
     if not values:
         return float("nan")
     v = sorted(values)

@@ -3,7 +3,8 @@
 per-step latency file and the final map; also writes the map as TUM.
 
 Prints poses, landmarks, maps published, certification rate, end-to-end
-latency p50/p99, final objective and relative gap. Standard library only.
+latency p50/p99, final objective and relative gap. Standard library only
+(the log readers are cplslam_logs.py's, beside this script).
 Exit code 1 if the final map is not certified or a file is missing.
 """
 import argparse
@@ -11,17 +12,7 @@ import json
 import math
 import sys
 
-
-def percentile(values, p):
-    if not values:
-        return float("nan")
-    v = sorted(values)
-    return v[min(len(v) - 1, int(round(p * (len(v) - 1))))]
-
-
-def read_jsonl(path):
-    with open(path) as f:
-        return [json.loads(line) for line in f if line.strip()]
+import cplslam_logs as logs
 
 
 def map_to_tum(map_path, tum_path):
@@ -38,10 +29,8 @@ def map_to_tum(map_path, tum_path):
 
 
 def summarize(log_path, latency_path):
-    updates = [e for e in read_jsonl(log_path) if e.get("event") == "update" and e.get("map_seq", -1) >= 0]
-    if not updates:
-        raise ValueError(f"{log_path}: no published map in the log")
-    latencies = [1e3 * e["latency_s"] for e in read_jsonl(latency_path) if e.get("latency_s") is not None]
+    updates = logs.daemon_updates(log_path)
+    latencies = [ms for _, ms in logs.step_latencies_ms(latency_path)]
     last = updates[-1]
     certified = sum(1 for e in updates if e.get("certified"))
     return {
@@ -50,8 +39,8 @@ def summarize(log_path, latency_path):
         "maps": len(updates),
         "certified_maps": certified,
         "certification_rate": certified / len(updates),
-        "latency_p50_ms": percentile(latencies, 0.5),
-        "latency_p99_ms": percentile(latencies, 0.99),
+        "latency_p50_ms": logs.percentile(latencies, 0.5),
+        "latency_p99_ms": logs.percentile(latencies, 0.99),
         "final_objective": last["objective"],
         "final_relative_gap": last["relative_gap"],
         "final_certified": bool(last.get("certified")),
