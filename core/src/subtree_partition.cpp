@@ -1,8 +1,8 @@
 #include "subtree_partition.h"
 
 #include <algorithm>
-#include <functional>
 #include <limits>
+#include <queue>
 #include <stdexcept>
 #include <string>
 
@@ -39,44 +39,28 @@ SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::
   double total = 0;
   for (const long r : roots) total += subtree[at(r)];
 
-  // Move the heaviest subtree's root into the rest, one at a time, and keep
-  // the number of moves whose span (rest + the heavier set, the subtrees left
-  // dealt out largest first) is least. The deal is only tried where its lower
-  // bound (rest + the larger of the heaviest subtree and half of all left)
-  // beats the best span so far; stop once the rest alone exceeds it.
+  // Move the heaviest subtree's root into the rest while the span estimate
+  // (rest + the larger of the heaviest subtree and half of all subtrees left,
+  // what dealing them out largest first reaches within one small subtree)
+  // falls; stop once the rest alone exceeds the best span.
   const auto lighter = [&](long a, long b) { return subtree[at(a)] < subtree[at(b)]; };
-  std::vector<long> heap(roots);  // the subtrees left, a max-heap by work
-  std::make_heap(heap.begin(), heap.end(), lighter);
-  std::vector<double> deal;  // the deal's workspace
-  const auto dealt_span = [&](double rest) {
-    deal.clear();
-    for (const long r : heap) deal.push_back(subtree[at(r)]);
-    std::sort(deal.begin(), deal.end(), std::greater<double>());
-    double set[2] = {0, 0};
-    for (const double w : deal) set[set[0] <= set[1] ? 0 : 1] += w;
-    return rest + std::max(set[0], set[1]);
-  };
+  std::priority_queue<long, std::vector<long>, decltype(lighter)> heaviest(lighter);
+  for (const long r : roots) heaviest.push(r);
   std::vector<long> moved;
   double rest = 0, best_span = std::numeric_limits<double>::infinity();
   std::size_t best_moves = 0;
-  while (!heap.empty()) {
-    const long top = heap.front();
-    if (rest + std::max(subtree[at(top)], 0.5 * (total - rest)) < best_span) {
-      const double span = dealt_span(rest);
-      if (span < best_span) {
-        best_span = span;
-        best_moves = moved.size();
-      }
+  while (!heaviest.empty()) {
+    const long top = heaviest.top();
+    const double span = rest + std::max(subtree[at(top)], 0.5 * (total - rest));
+    if (span < best_span) {
+      best_span = span;
+      best_moves = moved.size();
     }
     if (rest >= best_span) break;
-    std::pop_heap(heap.begin(), heap.end(), lighter);
-    heap.pop_back();
+    heaviest.pop();
     moved.push_back(top);
     rest += work[at(top)];
-    for (long c = first_child[at(top)]; c >= 0; c = next_sibling[at(c)]) {
-      heap.push_back(c);
-      std::push_heap(heap.begin(), heap.end(), lighter);
-    }
+    for (long c = first_child[at(top)]; c >= 0; c = next_sibling[at(c)]) heaviest.push(c);
   }
 
   // Replay the best number of moves; deal the subtrees under them out,

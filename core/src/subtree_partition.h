@@ -8,9 +8,8 @@
 // the rest's own columns come after both (UpLookingCholesky).
 //
 // The split is greedy: starting from the roots, the heaviest subtree moves
-// its root into the rest, and the split keeps the number of moves for which
-// the rest's work plus the heavier set's (the subtrees left dealt out largest
-// first) is least. Work per column is
+// its root into the rest until the rest's work plus the heavier set's (the
+// subtrees dealt out largest first) stops falling. Work per column is
 // CHOLMOD's flop count, count^2: what its entries cost, whichever rows they
 // are in.
 #pragma once

@@ -97,22 +97,6 @@ TEST(SubtreePartition, AForestIsDealtOutLargestFirst) {
   EXPECT_LE(std::abs(split.work[0] - split.work[1]), 1);
 }
 
-TEST(SubtreePartition, KeepsTheMovesWhoseDealtSpanIsLeastNotWhoseBoundIs) {
-  // Roots 1 and 2 (work 16 each) and 4 (work 1) over leaves 0 and 3 (9
-  // each): 51 in all. Unsplit, the deal is 19 | 32 (span 32; its bound, half
-  // of all, 25.5). Moving root 4 to the rest leaves 16, 16, 9, 9: 25 | 25,
-  // span 26 (bound 26, above 25.5, so choosing by the bound kept span 32).
-  const std::vector<long> parent = {4, -1, -1, 4, -1};
-  const std::vector<long> counts = {3, 4, 4, 3, 1};
-  const SubtreePartition split = partition_subtrees(parent, counts);
-  expect_valid(split, parent);
-  EXPECT_EQ(split.rest, std::vector<int>({4}));
-  EXPECT_DOUBLE_EQ(split.work[0], 25);
-  EXPECT_DOUBLE_EQ(split.work[1], 25);
-  EXPECT_DOUBLE_EQ(split.rest_work, 1);
-  EXPECT_NEAR(split.speedup(), 51.0 / 26.0, 1e-12);
-}
-
 TEST(SubtreePartition, RandomFactorsSplitValidly) {
   for (const unsigned seed : {1u, 2u, 3u, 4u}) {
     CholeskySymbolic s;
