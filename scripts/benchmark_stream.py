@@ -55,16 +55,13 @@ def run_ours(build_dir, path):
 def run_isam2(path, factorization):
     """iSAM2 lock-step in process, as the anchor was measured (its F values match the paper's
     weights diag(tau, tau, kappa); with the files' full information iSAM2 stops with an
-    indeterminate system on MITb and CSAIL): (per-step ms, final F), or iSAM2's error message if
-    it stops part way (it is deterministic: the caller does not run it again)."""
+    indeterminate system on MITb and CSAIL): (per-step ms, final F). Raises RuntimeError if
+    iSAM2 stops part way (e.g. an indeterminate system, ais2klinik; it is deterministic)."""
     import g2o_graph  # noqa: E402  (needs gtsam: only with --isam2)
     import isam2_online  # noqa: E402
     graph = g2o_graph.read_graph(path)
-    try:
-        times, poses, landmarks = isam2_online.run(g2o_graph.online_order(graph), "paper",
-                                                   factorization=factorization)
-    except RuntimeError as e:  # e.g. an indeterminate system part way (ais2klinik): a result, not a crash
-        return str(e)
+    times, poses, landmarks = isam2_online.run(g2o_graph.online_order(graph), "paper",
+                                               factorization=factorization)
     return [1e3 * t for t in times], g2o_graph.objective(graph, poses, landmarks)
 
 
@@ -101,19 +98,19 @@ def main():
         for _ in range(args.runs):
             ms, updates = run_ours(args.build_dir, path)
             ours.append((ms, updates))
-            if args.isam2 and isam2_error is None:
-                result = run_isam2(path, factorization)
-                if isinstance(result, str) and factorization == "CHOLESKY":
+            while args.isam2 and isam2_error is None:
+                try:
+                    theirs.append(run_isam2(path, factorization))
+                    break
+                except RuntimeError as e:  # a result, not a crash
+                    if factorization == "QR":
+                        isam2_error = str(e)  # not run again
+                        break
                     # What a GTSAM user does next (ais2klinik: indeterminate at pose 9015):
                     # the same iSAM2 with QR, slower but robust; marked in the table.
-                    print(f"benchmark_stream: {name}: live iSAM2 (Cholesky) failed: {result}; "
+                    print(f"benchmark_stream: {name}: live iSAM2 (Cholesky) failed: {e}; "
                           "running it with QR factorization instead", file=sys.stderr)
                     factorization = "QR"
-                    result = run_isam2(path, factorization)
-                if isinstance(result, str):
-                    isam2_error = result
-                else:
-                    theirs.append(result)
 
         def stat(runs, p):
             return median([logs.percentile(ms, p) if p < 1 else max(ms) for ms, _ in runs])
