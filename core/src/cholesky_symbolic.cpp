@@ -107,13 +107,18 @@ void finish_extension(CholeskySymbolic* symbolic) {
     symbolic->flops += static_cast<double>(c) * static_cast<double>(c);
     symbolic->nonzeros += static_cast<double>(c);
   }
-  std::shared_ptr<const SubtreePartition>& split = symbolic->partition;
+  const std::shared_ptr<const SubtreePartition>& split = symbolic->partition;
   if (symbolic->flops < CholeskySymbolic::kPartitionFlops) {
-    split.reset();
+    symbolic->partition.reset();
+    symbolic->solve_partition.reset();
   } else if (split == nullptr || 16 * (n - split->covered) > n) {
-    auto fresh = std::make_shared<SubtreePartition>(partition_subtrees(symbolic->parent, symbolic->column_counts));
-    count_own_rows(symbolic->row_start, symbolic->row_columns, fresh.get());
-    split = std::move(fresh);
+    const auto fresh = [&](SplitWork work) {
+      auto out = std::make_shared<SubtreePartition>(partition_subtrees(symbolic->parent, symbolic->column_counts, work));
+      count_own_rows(symbolic->row_start, symbolic->row_columns, out.get());
+      return out;
+    };
+    symbolic->partition = fresh(SplitWork::kFactorization);
+    symbolic->solve_partition = fresh(SplitWork::kSolve);
   }
 }
 

@@ -33,11 +33,12 @@ struct CholeskySymbolic {
   double flops = 0;                 // sum of column_counts^2, as CHOLMOD's analysis reports it
   double nonzeros = 0;              // sum of column_counts
   // The rows split for a second thread (subtree_partition.h), from
-  // kPartitionFlops on (else null); an extension leaves the new rows to the
-  // rest (after partition->covered) until they are 1/16 of all, then splits
-  // anew. Shared and never modified: a factor keeps the split it was
-  // factored with for its solves, whatever becomes of this analysis.
-  std::shared_ptr<const SubtreePartition> partition;
+  // kPartitionFlops on (else null): `partition` balances the
+  // factorization's flops, `solve_partition` the solves' entries (SplitWork).
+  // An extension leaves the new rows to the rest (after covered) until they
+  // are 1/16 of all, then splits anew. Shared and never modified: a factor
+  // keeps the splits it was factored with, whatever becomes of this analysis.
+  std::shared_ptr<const SubtreePartition> partition, solve_partition;
   static constexpr double kPartitionFlops = 1e5;
   std::size_t size() const { return parent.size(); }
   // Every row traced (not an analysis under way or stopped part way).

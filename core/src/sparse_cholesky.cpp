@@ -217,7 +217,8 @@ CPLSLAM_KERNEL void triangular_rows_of(const Simplicial& f, X* x, Index k) {
   else triangular_rows<Adjoint, 0>(f, x, k);
 }
 
-// The same substitutions split as the factor was (SubtreePartition): forward,
+// The same substitutions split for two threads (the factor's analysis's
+// solve_partition, balanced by entries, SplitWork::kSolve): forward,
 // both sets of subtrees at once, each column subtracted from its own set's
 // rows in x and from the rest's rows in a spill array of its set's, then the
 // rest's rows, each with both spills added first; backward, the rest first,
@@ -411,7 +412,7 @@ template <typename Scalar>
 typename SparseCholesky<Scalar>::Simplicial SparseCholesky<Scalar>::simplicial(const char* caller) const {
   if (factorized_ && up_looking_ != nullptr)
     return {up_looking_->size(), up_looking_->column_starts(), up_looking_->column_counts(),
-            up_looking_->row_indices(), up_looking_->values(), up_looking_->split()};
+            up_looking_->row_indices(), up_looking_->values(), up_looking_->solve_split()};
   if (!factorized_ || stype_ <= 0 || factor_->is_super || !factor_->is_ll)
     throw std::logic_error(std::string("SparseCholesky::") + caller + " needs a pre-permuted simplicial LL' factor");
   return {static_cast<Index>(factor_->n), static_cast<const Index*>(factor_->p), static_cast<const Index*>(factor_->nz),

@@ -134,7 +134,7 @@ class SparseCholesky {
     Index n;
     const Index *p, *nz, *i;
     const Scalar* x;
-    const SubtreePartition* split;  // the rows' split the factor was made with (solves split alike), or null
+    const SubtreePartition* split;  // the rows' split for solves the factor was made with, or null
   };
   Simplicial simplicial(const char* caller) const;
 };

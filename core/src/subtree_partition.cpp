@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <limits>
-#include <queue>
 #include <stdexcept>
 #include <string>
 
@@ -13,7 +12,8 @@ double SubtreePartition::speedup() const {
   return span > 0 ? (rest_work + work[0] + work[1]) / span : 1.0;
 }
 
-SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::vector<long>& column_counts) {
+SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::vector<long>& column_counts,
+                                    SplitWork split_work) {
   const long n = static_cast<long>(parent.size());
   if (column_counts.size() != parent.size())
     throw std::invalid_argument("partition_subtrees: " + std::to_string(column_counts.size()) +
@@ -23,7 +23,7 @@ SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::
   std::vector<long> first_child(at(n), -1), next_sibling(at(n), -1), roots;
   for (long k = 0; k < n; ++k) {
     const double c = static_cast<double>(column_counts[at(k)]);
-    work[at(k)] = c * c;
+    work[at(k)] = split_work == SplitWork::kFactorization ? c * c : c;
     subtree[at(k)] += work[at(k)];  // its children (all below k) are in already
     const long p = parent[at(k)];
     if (p < 0) {
@@ -39,59 +39,105 @@ SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::
   double total = 0;
   for (const long r : roots) total += subtree[at(r)];
 
-  // Move the heaviest subtree's root into the rest while the span estimate
-  // (rest + the larger of the heaviest subtree and half of all subtrees left,
-  // what dealing them out largest first reaches within one small subtree)
-  // falls; stop once the rest alone exceeds the best span.
+  // Move the heaviest subtree's root into the rest, one at a time (the
+  // subtrees left a max-heap by work). For each number of moves, a lower
+  // bound on the span (rest + the larger of the heaviest subtree and half of
+  // all left) and, where that could beat the best so far, an upper bound:
+  // the kDealt heaviest dealt out exactly, each later one at most the next
+  // heaviest. Stop once the rest alone exceeds the best upper bound.
+  constexpr int kDealt = 16;
   const auto lighter = [&](long a, long b) { return subtree[at(a)] < subtree[at(b)]; };
-  std::priority_queue<long, std::vector<long>, decltype(lighter)> heaviest(lighter);
-  for (const long r : roots) heaviest.push(r);
-  std::vector<long> moved;
-  double rest = 0, best_span = std::numeric_limits<double>::infinity();
-  std::size_t best_moves = 0;
-  while (!heaviest.empty()) {
-    const long top = heaviest.top();
-    const double span = rest + std::max(subtree[at(top)], 0.5 * (total - rest));
-    if (span < best_span) {
-      best_span = span;
-      best_moves = moved.size();
+  std::vector<long> heap(roots);
+  std::make_heap(heap.begin(), heap.end(), lighter);
+  std::vector<std::size_t> frontier;  // heap positions whose parents were dealt
+  const auto at_heap = [&](std::size_t h) { return subtree[at(heap[h])]; };
+  const auto heavier_at = [&](std::size_t a, std::size_t b) { return at_heap(a) < at_heap(b); };
+  const auto dealt_bound = [&](double left) {
+    double set[2] = {0, 0}, dealt = 0, next = 0;
+    frontier.assign(1, 0);
+    for (int i = 0; !frontier.empty(); ++i) {
+      std::pop_heap(frontier.begin(), frontier.end(), heavier_at);
+      const std::size_t h = frontier.back();
+      frontier.pop_back();
+      if (i == kDealt) {
+        next = at_heap(h);
+        break;
+      }
+      set[set[0] <= set[1] ? 0 : 1] += at_heap(h);
+      dealt += at_heap(h);
+      for (std::size_t c = 2 * h + 1; c <= 2 * h + 2 && c < heap.size(); ++c) {
+        frontier.push_back(c);
+        std::push_heap(frontier.begin(), frontier.end(), heavier_at);
+      }
     }
-    if (rest >= best_span) break;
-    heaviest.pop();
+    // Dealing each later subtree (at most `next`) to the lighter set keeps
+    // the sets within `next` of each other once they cross.
+    const double heavier = std::max(set[0], set[1]);
+    return left - dealt <= 0 ? heavier : std::max(heavier, 0.5 * (left + next));
+  };
+  std::vector<long> moved;
+  double rest = 0, best_lower = std::numeric_limits<double>::infinity(), best_upper = best_lower;
+  std::size_t lower_moves = 0, upper_moves = 0;
+  while (!heap.empty()) {
+    const long top = heap.front();
+    const double lower = rest + std::max(subtree[at(top)], 0.5 * (total - rest));
+    if (lower < best_lower) {
+      best_lower = lower;
+      lower_moves = moved.size();
+    }
+    if (lower < best_upper) {
+      const double upper = rest + dealt_bound(total - rest);
+      if (upper < best_upper) {
+        best_upper = upper;
+        upper_moves = moved.size();
+      }
+    }
+    if (rest >= best_upper) break;
+    std::pop_heap(heap.begin(), heap.end(), lighter);
+    heap.pop_back();
     moved.push_back(top);
     rest += work[at(top)];
-    for (long c = first_child[at(top)]; c >= 0; c = next_sibling[at(c)]) heaviest.push(c);
+    for (long c = first_child[at(top)]; c >= 0; c = next_sibling[at(c)]) {
+      heap.push_back(c);
+      std::push_heap(heap.begin(), heap.end(), lighter);
+    }
   }
 
-  // Replay the best number of moves; deal the subtrees under them out,
-  // largest first, to the lighter set; label every row by its subtree's set.
-  constexpr int kRest = 2, kUnset = -1;
-  std::vector<int> label(at(n), kUnset);
-  for (std::size_t m = 0; m < best_moves; ++m) label[at(moved[m])] = kRest;
-  std::vector<long> subtrees;
-  for (const long r : roots)
-    if (label[at(r)] == kUnset) subtrees.push_back(r);
-  for (std::size_t m = 0; m < best_moves; ++m)
-    for (long c = first_child[at(moved[m])]; c >= 0; c = next_sibling[at(c)])
-      if (label[at(c)] == kUnset) subtrees.push_back(c);
-  std::sort(subtrees.begin(), subtrees.end(), [&](long a, long b) { return subtree[at(a)] > subtree[at(b)]; });
-  SubtreePartition out;
-  out.covered = n;
-  for (const long r : subtrees) {
-    const int set = out.work[0] <= out.work[1] ? 0 : 1;
-    label[at(r)] = set;
-    out.work[set] += subtree[at(r)];
-  }
-  for (long k = n; k-- > 0;)  // a parent's label is set before its children's
-    if (label[at(k)] == kUnset) label[at(k)] = label[at(parent[at(k)])];
-  out.set_of.resize(at(n));
-  for (long k = 0; k < n; ++k) {
-    const int l = label[at(k)];
-    out.set_of[at(k)] = static_cast<signed char>(l);
-    (l == kRest ? out.rest : out.rows[l]).push_back(static_cast<int>(k));
-    if (l == kRest) out.rest_work += work[at(k)];
-  }
-  return out;
+  // Replay a number of moves; deal the subtrees under them out, largest
+  // first, to the lighter set; label every row by its subtree's set.
+  const auto replay = [&](std::size_t moves) {
+    constexpr int kRest = 2, kUnset = -1;
+    std::vector<int> label(at(n), kUnset);
+    for (std::size_t m = 0; m < moves; ++m) label[at(moved[m])] = kRest;
+    std::vector<long> subtrees;
+    for (const long r : roots)
+      if (label[at(r)] == kUnset) subtrees.push_back(r);
+    for (std::size_t m = 0; m < moves; ++m)
+      for (long c = first_child[at(moved[m])]; c >= 0; c = next_sibling[at(c)])
+        if (label[at(c)] == kUnset) subtrees.push_back(c);
+    std::sort(subtrees.begin(), subtrees.end(), [&](long a, long b) { return subtree[at(a)] > subtree[at(b)]; });
+    SubtreePartition out;
+    out.covered = n;
+    for (const long r : subtrees) {
+      const int set = out.work[0] <= out.work[1] ? 0 : 1;
+      label[at(r)] = set;
+      out.work[set] += subtree[at(r)];
+    }
+    for (long k = n; k-- > 0;)  // a parent's label is set before its children's
+      if (label[at(k)] == kUnset) label[at(k)] = label[at(parent[at(k)])];
+    out.set_of.resize(at(n));
+    for (long k = 0; k < n; ++k) {
+      const int l = label[at(k)];
+      out.set_of[at(k)] = static_cast<signed char>(l);
+      (l == kRest ? out.rest : out.rows[l]).push_back(static_cast<int>(k));
+      if (l == kRest) out.rest_work += work[at(k)];
+    }
+    return out;
+  };
+  SubtreePartition by_lower = replay(lower_moves);
+  if (upper_moves == lower_moves) return by_lower;
+  SubtreePartition by_upper = replay(upper_moves);
+  return by_upper.speedup() > by_lower.speedup() ? by_upper : by_lower;
 }
 
 void count_own_rows(const std::vector<int>& row_start, const std::vector<int>& row_columns, SubtreePartition* split) {

@@ -8,10 +8,15 @@
 // the rest's own columns come after both (UpLookingCholesky).
 //
 // The split is greedy: starting from the roots, the heaviest subtree moves
-// its root into the rest until the rest's work plus the heavier set's (the
-// subtrees dealt out largest first) stops falling. Work per column is
-// CHOLMOD's flop count, count^2: what its entries cost, whichever rows they
-// are in.
+// its root into the rest, and the split keeps the number of moves for which
+// the rest's work plus the heavier set's (the subtrees left dealt out
+// largest first) is least, estimated from above by dealing only the 16
+// heaviest exactly; the number whose lower bound on that span is least is
+// dealt too and kept if it does better. Each number of moves costs O(log n),
+// the two deals O(n log n) (measured: 0.7 ms for city10000's augmented
+// matrix, 20000 rows; 19 ms for a caterpillar tree of 40000). Work per
+// column is what the split is for (SplitWork): a factorization's flops,
+// count^2, or a triangular solve's entries, count.
 #pragma once
 
 #include <array>
@@ -30,7 +35,7 @@ struct SubtreePartition {
   // diagonal included): they come first, the rest's rows after them (the
   // path to the root leaves a set once, into the rest). 0 for the rest's.
   std::vector<int> own_rows;
-  std::array<double, 2> work{};           // count^2 summed over each set's rows
+  std::array<double, 2> work{};           // SplitWork summed over each set's rows
   double rest_work = 0;
   bool empty() const { return covered == 0; }
   // Work of the sequential factorization over the span of the split one:
@@ -38,10 +43,19 @@ struct SubtreePartition {
   double speedup() const;
 };
 
+// What a column costs the work that is split: its factorization's flops
+// (count^2, CHOLMOD's count: whichever rows its entries are in) or its
+// entries (count: one multiply-add per right-hand side in either
+// triangular solve). A solve's work per column is not its factorization's,
+// so one split cannot balance both (M3500's augmented matrix split by flops:
+// 7.30e5 / 7.31e5 flops but 45636 / 29326 entries).
+enum class SplitWork { kFactorization, kSolve };
+
 // The split of the rows of the factor with elimination tree `parent` (-1 at
 // roots) and `column_counts` (nonzeros per column of L, diagonal included).
 // own_rows is left empty: count_own_rows fills it from L's row pattern.
-SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::vector<long>& column_counts);
+SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::vector<long>& column_counts,
+                                    SplitWork work = SplitWork::kFactorization);
 
 // own_rows from the row pattern of L (CholeskySymbolic: row k's columns at
 // row_columns[row_start[k] .. row_start[k + 1] - 1]).

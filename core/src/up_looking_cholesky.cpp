@@ -249,6 +249,7 @@ bool UpLookingCholesky<Scalar>::factorize(const SparseMatrix& upper, const Eigen
   const Rows<Scalar> all{n_, a_outer, a_inner, a_value, shift, p, li, row_start, columns, offsets, lx, x,
                          inverse_diagonal, nullptr, 0, n_};
   split_ = symbolic_.partition;
+  solve_split_ = symbolic_.solve_partition;
   if (split_ == nullptr) {
     minor_ = factor(all);
     return minor_ == n_;

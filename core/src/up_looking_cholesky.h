@@ -53,9 +53,9 @@ class UpLookingCholesky {
   const Index* column_counts() const { return nz_.data(); }
   const Index* row_indices() const { return i_.data(); }
   const Scalar* values() const { return x_.data(); }
-  // The split of the rows this factor was factored by (null if none): its
-  // solves split the same way (SparseCholesky).
-  const SubtreePartition* split() const { return split_.get(); }
+  // The split of the rows for this factor's solves (SparseCholesky), taken
+  // from the analysis with the factorization's (null if none).
+  const SubtreePartition* solve_split() const { return solve_split_.get(); }
 
  private:
   const CholeskySymbolic& symbolic_;
@@ -68,7 +68,7 @@ class UpLookingCholesky {
   Eigen::Matrix<Scalar, Eigen::Dynamic, 1> x_;
   std::vector<Scalar> work_;  // dense row k, zero between factorizations
   std::vector<Scalar> second_work_;  // the same for the second thread's rows (SubtreePartition)
-  std::vector<double> inverse_diagonal_;
+  std::vector<double> inverse_diagonal_;  // 1 / L(j, j) of the columns factored so far
   // The split factorization's rows outside both sets, where each of their
   // pattern's entries spills per set (slot_), what the sets' columns spill.
   std::vector<int> outside_;
@@ -76,7 +76,8 @@ class UpLookingCholesky {
   std::vector<Scalar> spill_[2];
   std::vector<double> spill_diagonal_[2];
   std::shared_ptr<const SubtreePartition> outside_of_;  // the split the four above were laid out for
-  std::shared_ptr<const SubtreePartition> split_;  // 1 / L(j, j) of the columns factored so far
+  std::shared_ptr<const SubtreePartition> split_;        // the split of the last factorization (or null)
+  std::shared_ptr<const SubtreePartition> solve_split_;  // its analysis's split for solves (or null)
 };
 
 extern template class UpLookingCholesky<double>;

@@ -39,6 +39,7 @@ void expect_same_analysis(const CholeskySymbolic& a, const CholeskySymbolic& b) 
   EXPECT_EQ(a.flops, b.flops);
   EXPECT_EQ(a.nonzeros, b.nonzeros);
   EXPECT_EQ(a.partition != nullptr, b.partition != nullptr);
+  EXPECT_EQ(a.solve_partition != nullptr, b.solve_partition != nullptr);
 }
 
 TEST(CholeskySymbolic, MatchesCholmodsAnalysis) {

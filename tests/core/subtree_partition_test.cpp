@@ -97,6 +97,40 @@ TEST(SubtreePartition, AForestIsDealtOutLargestFirst) {
   EXPECT_LE(std::abs(split.work[0] - split.work[1]), 1);
 }
 
+TEST(SubtreePartition, KeepsTheMovesWhoseDealtSpanIsLeastNotWhoseBoundIs) {
+  // Roots 1 and 2 (work 16 each) and 4 (work 1) over leaves 0 and 3 (9
+  // each): 51 in all. Unsplit, the deal is 19 | 32 (span 32; its lower
+  // bound, half of all, 25.5). Moving root 4 to the rest leaves 16, 16, 9, 9:
+  // 25 | 25, span 26 (its lower bound 26: the least lower bound keeps 32).
+  const std::vector<long> parent = {4, -1, -1, 4, -1};
+  const std::vector<long> counts = {3, 4, 4, 3, 1};
+  const SubtreePartition split = partition_subtrees(parent, counts);
+  expect_valid(split, parent);
+  EXPECT_EQ(split.rest, std::vector<int>({4}));
+  EXPECT_DOUBLE_EQ(split.work[0], 25);
+  EXPECT_DOUBLE_EQ(split.work[1], 25);
+  EXPECT_DOUBLE_EQ(split.rest_work, 1);
+  EXPECT_NEAR(split.speedup(), 51.0 / 26.0, 1e-12);
+}
+
+TEST(SubtreePartition, BalancesTheWorkItIsFor) {
+  // Roots only, column counts 4, 2, 2, 2, 2: by flops (count^2) 16 | 4 x 4,
+  // by entries (count) 4 + 2 | 2 + 2 + 2.
+  const std::vector<long> parent(5, -1);
+  const std::vector<long> counts = {4, 2, 2, 2, 2};
+  const SubtreePartition by_flops = partition_subtrees(parent, counts, SplitWork::kFactorization);
+  expect_valid(by_flops, parent);
+  EXPECT_EQ(by_flops.rows[0], std::vector<int>({0}));
+  EXPECT_DOUBLE_EQ(by_flops.work[0], 16);
+  EXPECT_DOUBLE_EQ(by_flops.work[1], 16);
+  const SubtreePartition by_entries = partition_subtrees(parent, counts, SplitWork::kSolve);
+  expect_valid(by_entries, parent);
+  EXPECT_EQ(by_entries.rows[0].size() + by_entries.rows[1].size(), 5u);
+  EXPECT_EQ(by_entries.rows[0].front() == 0 ? by_entries.rows[0].size() : by_entries.rows[1].size(), 2u);
+  EXPECT_DOUBLE_EQ(by_entries.work[0], 6);
+  EXPECT_DOUBLE_EQ(by_entries.work[1], 6);
+}
+
 TEST(SubtreePartition, RandomFactorsSplitValidly) {
   for (const unsigned seed : {1u, 2u, 3u, 4u}) {
     CholeskySymbolic s;
@@ -116,16 +150,22 @@ TEST(SubtreePartition, KeptAnalysesSplitFromTheirThresholdOnAndKeepTheSplitForFe
   extend_symbolic(testing::grown_upper<double>(20, 20, 1), &small);
   ASSERT_LT(small.flops, CholeskySymbolic::kPartitionFlops);
   EXPECT_EQ(small.partition, nullptr);
+  EXPECT_EQ(small.solve_partition, nullptr);
   CholeskySymbolic s;
   extend_symbolic(testing::grown_upper<double>(96, 96, 1), &s);
   ASSERT_GE(s.flops, CholeskySymbolic::kPartitionFlops);
   ASSERT_NE(s.partition, nullptr);
   EXPECT_EQ(s.partition->covered, 96);
-  const std::shared_ptr<const SubtreePartition> first = s.partition;
+  ASSERT_NE(s.solve_partition, nullptr);
+  const std::shared_ptr<const SubtreePartition> first = s.partition, first_solve = s.solve_partition;
   extend_symbolic(testing::grown_upper<double>(96, 100, 1), &s);  // 4 of 100 new: kept
   EXPECT_EQ(s.partition, first);
+  EXPECT_EQ(s.solve_partition, first_solve);
   extend_symbolic(testing::grown_upper<double>(96, 110, 1), &s);  // 14 of 110: split again
   EXPECT_EQ(s.partition->covered, 110);
+  EXPECT_EQ(s.solve_partition->covered, 110);
+  expect_valid(*s.solve_partition, s.parent);
+  expect_own_rows(*s.solve_partition, s);
   EXPECT_EQ(first->covered, 96);  // (the old split unchanged, for factors that hold it)
   expect_valid(*s.partition, s.parent);
   expect_own_rows(*s.partition, s);

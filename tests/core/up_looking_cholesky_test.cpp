@@ -297,8 +297,11 @@ void expect_split_solves() {
   extend_symbolic(grown, &s);
   ASSERT_NE(s.partition, nullptr);
   ASSERT_EQ(s.partition->covered, 148);
+  ASSERT_NE(s.solve_partition, nullptr);
+  ASSERT_EQ(s.solve_partition->covered, 148);
   CholeskySymbolic unsplit = s;
   unsplit.partition.reset();
+  unsplit.solve_partition.reset();
   SparseCholesky<Scalar> split_factor, whole_factor, reference;
   split_factor.analyze_prepermuted(grown, s);
   whole_factor.analyze_prepermuted(grown, unsplit);
