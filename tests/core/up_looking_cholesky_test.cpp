@@ -283,6 +283,8 @@ void expect_split_factor_is_the_factor() {
   expect_threads_agree(grown, s, 152);
   UpLookingCholesky<Scalar> f(s);
   ASSERT_TRUE(f.factorize(grown));
+  ASSERT_NE(s.solve_partition, nullptr);
+  EXPECT_EQ(f.solve_split(), s.solve_partition.get());  // the solves' own split, not the factorization's
   const Dense<Scalar> a = Dense<Scalar>(grown).template selfadjointView<Eigen::Upper>();
   const Dense<Scalar> expected = a.llt().matrixL();
   EXPECT_LT((dense_factor(f) - expected).norm(), 1e-13 * expected.norm());
