@@ -112,8 +112,9 @@ void finish_extension(CholeskySymbolic* symbolic) {
     symbolic->partition.reset();
     symbolic->solve_partition.reset();
   } else if (split == nullptr || 16 * (n - split->covered) > n) {
+    const EliminationForest forest(symbolic->parent);
     const auto fresh = [&](SplitWork work) {
-      auto out = std::make_shared<SubtreePartition>(partition_subtrees(symbolic->parent, symbolic->column_counts, work));
+      auto out = std::make_shared<SubtreePartition>(forest.partition(symbolic->column_counts, work));
       count_own_rows(symbolic->row_start, symbolic->row_columns, out.get());
       return out;
     };

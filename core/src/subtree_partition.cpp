@@ -4,6 +4,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace cplslam {
 
@@ -12,29 +13,40 @@ double SubtreePartition::speedup() const {
   return span > 0 ? (rest_work + work[0] + work[1]) / span : 1.0;
 }
 
-SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::vector<long>& column_counts,
-                                    SplitWork split_work) {
-  const long n = static_cast<long>(parent.size());
-  if (column_counts.size() != parent.size())
-    throw std::invalid_argument("partition_subtrees: " + std::to_string(column_counts.size()) +
+EliminationForest::EliminationForest(std::vector<long> parent) : parent_(std::move(parent)) {
+  const long n = size();
+  const auto at = [](long k) { return static_cast<std::size_t>(k); };
+  first_child_.assign(at(n), -1);
+  next_sibling_.assign(at(n), -1);
+  for (long k = 0; k < n; ++k) {
+    const long p = parent_[at(k)];
+    if (p < 0) {
+      roots_.push_back(k);
+      continue;
+    }
+    if (p <= k || p >= n)
+      throw std::invalid_argument("EliminationForest: column " + std::to_string(k) + " has parent " + std::to_string(p));
+    next_sibling_[at(k)] = first_child_[at(p)];
+    first_child_[at(p)] = k;
+  }
+}
+
+SubtreePartition EliminationForest::partition(const std::vector<long>& column_counts, SplitWork split_work) const {
+  const long n = size();
+  if (static_cast<long>(column_counts.size()) != n)
+    throw std::invalid_argument("EliminationForest::partition: " + std::to_string(column_counts.size()) +
                                 " column counts for " + std::to_string(n) + " columns");
   const auto at = [](long k) { return static_cast<std::size_t>(k); };
+  const std::vector<long>& parent = parent_;
+  const std::vector<long>& first_child = first_child_;
+  const std::vector<long>& next_sibling = next_sibling_;
+  const std::vector<long>& roots = roots_;
   std::vector<double> work(at(n)), subtree(at(n), 0.0);
-  std::vector<long> first_child(at(n), -1), next_sibling(at(n), -1), roots;
   for (long k = 0; k < n; ++k) {
     const double c = static_cast<double>(column_counts[at(k)]);
     work[at(k)] = split_work == SplitWork::kFactorization ? c * c : c;
     subtree[at(k)] += work[at(k)];  // its children (all below k) are in already
-    const long p = parent[at(k)];
-    if (p < 0) {
-      roots.push_back(k);
-      continue;
-    }
-    if (p <= k || p >= n) throw std::invalid_argument("partition_subtrees: column " + std::to_string(k) +
-                                                      " has parent " + std::to_string(p));
-    subtree[at(p)] += subtree[at(k)];
-    next_sibling[at(k)] = first_child[at(p)];
-    first_child[at(p)] = k;
+    if (parent[at(k)] >= 0) subtree[at(parent[at(k)])] += subtree[at(k)];
   }
   double total = 0;
   for (const long r : roots) total += subtree[at(r)];
@@ -137,7 +149,12 @@ SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::
   SubtreePartition by_lower = replay(lower_moves);
   if (upper_moves == lower_moves) return by_lower;
   SubtreePartition by_upper = replay(upper_moves);
-  return by_upper.speedup() > by_lower.speedup() ? by_upper : by_lower;
+  return by_upper.speedup() > by_lower.speedup() ? std::move(by_upper) : std::move(by_lower);
+}
+
+SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::vector<long>& column_counts,
+                                    SplitWork work) {
+  return EliminationForest(parent).partition(column_counts, work);
 }
 
 void count_own_rows(const std::vector<int>& row_start, const std::vector<int>& row_columns, SubtreePartition* split) {

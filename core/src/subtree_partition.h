@@ -51,9 +51,24 @@ struct SubtreePartition {
 // 7.30e5 / 7.31e5 flops but 45636 / 29326 entries).
 enum class SplitWork { kFactorization, kSolve };
 
-// The split of the rows of the factor with elimination tree `parent` (-1 at
-// roots) and `column_counts` (nonzeros per column of L, diagonal included).
-// own_rows is left empty: count_own_rows fills it from L's row pattern.
+// An elimination tree (`parent`, -1 at roots; every parent above its
+// child), its lists of children built once for any number of splits: a
+// factorization's and its solves' split the same tree by different work.
+class EliminationForest {
+ public:
+  explicit EliminationForest(std::vector<long> parent);  // throws std::invalid_argument if not a forest
+  long size() const { return static_cast<long>(parent_.size()); }
+  // The split of the rows of the factor with this tree and `column_counts`
+  // (nonzeros per column of L, diagonal included). own_rows is left empty:
+  // count_own_rows fills it from L's row pattern.
+  SubtreePartition partition(const std::vector<long>& column_counts,
+                             SplitWork work = SplitWork::kFactorization) const;
+
+ private:
+  std::vector<long> parent_, first_child_, next_sibling_, roots_;
+};
+
+// EliminationForest(parent).partition(column_counts, work), for one split.
 SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::vector<long>& column_counts,
                                     SplitWork work = SplitWork::kFactorization);
 

@@ -176,13 +176,13 @@ TEST(SubtreePartition, RefusesATreeThatIsNotOne) {
     partition_subtrees({1, 0}, {1, 1});
     FAIL() << "a cycle was split";
   } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()), "partition_subtrees: column 1 has parent 0");
+    EXPECT_EQ(std::string(e.what()), "EliminationForest: column 1 has parent 0");
   }
   try {
     partition_subtrees({-1, -1}, {1});
     FAIL() << "mismatched sizes were split";
   } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()), "partition_subtrees: 1 column counts for 2 columns");
+    EXPECT_EQ(std::string(e.what()), "EliminationForest::partition: 1 column counts for 2 columns");
   }
 }
 
