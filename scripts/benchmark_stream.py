@@ -18,6 +18,7 @@ Usage (with the venv's Python, for the lcm module):
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -65,11 +66,6 @@ def run_isam2(path, factorization):
     return [1e3 * t for t in times], g2o_graph.objective(graph, poses, landmarks)
 
 
-def median(values):
-    v = sorted(values)
-    return v[len(v) // 2] if len(v) % 2 else 0.5 * (v[len(v) // 2 - 1] + v[len(v) // 2])
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build-dir", default=os.path.join(ROOT, "build"))
@@ -113,7 +109,7 @@ def main():
                     factorization = "QR"
 
         def stat(runs, p):
-            return median([logs.percentile(ms, p) if p < 1 else max(ms) for ms, _ in runs])
+            return statistics.median([logs.percentile(ms, p) if p < 1 else max(ms) for ms, _ in runs])
 
         updates = ours[-1][1]
         last = updates[-1]
