@@ -20,6 +20,17 @@ std::atomic<bool>& enabled_flag() {
   return flag;
 }
 
+// Outside the helper, so that a HelperWatch does not start its thread.
+std::atomic<int>& watches() {  // HelperWatch objects alive
+  static std::atomic<int> count{0};
+  return count;
+}
+
+std::atomic<std::size_t>& sleeps() {
+  static std::atomic<std::size_t> count{0};
+  return count;
+}
+
 class Helper {
  public:
   Helper() : thread_([this] { loop(); }) {}
@@ -72,12 +83,17 @@ class Helper {
     while (true) {
       const std::function<void()>* job = nullptr;
       const auto until = std::chrono::steady_clock::now() + kWatch;
-      while ((job = job_.exchange(nullptr)) == nullptr && !quit_.load() && std::chrono::steady_clock::now() < until)
+      while ((job = job_.exchange(nullptr)) == nullptr && !quit_.load() &&
+             (watches().load(std::memory_order_relaxed) > 0 || std::chrono::steady_clock::now() < until))
         std::this_thread::yield();
       if (job == nullptr) {
         std::unique_lock<std::mutex> lock(mutex_);
         sleeping_.store(true);
-        wake_.wait(lock, [this] { return quit_.load() || job_.load() != nullptr; });
+        const auto woken = [this] { return quit_.load() || job_.load() != nullptr; };
+        if (!woken()) {
+          sleeps().fetch_add(1, std::memory_order_relaxed);
+          wake_.wait(lock, woken);
+        }
         sleeping_.store(false);
         if (quit_.load()) return;
         continue;
@@ -111,6 +127,12 @@ Helper& helper() {
 }
 
 }  // namespace
+
+HelperWatch::HelperWatch() { watches().fetch_add(1, std::memory_order_relaxed); }
+
+HelperWatch::~HelperWatch() { watches().fetch_sub(1, std::memory_order_relaxed); }
+
+std::size_t helper_sleeps() { return sleeps().load(std::memory_order_relaxed); }
 
 bool second_thread_enabled() { return enabled_flag().load(std::memory_order_relaxed); }
 

@@ -1,12 +1,14 @@
 // One helper thread for the whole process, on which a factorization runs
 // half of its rows (SubtreePartition) while the calling thread runs the
-// other half. It watches for work for 200 us after a job, then sleeps. If it
+// other half. It watches for work for 200 us after a job, then sleeps
+// (throughout a solve it keeps watching: HelperWatch). If it
 // is busy (a factorization on another thread has it), or disabled, the
 // caller runs both halves itself; and if it has not begun its half by the
 // time the caller is done with its own (no core was free for it), the caller
 // takes that half back too.
 #pragma once
 
+#include <cstddef>
 #include <functional>
 
 namespace cplslam {
@@ -16,6 +18,24 @@ namespace cplslam {
 // the calling thread: see above). Each runs exactly once. An exception thrown by either is rethrown
 // here once both are done (the first one's, if both throw).
 void run_beside(const std::function<void()>& other, const std::function<void()>& own);
+
+// While one exists (on any thread), the helper keeps watching for the next
+// job instead of sleeping kWatch (200 us) after its last: a solve's
+// factorizations and substitutions come up to ~2 ms apart, and a helper
+// woken for each begins it 20-80 us late (M3500 streamed by time_incremental:
+// a quarter of the halves). A helper that is asleep, or was never started,
+// stays so until run_beside has a job for it: a solve too small to split
+// costs nothing. Nests; cheap to create.
+class HelperWatch {
+ public:
+  HelperWatch();
+  ~HelperWatch();
+  HelperWatch(const HelperWatch&) = delete;
+  HelperWatch& operator=(const HelperWatch&) = delete;
+};
+
+// How many times the helper has gone to sleep since the process started.
+std::size_t helper_sleeps();
 
 // Whether run_beside uses the helper thread: unless the environment says
 // CPLSLAM_THREADS=1 (read once) or set_second_thread(false) was called.

@@ -15,6 +15,7 @@
 #include "preconditioner.h"
 #include "problem_matrices.h"
 #include "rounding.h"
+#include "second_thread.h"
 #include "solve_pipeline.h"
 #include "staircase.h"
 #include "trust_region.h"
@@ -37,6 +38,7 @@ Solution solve(const MeasurementGraph& graph, const SolverOptions& options) {
 Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options, const SolveHints& hints,
                     SolveInternals* internals) {
   if (!hints.connected || graph.num_poses() == 0) graph.check_solvable();
+  const HelperWatch watch;  // (the two-thread halves of one solve come close together)
   Solution sol;
   auto t0 = std::chrono::steady_clock::now();
   // The hinted matrices are never modified (a re-ordering may be reading

@@ -1,7 +1,8 @@
 // run_beside: both jobs run, at the same time when the helper is free (each
 // waits for the other), one after the other on the caller when it is busy or
 // disabled, and the helper's half on the caller if it had not begun it;
-// exceptions from either side reach the caller.
+// exceptions from either side reach the caller; a HelperWatch keeps the
+// helper awake between jobs.
 #include "second_thread.h"
 
 #include <gtest/gtest.h>
@@ -85,6 +86,26 @@ TEST_F(SecondThread, ExceptionsFromEitherSideReachTheCaller) {
   }
   EXPECT_TRUE(other_ran);  // the helper's job finished before the caller returned
   EXPECT_TRUE(ran_at_once());  // the helper is free again
+}
+
+// While a HelperWatch exists the helper does not sleep between jobs (a
+// solve's come up to ~2 ms apart); without one it sleeps 200 us after its last.
+TEST_F(SecondThread, AWatchKeepsTheHelperAwakeBetweenJobs) {
+  set_second_thread(true);
+  {
+    const HelperWatch watch;
+    ASSERT_TRUE(ran_at_once());  // the helper ran a job: it is awake now
+    const std::size_t before = helper_sleeps();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    EXPECT_EQ(helper_sleeps(), before);
+    EXPECT_TRUE(ran_at_once());
+  }
+  ASSERT_TRUE(ran_at_once());
+  const std::size_t before = helper_sleeps();
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (helper_sleeps() == before && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_EQ(helper_sleeps(), before + 1);
 }
 
 // Callers on several threads at once: the helper serves one at a time, the
