@@ -100,12 +100,14 @@ TEST_F(SecondThread, AWatchKeepsTheHelperAwakeBetweenJobs) {
     EXPECT_EQ(helper_sleeps(), before);
     EXPECT_TRUE(ran_at_once());
   }
-  ASSERT_TRUE(ran_at_once());
+  // (Counted from before the job: however late this thread reads the count
+  // again, the helper's sleep after that job is in it.)
   const std::size_t before = helper_sleeps();
+  ASSERT_TRUE(ran_at_once());
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (helper_sleeps() == before && std::chrono::steady_clock::now() < until)
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  EXPECT_EQ(helper_sleeps(), before + 1);
+  EXPECT_GT(helper_sleeps(), before);
 }
 
 // Callers on several threads at once: the helper serves one at a time, the
