@@ -22,8 +22,8 @@ void run_beside(const std::function<void()>& other, const std::function<void()>&
 // While one exists (on any thread), the helper keeps watching for the next
 // job instead of sleeping kWatch (200 us) after its last: a solve's
 // factorizations and substitutions come up to ~2 ms apart, and a helper
-// woken for each begins it 20-80 us late (M3500 streamed by time_incremental:
-// a quarter of the halves). A helper that is asleep, or was never started,
+// woken for one begins it late (M3500 streamed by time_incremental: a
+// quarter of the halves 24 us to 0.3 ms late; with a watch, p90 2 us). A helper that is asleep, or was never started,
 // stays so until run_beside has a job for it: a solve too small to split
 // costs nothing. Nests; cheap to create.
 class HelperWatch {
