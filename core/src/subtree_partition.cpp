@@ -37,19 +37,15 @@ SubtreePartition EliminationForest::partition(const std::vector<long>& column_co
     throw std::invalid_argument("EliminationForest::partition: " + std::to_string(column_counts.size()) +
                                 " column counts for " + std::to_string(n) + " columns");
   const auto at = [](long k) { return static_cast<std::size_t>(k); };
-  const std::vector<long>& parent = parent_;
-  const std::vector<long>& first_child = first_child_;
-  const std::vector<long>& next_sibling = next_sibling_;
-  const std::vector<long>& roots = roots_;
   std::vector<double> work(at(n)), subtree(at(n), 0.0);
   for (long k = 0; k < n; ++k) {
     const double c = static_cast<double>(column_counts[at(k)]);
     work[at(k)] = split_work == SplitWork::kFactorization ? c * c : c;
     subtree[at(k)] += work[at(k)];  // its children (all below k) are in already
-    if (parent[at(k)] >= 0) subtree[at(parent[at(k)])] += subtree[at(k)];
+    if (parent_[at(k)] >= 0) subtree[at(parent_[at(k)])] += subtree[at(k)];
   }
   double total = 0;
-  for (const long r : roots) total += subtree[at(r)];
+  for (const long r : roots_) total += subtree[at(r)];
 
   // Move the heaviest subtree's root into the rest, one at a time (the
   // subtrees left a max-heap by work). For each number of moves, a lower
@@ -59,7 +55,7 @@ SubtreePartition EliminationForest::partition(const std::vector<long>& column_co
   // heaviest. Stop once the rest alone exceeds the best upper bound.
   constexpr int kDealt = 16;
   const auto lighter = [&](long a, long b) { return subtree[at(a)] < subtree[at(b)]; };
-  std::vector<long> heap(roots);
+  std::vector<long> heap(roots_);
   std::make_heap(heap.begin(), heap.end(), lighter);
   std::vector<std::size_t> frontier;  // heap positions whose parents were dealt
   const auto at_heap = [&](std::size_t h) { return subtree[at(heap[h])]; };
@@ -109,7 +105,7 @@ SubtreePartition EliminationForest::partition(const std::vector<long>& column_co
     heap.pop_back();
     moved.push_back(top);
     rest += work[at(top)];
-    for (long c = first_child[at(top)]; c >= 0; c = next_sibling[at(c)]) {
+    for (long c = first_child_[at(top)]; c >= 0; c = next_sibling_[at(c)]) {
       heap.push_back(c);
       std::push_heap(heap.begin(), heap.end(), lighter);
     }
@@ -122,10 +118,10 @@ SubtreePartition EliminationForest::partition(const std::vector<long>& column_co
     std::vector<int> label(at(n), kUnset);
     for (std::size_t m = 0; m < moves; ++m) label[at(moved[m])] = kRest;
     std::vector<long> subtrees;
-    for (const long r : roots)
+    for (const long r : roots_)
       if (label[at(r)] == kUnset) subtrees.push_back(r);
     for (std::size_t m = 0; m < moves; ++m)
-      for (long c = first_child[at(moved[m])]; c >= 0; c = next_sibling[at(c)])
+      for (long c = first_child_[at(moved[m])]; c >= 0; c = next_sibling_[at(c)])
         if (label[at(c)] == kUnset) subtrees.push_back(c);
     std::sort(subtrees.begin(), subtrees.end(), [&](long a, long b) { return subtree[at(a)] > subtree[at(b)]; });
     SubtreePartition out;
@@ -136,7 +132,7 @@ SubtreePartition EliminationForest::partition(const std::vector<long>& column_co
       out.work[set] += subtree[at(r)];
     }
     for (long k = n; k-- > 0;)  // a parent's label is set before its children's
-      if (label[at(k)] == kUnset) label[at(k)] = label[at(parent[at(k)])];
+      if (label[at(k)] == kUnset) label[at(k)] = label[at(parent_[at(k)])];
     out.set_of.resize(at(n));
     for (long k = 0; k < n; ++k) {
       const int l = label[at(k)];
@@ -150,11 +146,6 @@ SubtreePartition EliminationForest::partition(const std::vector<long>& column_co
   if (upper_moves == lower_moves) return by_lower;
   SubtreePartition by_upper = replay(upper_moves);
   return by_upper.speedup() > by_lower.speedup() ? std::move(by_upper) : std::move(by_lower);
-}
-
-SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::vector<long>& column_counts,
-                                    SplitWork work) {
-  return EliminationForest(parent).partition(column_counts, work);
 }
 
 void count_own_rows(const std::vector<int>& row_start, const std::vector<int>& row_columns, SubtreePartition* split) {

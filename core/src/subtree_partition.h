@@ -68,10 +68,6 @@ class EliminationForest {
   std::vector<long> parent_, first_child_, next_sibling_, roots_;
 };
 
-// EliminationForest(parent).partition(column_counts, work), for one split.
-SubtreePartition partition_subtrees(const std::vector<long>& parent, const std::vector<long>& column_counts,
-                                    SplitWork work = SplitWork::kFactorization);
-
 // own_rows from the row pattern of L (CholeskySymbolic: row k's columns at
 // row_columns[row_start[k] .. row_start[k + 1] - 1]).
 void count_own_rows(const std::vector<int>& row_start, const std::vector<int>& row_columns, SubtreePartition* split);

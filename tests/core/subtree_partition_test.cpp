@@ -1,6 +1,6 @@
-// partition_subtrees: every row in exactly one of the two sets or the rest;
-// each set closed under descendants (a row's children are in its set) and
-// the rest closed under ancestors; the sets balanced where the tree allows;
+// EliminationForest::partition: every row in exactly one of the two sets or
+// the rest; each set closed under descendants (a row's children are in its
+// set) and the rest closed under ancestors; the sets balanced where the tree allows;
 // nothing split below CholeskySymbolic::kPartitionFlops; bad trees refused.
 #include "subtree_partition.h"
 
@@ -76,7 +76,7 @@ std::vector<long> two_chains(long length, long top) {
 TEST(SubtreePartition, TwoEqualSubtreesGoToTwoSetsAndTheirAncestorsToTheRest) {
   const std::vector<long> parent = two_chains(50, 5);
   const std::vector<long> counts(parent.size(), 10);
-  const SubtreePartition split = partition_subtrees(parent, counts);
+  const SubtreePartition split = EliminationForest(parent).partition(counts);
   expect_valid(split, parent);
   EXPECT_EQ(split.rows[0].size(), 50u);
   EXPECT_EQ(split.rows[1].size(), 50u);
@@ -90,7 +90,7 @@ TEST(SubtreePartition, AForestIsDealtOutLargestFirst) {
   // Roots only (a diagonal matrix's tree): 3, 3, 2, 2, 2 work units each.
   const std::vector<long> parent(5, -1);
   const std::vector<long> counts = {1, 1, 1, 1, 1};
-  const SubtreePartition split = partition_subtrees(parent, counts);
+  const SubtreePartition split = EliminationForest(parent).partition(counts);
   expect_valid(split, parent);
   EXPECT_TRUE(split.rest.empty());
   EXPECT_DOUBLE_EQ(split.work[0] + split.work[1], 5);
@@ -104,7 +104,7 @@ TEST(SubtreePartition, KeepsTheMovesWhoseDealtSpanIsLeastNotWhoseBoundIs) {
   // 25 | 25, span 26 (its lower bound 26: the least lower bound keeps 32).
   const std::vector<long> parent = {4, -1, -1, 4, -1};
   const std::vector<long> counts = {3, 4, 4, 3, 1};
-  const SubtreePartition split = partition_subtrees(parent, counts);
+  const SubtreePartition split = EliminationForest(parent).partition(counts);
   expect_valid(split, parent);
   EXPECT_EQ(split.rest, std::vector<int>({4}));
   EXPECT_DOUBLE_EQ(split.work[0], 25);
@@ -118,12 +118,13 @@ TEST(SubtreePartition, BalancesTheWorkItIsFor) {
   // by entries (count) 4 + 2 | 2 + 2 + 2.
   const std::vector<long> parent(5, -1);
   const std::vector<long> counts = {4, 2, 2, 2, 2};
-  const SubtreePartition by_flops = partition_subtrees(parent, counts, SplitWork::kFactorization);
+  const EliminationForest forest(parent);  // (one forest, both splits)
+  const SubtreePartition by_flops = forest.partition(counts, SplitWork::kFactorization);
   expect_valid(by_flops, parent);
   EXPECT_EQ(by_flops.rows[0], std::vector<int>({0}));
   EXPECT_DOUBLE_EQ(by_flops.work[0], 16);
   EXPECT_DOUBLE_EQ(by_flops.work[1], 16);
-  const SubtreePartition by_entries = partition_subtrees(parent, counts, SplitWork::kSolve);
+  const SubtreePartition by_entries = forest.partition(counts, SplitWork::kSolve);
   expect_valid(by_entries, parent);
   EXPECT_EQ(by_entries.rows[0].size() + by_entries.rows[1].size(), 5u);
   EXPECT_EQ(by_entries.rows[0].front() == 0 ? by_entries.rows[0].size() : by_entries.rows[1].size(), 2u);
@@ -135,12 +136,12 @@ TEST(SubtreePartition, RandomFactorsSplitValidly) {
   for (const unsigned seed : {1u, 2u, 3u, 4u}) {
     CholeskySymbolic s;
     extend_symbolic(testing::grown_upper<double>(90, 90, seed), &s);
-    SubtreePartition split = partition_subtrees(s.parent, s.column_counts);
+    SubtreePartition split = EliminationForest(s.parent).partition(s.column_counts);
     expect_valid(split, s.parent);
     count_own_rows(s.row_start, s.row_columns, &split);
     expect_own_rows(split, s);
   }
-  const SubtreePartition none = partition_subtrees({}, {});
+  const SubtreePartition none = EliminationForest({}).partition({});
   EXPECT_TRUE(none.empty());
   EXPECT_DOUBLE_EQ(none.speedup(), 1.0);
 }
@@ -173,13 +174,13 @@ TEST(SubtreePartition, KeptAnalysesSplitFromTheirThresholdOnAndKeepTheSplitForFe
 
 TEST(SubtreePartition, RefusesATreeThatIsNotOne) {
   try {
-    partition_subtrees({1, 0}, {1, 1});
+    const EliminationForest cycle({1, 0});
     FAIL() << "a cycle was split";
   } catch (const std::invalid_argument& e) {
     EXPECT_EQ(std::string(e.what()), "EliminationForest: column 1 has parent 0");
   }
   try {
-    partition_subtrees({-1, -1}, {1});
+    EliminationForest({-1, -1}).partition({1});
     FAIL() << "mismatched sizes were split";
   } catch (const std::invalid_argument& e) {
     EXPECT_EQ(std::string(e.what()), "EliminationForest::partition: 1 column counts for 2 columns");
