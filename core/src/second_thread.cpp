@@ -31,6 +31,11 @@ std::atomic<std::size_t>& sleeps() {
   return count;
 }
 
+std::atomic<std::size_t>& watches_begun() {
+  static std::atomic<std::size_t> count{0};
+  return count;
+}
+
 class Helper {
  public:
   Helper() : thread_([this] { loop(); }) {}
@@ -128,11 +133,16 @@ Helper& helper() {
 
 }  // namespace
 
-HelperWatch::HelperWatch() { watches().fetch_add(1, std::memory_order_relaxed); }
+HelperWatch::HelperWatch() {
+  watches().fetch_add(1, std::memory_order_relaxed);
+  watches_begun().fetch_add(1, std::memory_order_relaxed);
+}
 
 HelperWatch::~HelperWatch() { watches().fetch_sub(1, std::memory_order_relaxed); }
 
 std::size_t helper_sleeps() { return sleeps().load(std::memory_order_relaxed); }
+
+std::size_t helper_watches_begun() { return watches_begun().load(std::memory_order_relaxed); }
 
 bool second_thread_enabled() { return enabled_flag().load(std::memory_order_relaxed); }
 

@@ -34,8 +34,10 @@ class HelperWatch {
   HelperWatch& operator=(const HelperWatch&) = delete;
 };
 
-// How many times the helper has gone to sleep since the process started.
+// How many times the helper has gone to sleep since the process started,
+// and how many HelperWatch objects were created (a solve creates one).
 std::size_t helper_sleeps();
+std::size_t helper_watches_begun();
 
 // Whether run_beside uses the helper thread: unless the environment says
 // CPLSLAM_THREADS=1 (read once) or set_second_thread(false) was called.

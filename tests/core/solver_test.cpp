@@ -17,6 +17,7 @@
 #include "preconditioner.h"
 #include "problem_matrices.h"
 #include "rounding.h"
+#include "second_thread.h"
 #include "staircase.h"
 #include "test_graphs.h"
 #include "trust_region.h"
@@ -394,6 +395,22 @@ TEST(SolverThreads, OneOrTwoGiveTheSameSolutionBitForBitAndOtherCountsAreRefused
   }
   EXPECT_EQ(solver_threads(), 2);
   set_solver_threads(was);
+}
+
+// The helper keeps watching for the next half through a whole solve
+// (HelperWatch: its factorizations' and solves' halves come up to ~2 ms
+// apart), one watch per solve; whether it then sleeps is second_thread_test's.
+TEST(SolverThreads, ASolveKeepsTheHelperWatchingThroughout) {
+  const auto s = square_loops(12, 2, 0.05, 0.02, true);
+  const std::size_t before = helper_watches_begun();
+  ASSERT_TRUE(solve(s.graph).certificate.certified);
+  EXPECT_EQ(helper_watches_begun(), before + 1);
+  IncrementalSolver incremental;
+  for (const PoseMeasurement& m : s.graph.pose_measurements()) incremental.add(m);
+  for (const LandmarkMeasurement& m : s.graph.landmark_measurements()) incremental.add(m);
+  const std::size_t before_incremental = helper_watches_begun();
+  ASSERT_TRUE(incremental.solve().certificate.certified);
+  EXPECT_EQ(helper_watches_begun(), before_incremental + 1);
 }
 
 TEST(Solver, RotationBlockPreconditionerGivesTheSameAnswer) {
