@@ -26,6 +26,7 @@ add_library(cplslam_core
   src/solver_options.cpp
   src/solver.cpp
   src/incremental_solver.cpp
+  src/relaxation_exactness.cpp
 )
 target_include_directories(cplslam_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -42,6 +42,20 @@ if(TARGET cplslam-solve AND TARGET time_incremental)
   set_tests_properties(core_kernel_copies_agree PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
 
+# cplslam-solve's exactness check on a prefix of the demo's data (the
+# library's verdicts are core_tests' RelaxationExactness.*), and its refusals.
+if(TARGET cplslam-solve)
+  set(demo_graph ${CMAKE_SOURCE_DIR}/replay/data/tree_demo.g2o)
+  add_test(NAME core_solve_checks_exactness
+           COMMAND cplslam-solve ${demo_graph} --first-poses 200 --check-exactness)
+  set_tests_properties(core_solve_checks_exactness PROPERTIES LABELS integration
+    PASS_REGULAR_EXPRESSION "200 poses, 27 landmarks.*CERTIFIED.*SDP relaxation  exact: certified.*rank 1")
+  add_test(NAME core_solve_refuses_more_first_poses_than_the_graph_has
+           COMMAND cplslam-solve ${demo_graph} --first-poses 3001)
+  set_tests_properties(core_solve_refuses_more_first_poses_than_the_graph_has PROPERTIES LABELS integration
+    PASS_REGULAR_EXPRESSION "--first-poses 3001: [^\n]*tree_demo.g2o has 3000 poses")
+endif()
+
 # Further modules add their own subfolders' CMake fragments.
 file(GLOB fragments CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/tests.cmake)
 foreach(fragment ${fragments})

@@ -9,6 +9,7 @@
 
 #include "cplslam/errors.h"
 #include "cplslam/graph_reader.h"
+#include "cplslam/relaxation_exactness.h"
 #include "cplslam/solver.h"
 #include "solution_writer.h"
 
@@ -18,6 +19,7 @@ constexpr const char* kUsage =
     "usage: cplslam-solve INPUT [--output SOL] [--tum TRAJ] [--json]\n"
     "                     [--init chordal|odometry] [--r0 R] [--max-rank R]\n"
     "                     [--preconditioner augmented|rotation-block] [--skip-unknown-tags]\n"
+    "                     [--first-poses N] [--check-exactness]\n"
     "Solves a planar pose/landmark graph (g2o: EDGE_SE2, VERTEX_SE2, LANDMARK2,\n"
     "EDGE_SE2_XY, VERTEX_XY; TORO: EDGE2, VERTEX2) to global optimality with\n"
     "CPL-SLAM and certifies the result.\n"
@@ -29,11 +31,54 @@ constexpr const char* kUsage =
     "  --max-rank R   highest rank tried before giving up (default 10)\n"
     "  --preconditioner P  tCG preconditioner: augmented (exact M^-1, default)\n"
     "                 or rotation-block (cheaper to factor, more iterations)\n"
+    "  --first-poses N  solve only the first N poses (in order of appearance)\n"
+    "                 and the measurements among them and their landmarks\n"
+    "  --check-exactness  also say whether the SDP relaxation is exact, from\n"
+    "                 the optimum's uniqueness and rank (dense: at most 4000 poses)\n"
     "Exit code: 0 certified, 1 solved but not certified, 2 bad input.\n";
 
 int usage_error(const std::string& msg) {
   std::cerr << "cplslam-solve: " << msg << "\n" << kUsage;
   return 2;
+}
+
+bool parse_count(const std::string& s, std::size_t* out) {
+  char* end = nullptr;
+  const long long v = std::strtoll(s.c_str(), &end, 10);
+  if (end == s.c_str() || *end != '\0' || v < 1) return false;
+  *out = static_cast<std::size_t>(v);
+  return true;
+}
+
+// The graph of the first `n` poses (compact indices below n) with their
+// initial guesses, the measurements among them and their landmark sightings.
+cplslam::MeasurementGraph first_poses(const cplslam::MeasurementGraph& g, std::size_t n) {
+  cplslam::MeasurementGraph prefix;
+  const auto kept = [&](cplslam::PoseId id) { return *g.pose_index(id) < n; };
+  for (const auto& m : g.pose_measurements())
+    if (kept(m.from) && kept(m.to)) prefix.add_pose_measurement(m);
+  for (const auto& m : g.landmark_measurements())
+    if (kept(m.pose)) prefix.add_landmark_measurement(m);
+  for (const auto& [id, pose] : g.pose_guesses())
+    if (prefix.pose_index(id)) prefix.set_pose_guess(id, pose);
+  for (const auto& [id, position] : g.landmark_guesses())
+    if (prefix.landmark_index(id)) prefix.set_landmark_guess(id, position);
+  return prefix;
+}
+
+void print_exactness(const cplslam::ExactnessReport& r) {
+  std::printf("SDP relaxation  %s: %s\n", cplslam::to_string(r.verdict), r.reason.c_str());
+  std::printf("  singular values of Y:");
+  for (const double s : r.y_singular_values) std::printf(" %.4g", s);
+  std::printf("\n  smallest eigenvalues of S (units of tr(Lambda)/n):");
+  for (const double e : r.s_eigenvalues) std::printf(" %.3g", e);
+  std::printf("\n  null(S): dimension %d, gap %.3g; uniqueness conditioning %.3g\n", r.null_dimension, r.null_gap,
+              r.uniqueness_conditioning);
+  if (!r.optimum_eigenvalues.empty()) {
+    std::printf("  the optimum's eigenvalues (sum n):");
+    for (const double e : r.optimum_eigenvalues) std::printf(" %.4g", e);
+    std::printf(" (rank %d; Y at %.2g of it)\n", r.optimum_rank, r.distance_to_optimum);
+  }
 }
 
 bool parse_int(const std::string& s, int* out) {
@@ -50,7 +95,8 @@ int main(int argc, char** argv) {
   using Clock = std::chrono::steady_clock;
   const auto t_start = Clock::now();
   std::string input, output, tum;
-  bool json = false;
+  bool json = false, check_exactness = false;
+  std::size_t num_first_poses = 0;
   cplslam::SolverOptions options;
   cplslam::ReadOptions read_options;
   read_options.warnings = &std::cerr;
@@ -71,6 +117,10 @@ int main(int argc, char** argv) {
       if (!value(&tum)) return usage_error("--tum needs a file");
     } else if (a == "--json") {
       json = true;
+    } else if (a == "--check-exactness") {
+      check_exactness = true;
+    } else if (a == "--first-poses") {
+      if (!value(&v) || !parse_count(v, &num_first_poses)) return usage_error("--first-poses takes a positive integer");
     } else if (a == "--skip-unknown-tags") {
       read_options.skip_unknown_tags = true;
     } else if (a == "--init") {
@@ -95,9 +145,14 @@ int main(int argc, char** argv) {
     }
   }
   if (input.empty()) return usage_error("no input file");
+  if (json && check_exactness) return usage_error("--check-exactness prints text: not with --json");
 
   try {
-    const cplslam::MeasurementGraph graph = cplslam::read_graph_file(input, read_options);
+    const cplslam::MeasurementGraph read = cplslam::read_graph_file(input, read_options);
+    if (num_first_poses > read.num_poses())
+      return usage_error("--first-poses " + std::to_string(num_first_poses) + ": " + input + " has " +
+                         std::to_string(read.num_poses()) + " poses");
+    const cplslam::MeasurementGraph graph = num_first_poses > 0 ? first_poses(read, num_first_poses) : read;
     const double t_parse = std::chrono::duration<double>(Clock::now() - t_start).count();
     const cplslam::Solution sol = cplslam::solve(graph, options);
     if (!output.empty()) {
@@ -128,6 +183,7 @@ int main(int argc, char** argv) {
                   t_parse, sol.stats.time_build, sol.stats.time_init, sol.stats.time_optimize,
                   sol.stats.time_certify, sol.stats.time_recover, t_total);
     }
+    if (check_exactness) print_exactness(cplslam::check_relaxation_exactness(graph, options));
     return c.certified ? 0 : 1;
   } catch (const cplslam::InputError& e) {
     std::cerr << "cplslam-solve: " << e.what() << "\n";

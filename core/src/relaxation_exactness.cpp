@@ -1,0 +1,177 @@
+// Lemma 2 of the paper applied densely: see cplslam/relaxation_exactness.h.
+#include "cplslam/relaxation_exactness.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+
+#include "cplslam/errors.h"
+#include "data_matrix.h"
+#include "solve_pipeline.h"
+
+namespace cplslam {
+namespace {
+
+constexpr Eigen::Index kEigenvaluesShown = 8;
+// Eigenvalues of S up to this many eta count as zero (the staircase stops at
+// a gradient tolerance, not at an exact optimum) ...
+constexpr double kNullEtas = 100;
+// ... if the next one is this many times larger than all of them.
+constexpr double kMinNullGap = 100;
+// W -> diag(U W U^H) counts as injective from this sigma_min / sigma_max on.
+constexpr double kMinUniquenessConditioning = 1e-6;
+
+std::string format(const char* pattern, double a, double b = 0) {
+  char buffer[200];
+  std::snprintf(buffer, sizeof buffer, pattern, a, b);
+  return buffer;
+}
+
+// The real linear map W -> diag(U W U^H) on Hermitian W, in k^2 real
+// parameters: W_aa, then Re and Im of W_ab for a < b.
+Eigen::MatrixXd diagonal_map(const Eigen::MatrixXcd& u) {
+  const Eigen::Index n = u.rows(), k = u.cols();
+  Eigen::MatrixXd a(n, k * k);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    Eigen::Index c = 0;
+    for (Eigen::Index p = 0; p < k; ++p)
+      for (Eigen::Index q = p; q < k; ++q) {
+        const std::complex<double> t = u(i, p) * std::conj(u(i, q));
+        if (p == q) {
+          a(i, c++) = t.real();
+        } else {  // W_pq u_ip conj(u_iq) + its conjugate
+          a(i, c++) = 2 * t.real();
+          a(i, c++) = -2 * t.imag();
+        }
+      }
+  }
+  return a;
+}
+
+Eigen::MatrixXcd hermitian_from(const Eigen::VectorXd& w, Eigen::Index k) {
+  Eigen::MatrixXcd h(k, k);
+  Eigen::Index c = 0;
+  for (Eigen::Index p = 0; p < k; ++p)
+    for (Eigen::Index q = p; q < k; ++q) {
+      if (p == q) {
+        h(p, p) = w(c++);
+      } else {
+        h(p, q) = std::complex<double>(w(c), w(c + 1));
+        h(q, p) = std::conj(h(p, q));
+        c += 2;
+      }
+    }
+  return h;
+}
+
+}  // namespace
+
+const char* to_string(Exactness e) {
+  switch (e) {
+    case Exactness::kExact: return "exact";
+    case Exactness::kNotExact: return "not exact";
+    case Exactness::kUndecided: return "undecided";
+  }
+  return "?";
+}
+
+ExactnessReport check_relaxation_exactness(const MeasurementGraph& graph, const SolverOptions& options) {
+  if (graph.num_poses() > kMaxExactnessPoses)
+    throw InputError("check_relaxation_exactness: " + std::to_string(graph.num_poses()) +
+                     " poses; the dense check takes at most " + std::to_string(kMaxExactnessPoses));
+  check_options(options);
+  SolveInternals internals;
+  ExactnessReport report;
+  report.certificate = solve_from(graph, options, SolveHints{}, &internals).certificate;
+  const Eigen::MatrixXcd& y = internals.y;
+  const Eigen::Index n = y.rows();
+
+  const DataMatrix data(*internals.problem);
+  Eigen::MatrixXcd s = data.apply(Eigen::MatrixXcd::Identity(n, n));  // M, dense
+  const Eigen::MatrixXcd my = s * y;
+  Eigen::VectorXd lambda(n);
+  for (Eigen::Index i = 0; i < n; ++i) lambda(i) = my.row(i).dot(y.row(i)).real();  // Re ddiag(M Y Y^H)
+  const double unit = lambda.sum() / static_cast<double>(n);
+  s.diagonal() -= lambda.cast<std::complex<double>>();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> spectrum(s);
+  if (spectrum.info() != Eigen::Success) {
+    report.reason = "the eigenvalues of S did not converge";
+    return report;
+  }
+  const Eigen::VectorXd ev = spectrum.eigenvalues() / unit;
+  for (Eigen::Index i = 0; i < std::min(n, kEigenvaluesShown); ++i) report.s_eigenvalues.push_back(ev(i));
+  const Eigen::VectorXd sigma = Eigen::JacobiSVD<Eigen::MatrixXcd>(y).singularValues();
+  report.y_singular_values.assign(sigma.data(), sigma.data() + sigma.size());
+
+  if (report.certificate.certified) {
+    report.verdict = Exactness::kExact;
+    report.reason = format("certified: the rounded solution is within a relative gap of %.2g of the bound",
+                           report.certificate.relative_gap);
+  }
+  const double eta = report.certificate.eta / unit;
+  if (ev(0) <= -eta) {
+    if (!report.certificate.certified)
+      report.reason = format("S has an eigenvalue of %.3g (units of tr(Lambda)/n), below -eta: (SDP) is not solved",
+                             ev(0));
+    return report;
+  }
+  Eigen::Index k = 0;
+  while (k < n && ev(k) <= kNullEtas * eta) ++k;
+  double largest_null = eta;
+  for (Eigen::Index i = 0; i < k; ++i) largest_null = std::max(largest_null, std::abs(ev(i)));
+  report.null_dimension = static_cast<int>(k);
+  if (k == n || k >= kEigenvaluesShown) {
+    if (!report.certificate.certified)
+      report.reason = "null(S) has more than " + std::to_string(kEigenvaluesShown - 1) + " dimensions";
+    return report;
+  }
+  report.null_gap = ev(k) / largest_null;
+  if (k == 0 || report.null_gap < kMinNullGap) {
+    if (!report.certificate.certified)
+      report.reason = format("null(S) is not separated from the rest of the spectrum (gap %.3g)", report.null_gap);
+    return report;
+  }
+
+  const Eigen::MatrixXcd u = spectrum.eigenvectors().leftCols(k);
+  const Eigen::MatrixXd a = diagonal_map(u);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::VectorXd& sv = svd.singularValues();
+  report.uniqueness_conditioning = sv(sv.size() - 1) / sv(0);
+  if (report.uniqueness_conditioning < kMinUniquenessConditioning) {
+    if (!report.certificate.certified)
+      report.reason = format("the optimum of (SDP) is not unique (conditioning %.3g): one of rank one may exist",
+                             report.uniqueness_conditioning);
+    return report;
+  }
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(n);
+  const Eigen::VectorXd w = svd.solve(ones);
+  const Eigen::MatrixXcd optimum = hermitian_from(w, k);
+  const Eigen::MatrixXcd yu = u.adjoint() * y;
+  report.distance_to_optimum = (optimum - yu * yu.adjoint()).norm() / optimum.norm();
+  const Eigen::VectorXd wev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd>(optimum).eigenvalues().reverse();
+  report.optimum_eigenvalues.assign(wev.data(), wev.data() + wev.size());
+  // How far W is from the exact null space's: its residual through the
+  // smallest singular value, and at least round-off of its trace, n.
+  const double error = std::max((a * w - ones).norm() / sv(sv.size() - 1), 1e-12 * static_cast<double>(n));
+  for (Eigen::Index i = 0; i < wev.size(); ++i)
+    if (wev(i) > 10 * error) ++report.optimum_rank;
+  if (report.certificate.certified) return report;
+  if (wev(wev.size() - 1) < -10 * error) {
+    report.reason = format("the optimum's W has an eigenvalue of %.3g: not positive semidefinite", wev(wev.size() - 1));
+    return report;
+  }
+  if (report.optimum_rank >= 2) {
+    report.verdict = Exactness::kNotExact;
+    report.reason = format("the optimum of (SDP) is unique and has rank %.0f (its second eigenvalue %.3g of n)",
+                           report.optimum_rank, wev(1) / static_cast<double>(n));
+  } else {
+    report.verdict = Exactness::kExact;
+    report.reason = "the optimum of (SDP) is unique and of rank one: rounding should reach it (the staircase "
+                    "stopped short of it)";
+  }
+  return report;
+}
+
+}  // namespace cplslam
