@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 #include <string>
 
 #include "cplslam/errors.h"
@@ -179,6 +180,23 @@ void MeasurementGraph::check_solvable() const {
   msg += " (" + node_name(comps[1].first_node) + " is not connected to " +
          node_name(comps[0].first_node) + ")";
   throw DisconnectedGraphError(msg, std::move(sizes));
+}
+
+MeasurementGraph first_poses(const MeasurementGraph& graph, std::size_t n) {
+  if (n > graph.num_poses())
+    throw std::invalid_argument("first_poses: " + std::to_string(n) + " of a graph of " +
+                                std::to_string(graph.num_poses()) + " poses");
+  MeasurementGraph prefix;
+  const auto kept = [&](PoseId id) { return *graph.pose_index(id) < n; };
+  for (const PoseMeasurement& m : graph.pose_measurements())
+    if (kept(m.from) && kept(m.to)) prefix.add_pose_measurement(m);
+  for (const LandmarkMeasurement& m : graph.landmark_measurements())
+    if (kept(m.pose)) prefix.add_landmark_measurement(m);
+  for (const auto& [id, pose] : graph.pose_guesses())
+    if (prefix.pose_index(id)) prefix.set_pose_guess(id, pose);
+  for (const auto& [id, position] : graph.landmark_guesses())
+    if (prefix.landmark_index(id)) prefix.set_landmark_guess(id, position);
+  return prefix;
 }
 
 }  // namespace cplslam

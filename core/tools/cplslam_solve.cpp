@@ -50,22 +50,6 @@ bool parse_count(const std::string& s, std::size_t* out) {
   return true;
 }
 
-// The graph of the first `n` poses (compact indices below n) with their
-// initial guesses, the measurements among them and their landmark sightings.
-cplslam::MeasurementGraph first_poses(const cplslam::MeasurementGraph& g, std::size_t n) {
-  cplslam::MeasurementGraph prefix;
-  const auto kept = [&](cplslam::PoseId id) { return *g.pose_index(id) < n; };
-  for (const auto& m : g.pose_measurements())
-    if (kept(m.from) && kept(m.to)) prefix.add_pose_measurement(m);
-  for (const auto& m : g.landmark_measurements())
-    if (kept(m.pose)) prefix.add_landmark_measurement(m);
-  for (const auto& [id, pose] : g.pose_guesses())
-    if (prefix.pose_index(id)) prefix.set_pose_guess(id, pose);
-  for (const auto& [id, position] : g.landmark_guesses())
-    if (prefix.landmark_index(id)) prefix.set_landmark_guess(id, position);
-  return prefix;
-}
-
 void print_exactness(const cplslam::ExactnessReport& r) {
   std::printf("SDP relaxation  %s: %s\n", cplslam::to_string(r.verdict), r.reason.c_str());
   std::printf("  singular values of Y:");
@@ -152,7 +136,7 @@ int main(int argc, char** argv) {
     if (num_first_poses > read.num_poses())
       return usage_error("--first-poses " + std::to_string(num_first_poses) + ": " + input + " has " +
                          std::to_string(read.num_poses()) + " poses");
-    const cplslam::MeasurementGraph graph = num_first_poses > 0 ? first_poses(read, num_first_poses) : read;
+    const cplslam::MeasurementGraph graph = num_first_poses > 0 ? cplslam::first_poses(read, num_first_poses) : read;
     const double t_parse = std::chrono::duration<double>(Clock::now() - t_start).count();
     const cplslam::Solution sol = cplslam::solve(graph, options);
     if (!output.empty()) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 #include "cplslam/errors.h"
@@ -149,6 +150,41 @@ TEST(MeasurementGraph, Guesses) {
   EXPECT_EQ(message_of<InvalidMeasurementError>([&] { g.set_pose_guess(5, {0, kNaN, 0}); }),
             "non-finite value in y");
   EXPECT_EQ(g.pose_guesses().at(4).x, 1);  // the first guess is kept
+}
+
+TEST(MeasurementGraph, FirstPosesKeepTheMeasurementsAmongThemTheirLandmarksAndGuesses) {
+  // Poses 10, 11, 12, 13 in order of appearance; a loop closure 13 -> 10.
+  MeasurementGraph g;
+  g.add_pose_measurement(pose_edge(10, 11));
+  g.add_landmark_measurement(landmark_edge(11, 7));
+  g.add_pose_measurement(pose_edge(11, 12));
+  g.add_landmark_measurement(landmark_edge(12, 8));
+  g.add_pose_measurement(pose_edge(12, 13));
+  g.add_pose_measurement(pose_edge(13, 10));
+  g.add_landmark_measurement(landmark_edge(10, 8));
+  g.set_pose_guess(12, {1, 2, 3});
+  g.set_pose_guess(13, {4, 5, 6});
+  g.set_landmark_guess(7, {1, 1});
+  g.set_landmark_guess(8, {2, 2});
+
+  const MeasurementGraph three = first_poses(g, 3);
+  EXPECT_EQ(three.pose_ids(), (std::vector<PoseId>{10, 11, 12}));
+  ASSERT_EQ(three.pose_measurements().size(), 2u);  // not 12 -> 13, not 13 -> 10
+  EXPECT_EQ(three.pose_measurements()[1].to, 12);
+  EXPECT_EQ(three.landmark_measurements().size(), 3u);  // pose 10 sees 8 after pose 13 came: kept
+  EXPECT_EQ(three.pose_guesses().size(), 1u);
+  EXPECT_EQ(three.pose_guesses().at(12).theta, 3);
+  EXPECT_EQ(three.landmark_guesses().size(), 2u);
+
+  const MeasurementGraph two = first_poses(g, 2);
+  EXPECT_EQ(two.pose_measurements().size(), 1u);
+  EXPECT_EQ(two.landmark_ids(), (std::vector<LandmarkId>{7, 8}));
+  EXPECT_TRUE(two.pose_guesses().empty());
+  EXPECT_EQ(two.landmark_guesses().count(8), 1u);
+
+  EXPECT_EQ(first_poses(g, 4).pose_measurements().size(), 4u);
+  EXPECT_EQ(first_poses(g, 0).num_poses(), 0u);
+  EXPECT_EQ(message_of<std::invalid_argument>([&] { first_poses(g, 5); }), "first_poses: 5 of a graph of 4 poses");
 }
 
 TEST(MeasurementGraph, EmptyGraphIsNotSolvable) {

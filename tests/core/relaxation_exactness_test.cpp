@@ -6,7 +6,6 @@
 
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <string>
 
 #include "cplslam/errors.h"
@@ -14,14 +13,6 @@
 
 namespace cplslam {
 namespace {
-
-// The graph of the first n poses (compact indices) and the measurements among them.
-MeasurementGraph first_poses(const MeasurementGraph& g, std::size_t n) {
-  MeasurementGraph prefix;
-  for (const PoseMeasurement& m : g.pose_measurements())
-    if (std::max(*g.pose_index(m.from), *g.pose_index(m.to)) < n) prefix.add_pose_measurement(m);
-  return prefix;
-}
 
 TEST(RelaxationExactness, ACertifiedGraphIsExactWithARankOneOptimum) {
   const auto s = testing::square_loops(12, 3, 0.05, 0.02, true);

@@ -78,4 +78,11 @@ class MeasurementGraph {
   std::unordered_map<LandmarkId, Point2> landmark_guess_;
 };
 
+// The graph of `graph`'s first n poses (compact indices below n: what a
+// stream in order of first appearance had after n poses): the pose
+// measurements among them, their landmark measurements, and the guesses of
+// the poses and landmarks it keeps. Throws std::invalid_argument if n is
+// more than graph.num_poses().
+MeasurementGraph first_poses(const MeasurementGraph& graph, std::size_t n);
+
 }  // namespace cplslam

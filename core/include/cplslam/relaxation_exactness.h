@@ -10,9 +10,12 @@
 // When they determine W (the map W -> diag(U W U^H) is injective), the
 // optimum of (SDP) is unique, and the relaxation is exact if and only if W
 // has rank one (for k = 1 this is the paper's rank(S) = n - 1 condition).
-// A unique optimum of rank two or more proves that no solution of (QP)
+// A unique optimum of rank two or more shows that no solution of (QP)
 // reaches the bound: the relaxation is not exact, and no rounding can
-// certify that graph.
+// certify that graph. Shown numerically, not formally: a double-precision
+// dense eigendecomposition of S, with the thresholds of
+// relaxation_exactness.cpp (null(S) at most 100 eta and 100 times below the
+// next eigenvalue; W's map conditioned at least 1e-6).
 #pragma once
 
 #include <cstddef>
