@@ -157,7 +157,12 @@ ExactnessReport check_relaxation_exactness(const MeasurementGraph& graph, const 
   const double error = std::max((a * w - ones).norm() / sv(sv.size() - 1), 1e-12 * static_cast<double>(n));
   for (Eigen::Index i = 0; i < wev.size(); ++i)
     if (wev(i) > 10 * error) ++report.optimum_rank;
-  if (report.certificate.certified) return report;
+  if (report.certificate.certified) {
+    if (report.optimum_rank >= 2)  // (M3500c's first 1912 poses: W's eigenvalues 1909 and 2.8)
+      report.reason += format("; the optimum of (SDP) has rank %.0f, so exact only to within that gap",
+                              report.optimum_rank);
+    return report;
+  }
   if (wev(wev.size() - 1) < -10 * error) {
     report.reason = format("the optimum's W has an eigenvalue of %.3g: not positive semidefinite", wev(wev.size() - 1));
     return report;

@@ -28,7 +28,10 @@
 namespace cplslam {
 
 enum class Exactness {
-  kExact,      // certified (rounding reached the bound), or a unique optimum of rank one
+  // Certified (rounding came within the certified gap of the bound: the
+  // reason says if the optimum of (SDP) still has rank two or more), or a
+  // unique optimum of rank one.
+  kExact,
   kNotExact,   // the optimum of (SDP) is unique and of rank two or more
   kUndecided,  // S not proved PSD, null(S) not separated, or the optimum not unique
 };
