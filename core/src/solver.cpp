@@ -135,8 +135,13 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
 
   t0 = std::chrono::steady_clock::now();
   Eigen::VectorXcd z = round_solution(st.y);
-  // M >= 0 (F is a sum of squares), so 0 is a lower bound too.
-  const double lower_bound = std::max(0.0, st.relaxed_objective - static_cast<double>(n) * st.eta);
+  // tr(Lambda) - n eta is a bound only where S + eta I > 0 was proved (Lemma
+  // 2's dual feasibility, shifted). A staircase that stopped without that
+  // proof (at its maximum rank, or a failed escape) may sit at a saddle whose
+  // tr(Lambda) lies above the optimum: then only F >= 0 is proved (M >= 0:
+  // F is a sum of squares).
+  const double lower_bound =
+      st.certified ? std::max(0.0, st.relaxed_objective - static_cast<double>(n) * st.eta) : 0.0;
   // Gaps are relative to F; for a (nearly) noiseless graph F ~ 0 is round-off,
   // so the denominator is at least a resolution of 1e-10 n d, d a typical
   // diagonal entry of Gamma~ (n d is the size of F for unit residuals). The

@@ -18,6 +18,7 @@
 #include "problem_matrices.h"
 #include "rounding.h"
 #include "second_thread.h"
+#include "solve_pipeline.h"
 #include "staircase.h"
 #include "test_graphs.h"
 #include "trust_region.h"
@@ -219,6 +220,31 @@ TEST(Certificate, FailsAtANonOptimalCriticalPointAndGivesTheEscapeDirection) {
   EXPECT_NEAR(eig.value, expected, 1e-6 * std::abs(expected));
   // The eigenvector is (a phase of) the constant vector: the global optimum.
   EXPECT_NEAR(std::abs(eig.vector.sum()) / std::sqrt(double(n)), 1.0, 1e-6);
+}
+
+// A staircase held at rank one on the twisted saddle cannot escape it; its
+// tr(Lambda) (24.4) lies far above the optimum (0), so it is no bound: the
+// solution reports only what it proved.
+TEST(Solver, AStaircaseStoppedAtItsMaximumRankReportsOnlyAProvedBound) {
+  const int n = 16;
+  const MeasurementGraph g = twisted_ring_graph(n);
+  Eigen::MatrixXcd saddle(n, 1);
+  for (int k = 0; k < n; ++k) saddle(k, 0) = std::polar(1.0, 2 * M_PI * k / n);
+  SolverOptions capped;
+  capped.r0 = 1;
+  capped.max_rank = 1;
+  SolveHints hints;
+  hints.warm_start = &saddle;
+  const Solution stuck = solve_from(g, capped, hints, nullptr);
+  const Solution optimum = solve(g);
+  ASSERT_TRUE(optimum.certificate.certified);
+  EXPECT_NEAR(optimum.certificate.objective, 0, 1e-9);
+  EXPECT_FALSE(stuck.certificate.certified);
+  EXPECT_GT(stuck.certificate.relaxed_objective, 1);  // the saddle's tr(Lambda)
+  EXPECT_LT(stuck.certificate.lambda_min, -1);
+  EXPECT_LE(stuck.certificate.lower_bound, optimum.certificate.objective + 1e-9);
+  EXPECT_GT(stuck.certificate.relative_gap, 0.5);
+  EXPECT_GE(stuck.certificate.objective, stuck.certificate.lower_bound);
 }
 
 TEST(Staircase, EscapesTheTwistedSaddleAndCertifiesTheGlobalOptimum) {

@@ -150,7 +150,10 @@ struct Certificate {
   bool certified = false;
   double objective = 0;      // F of the rounded solution (the paper's objective)
   double relaxed_objective = 0;  // tr(M Y Y^H) = tr(Lambda) at the final Y
-  double lower_bound = 0;    // tr(Lambda) - n eta: no feasible point has smaller F
+  // No feasible point has smaller F (always proved): tr(Lambda) - n eta once
+  // S + eta I > 0 was proved; else 0 (F >= 0), e.g. for a staircase stopped
+  // at max_rank on a saddle, whose tr(Lambda) may lie above the optimum.
+  double lower_bound = 0;
   double relative_gap = 0;   // (objective - lower_bound) / max(objective, 1e-10 n d), d the median diagonal of Gamma~
   double eta = 0;
   double lambda_min = 0;     // estimate of lambda_min(S); >= -eta when certified
