@@ -1,6 +1,6 @@
 // check_relaxation_exactness: a certified graph is exact with a rank-one
 // optimum; the prefixes of M3500c in small that the batch solver cannot
-// certify are proved not exact (a unique optimum of (SDP) of rank two or
+// certify are shown not exact, numerically (a unique optimum of (SDP) of rank two or
 // more, Lemma 2); graphs too large for the dense check are refused by name.
 #include "cplslam/relaxation_exactness.h"
 
@@ -28,7 +28,7 @@ TEST(RelaxationExactness, ACertifiedGraphIsExactWithARankOneOptimum) {
   EXPECT_LT(r.distance_to_optimum, 1e-3);
 }
 
-TEST(RelaxationExactness, UncertifiedPrefixesOfANoisyStreamAreProvedNotExact) {
+TEST(RelaxationExactness, UncertifiedPrefixesOfANoisyStreamAreShownNotExact) {
   // LeavesUncertifiedOnlyGraphsTheBatchSolverCannotCertifyEither's stream.
   const auto s = testing::square_loops(12, 4, 0.3, 0.6, false, 6);
   int not_exact = 0, exact = 0;
