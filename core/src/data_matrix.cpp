@@ -168,6 +168,11 @@ Eigen::MatrixXcd DataMatrix::apply(const Eigen::MatrixXcd& y) const {
   return out;
 }
 
+Eigen::MatrixXcd DataMatrix::dense() const {
+  const auto n = static_cast<Eigen::Index>(dimension());
+  return apply(Eigen::MatrixXcd::Identity(n, n));
+}
+
 Eigen::VectorXcd DataMatrix::recover_beta(const Eigen::VectorXcd& z) const {
   if (problem_.num_beta == 0) return Eigen::VectorXcd();
   if (lambda_factor_.is_simplicial()) {

@@ -23,6 +23,9 @@ class DataMatrix {
 
   // M Y for Y in C^{n x r}.
   Eigen::MatrixXcd apply(const Eigen::MatrixXcd& y) const;
+  // M itself, n x n, from its products with the identity's columns: for
+  // dense checks and tests only (O(n^2) memory).
+  Eigen::MatrixXcd dense() const;
   // Translations and landmarks minimizing F for fixed rotations, Eq. (13):
   // beta = -Lambda^-1 Theta z.
   Eigen::VectorXcd recover_beta(const Eigen::VectorXcd& z) const;

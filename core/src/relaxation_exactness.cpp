@@ -89,7 +89,7 @@ ExactnessReport check_relaxation_exactness(const MeasurementGraph& graph, const 
   const Eigen::Index n = y.rows();
 
   const DataMatrix data(*internals.problem);
-  Eigen::MatrixXcd s = data.apply(Eigen::MatrixXcd::Identity(n, n));  // M, dense
+  Eigen::MatrixXcd s = data.dense();  // M
   const Eigen::MatrixXcd my = s * y;
   Eigen::VectorXd lambda(n);
   for (Eigen::Index i = 0; i < n; ++i) lambda(i) = my.row(i).dot(y.row(i)).real();  // Re ddiag(M Y Y^H)

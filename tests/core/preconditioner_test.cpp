@@ -13,11 +13,6 @@
 namespace cplslam {
 namespace {
 
-// Dense M from its products with the identity's columns.
-Eigen::MatrixXcd dense_m(const DataMatrix& m, Eigen::Index n) {
-  return m.apply(Eigen::MatrixXcd::Identity(n, n));
-}
-
 class AugmentedPreconditionerTest : public ::testing::Test {
  protected:
   AugmentedPreconditionerTest()
@@ -37,7 +32,7 @@ TEST_F(AugmentedPreconditionerTest, InvertsMPlusDelta) {
   AugmentedSystem system(problem_);
   AugmentedPreconditioner p(problem_, system);
   EXPECT_FALSE(p.shifted());
-  const Eigen::MatrixXcd md = dense_m(m_, n_) + preconditioner_regularization(problem_) *
+  const Eigen::MatrixXcd md = m_.dense() + preconditioner_regularization(problem_) *
                                                     Eigen::MatrixXcd::Identity(n_, n_);
   EXPECT_LT((md * p.apply(g_) - g_).norm(), 1e-8 * g_.norm());
 }
@@ -51,7 +46,7 @@ TEST_F(AugmentedPreconditionerTest, LeadingShiftMovesTheFirstRotationsOnly) {
   EXPECT_TRUE(p.shifted());
   Eigen::VectorXd d = Eigen::VectorXd::Constant(n_, preconditioner_regularization(problem_));
   d.head(lead) = shift;
-  const Eigen::MatrixXcd md = dense_m(m_, n_) + Eigen::MatrixXcd(d.cast<std::complex<double>>().asDiagonal());
+  const Eigen::MatrixXcd md = m_.dense() + Eigen::MatrixXcd(d.cast<std::complex<double>>().asDiagonal());
   EXPECT_LT((md * p.apply(g_) - g_).norm(), 1e-8 * g_.norm());
 }
 
@@ -60,7 +55,7 @@ TEST_F(AugmentedPreconditionerTest, IndefiniteLeadingShiftFallsBackToDelta) {
   AugmentedSystem system(problem_);
   AugmentedPreconditioner p(problem_, system, &shift);
   EXPECT_FALSE(p.shifted());
-  const Eigen::MatrixXcd md = dense_m(m_, n_) + preconditioner_regularization(problem_) *
+  const Eigen::MatrixXcd md = m_.dense() + preconditioner_regularization(problem_) *
                                                     Eigen::MatrixXcd::Identity(n_, n_);
   EXPECT_LT((md * p.apply(g_) - g_).norm(), 1e-8 * g_.norm());
 }

@@ -37,12 +37,6 @@ Eigen::MatrixXcd random_point(Eigen::Index n, Eigen::Index r, unsigned seed) {
 
 double f_of(const DataMatrix& m, const Eigen::MatrixXcd& y) { return oblique::inner(y, m.apply(y)); }
 
-// Dense M assembled column by column from the implicit operator.
-Eigen::MatrixXcd dense_m(const DataMatrix& m) {
-  const Eigen::Index n = static_cast<Eigen::Index>(m.dimension());
-  return m.apply(Eigen::MatrixXcd::Identity(n, n));
-}
-
 TEST(ObliqueManifold, RetractionStaysOnManifoldAndProjectionIsTangent) {
   const Eigen::MatrixXcd y = random_point(30, 3, 1);
   const Eigen::MatrixXcd u = 5.0 * Eigen::MatrixXcd::Random(30, 3);
@@ -58,7 +52,7 @@ TEST(DataMatrix, IsHermitianPsdAndMatchesGammaSchurComplement) {
   const auto s = square_loops(12, 2, 0.05, 0.02, true);
   const ProblemMatrices p = build_problem_matrices(s.graph);
   const DataMatrix m(p);
-  const Eigen::MatrixXcd md = dense_m(m);
+  const Eigen::MatrixXcd md = m.dense();
   EXPECT_LT((md - md.adjoint()).norm(), 1e-9 * md.norm());
   // lambda_min(M) > -1e-9 |M|: M + 1e-9 |M| I has a Cholesky factor (cheaper
   // to compile than a dense Hermitian eigensolver).
