@@ -9,6 +9,7 @@
 
 #include "cplslam/errors.h"
 #include "data_matrix.h"
+#include "oblique_manifold.h"
 #include "solve_pipeline.h"
 
 namespace cplslam {
@@ -90,9 +91,7 @@ ExactnessReport check_relaxation_exactness(const MeasurementGraph& graph, const 
 
   const DataMatrix data(*internals.problem);
   Eigen::MatrixXcd s = data.dense();  // M
-  const Eigen::MatrixXcd my = s * y;
-  Eigen::VectorXd lambda(n);
-  for (Eigen::Index i = 0; i < n; ++i) lambda(i) = my.row(i).dot(y.row(i)).real();  // Re ddiag(M Y Y^H)
+  const Eigen::VectorXd lambda = oblique::multipliers(y, s * y);  // Re ddiag(M Y Y^H)
   const double unit = lambda.sum() / static_cast<double>(n);
   s.diagonal() -= lambda.cast<std::complex<double>>();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> spectrum(s);
