@@ -24,9 +24,10 @@ constexpr double kMinNullGap = 100;
 // W -> diag(U W U^H) counts as injective from this sigma_min / sigma_max on.
 constexpr double kMinUniquenessConditioning = 1e-6;
 
-std::string format(const char* pattern, double a, double b = 0) {
+template <typename... Values>
+std::string format(const char* pattern, Values... values) {
   char buffer[200];
-  std::snprintf(buffer, sizeof buffer, pattern, a, b);
+  std::snprintf(buffer, sizeof buffer, pattern, values...);
   return buffer;
 }
 
@@ -67,6 +68,62 @@ Eigen::MatrixXcd hermitian_from(const Eigen::VectorXd& w, Eigen::Index k) {
   return h;
 }
 
+// Fills `report`'s evidence at the staircase's final Y, as far as it goes.
+// Returns why it stopped short of a unique, positive semidefinite W, or ""
+// when it did not.
+std::string examine(const Eigen::MatrixXcd& y, const DataMatrix& data, double eta, ExactnessReport* report) {
+  const Eigen::Index n = y.rows();
+  Eigen::MatrixXcd s = data.dense();  // M
+  const Eigen::VectorXd lambda = oblique::multipliers(y, s * y);  // Re ddiag(M Y Y^H)
+  const double unit = lambda.sum() / static_cast<double>(n);
+  eta /= unit;
+  s.diagonal() -= lambda.cast<std::complex<double>>();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> spectrum(s);
+  if (spectrum.info() != Eigen::Success) return "the eigenvalues of S did not converge";
+  const Eigen::VectorXd ev = spectrum.eigenvalues() / unit;
+  for (Eigen::Index i = 0; i < std::min(n, kEigenvaluesShown); ++i) report->s_eigenvalues.push_back(ev(i));
+  const Eigen::VectorXd sigma = Eigen::JacobiSVD<Eigen::MatrixXcd>(y).singularValues();
+  report->y_singular_values.assign(sigma.data(), sigma.data() + sigma.size());
+  if (ev(0) <= -eta)
+    return format("S has an eigenvalue of %.3g (units of tr(Lambda)/n), below -eta: (SDP) is not solved", ev(0));
+
+  Eigen::Index k = 0;
+  while (k < n && ev(k) <= kNullEtas * eta) ++k;
+  double largest_null = eta;
+  for (Eigen::Index i = 0; i < k; ++i) largest_null = std::max(largest_null, std::abs(ev(i)));
+  report->null_dimension = static_cast<int>(k);
+  if (k == n || k >= kEigenvaluesShown)
+    return format("null(S) has more than %d dimensions", static_cast<int>(kEigenvaluesShown - 1));
+  report->null_gap = ev(k) / largest_null;
+  if (k == 0 || report->null_gap < kMinNullGap)
+    return format("null(S) is not separated from the rest of the spectrum (gap %.3g)", report->null_gap);
+
+  const Eigen::MatrixXcd u = spectrum.eigenvectors().leftCols(k);
+  const Eigen::MatrixXd a = diagonal_map(u);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::VectorXd& sv = svd.singularValues();
+  report->uniqueness_conditioning = sv(sv.size() - 1) / sv(0);
+  if (report->uniqueness_conditioning < kMinUniquenessConditioning)
+    return format("the optimum of (SDP) is not unique (conditioning %.3g): one of rank one may exist",
+                  report->uniqueness_conditioning);
+
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(n);
+  const Eigen::VectorXd w = svd.solve(ones);
+  const Eigen::MatrixXcd optimum = hermitian_from(w, k);
+  const Eigen::MatrixXcd yu = u.adjoint() * y;
+  report->distance_to_optimum = (optimum - yu * yu.adjoint()).norm() / optimum.norm();
+  const Eigen::VectorXd wev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd>(optimum).eigenvalues().reverse();
+  report->optimum_eigenvalues.assign(wev.data(), wev.data() + wev.size());
+  // How far W is from the exact null space's: its residual through the
+  // smallest singular value, and at least round-off of its trace, n.
+  const double error = std::max((a * w - ones).norm() / sv(sv.size() - 1), 1e-12 * static_cast<double>(n));
+  for (Eigen::Index i = 0; i < wev.size(); ++i)
+    if (wev(i) > 10 * error) ++report->optimum_rank;
+  if (wev(wev.size() - 1) < -10 * error)
+    return format("the optimum's W has an eigenvalue of %.3g: not positive semidefinite", wev(wev.size() - 1));
+  return "";
+}
+
 }  // namespace
 
 const char* to_string(Exactness e) {
@@ -85,91 +142,23 @@ ExactnessReport check_relaxation_exactness(const MeasurementGraph& graph, const 
   check_options(options);
   SolveInternals internals;
   ExactnessReport report;
-  report.certificate = solve_from(graph, options, SolveHints{}, &internals).certificate;
-  const Eigen::MatrixXcd& y = internals.y;
-  const Eigen::Index n = y.rows();
+  report.solution = solve_from(graph, options, SolveHints{}, &internals);
+  const Certificate& c = report.solution.certificate;
+  const std::string stopped = examine(internals.y, DataMatrix(*internals.problem), c.eta, &report);
 
-  const DataMatrix data(*internals.problem);
-  Eigen::MatrixXcd s = data.dense();  // M
-  const Eigen::VectorXd lambda = oblique::multipliers(y, s * y);  // Re ddiag(M Y Y^H)
-  const double unit = lambda.sum() / static_cast<double>(n);
-  s.diagonal() -= lambda.cast<std::complex<double>>();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> spectrum(s);
-  if (spectrum.info() != Eigen::Success) {
-    report.reason = "the eigenvalues of S did not converge";
-    return report;
-  }
-  const Eigen::VectorXd ev = spectrum.eigenvalues() / unit;
-  for (Eigen::Index i = 0; i < std::min(n, kEigenvaluesShown); ++i) report.s_eigenvalues.push_back(ev(i));
-  const Eigen::VectorXd sigma = Eigen::JacobiSVD<Eigen::MatrixXcd>(y).singularValues();
-  report.y_singular_values.assign(sigma.data(), sigma.data() + sigma.size());
-
-  if (report.certificate.certified) {
+  if (c.certified) {
     report.verdict = Exactness::kExact;
     report.reason = format("certified: the rounded solution is within a relative gap of %.2g of the bound",
-                           report.certificate.relative_gap);
-  }
-  const double eta = report.certificate.eta / unit;
-  if (ev(0) <= -eta) {
-    if (!report.certificate.certified)
-      report.reason = format("S has an eigenvalue of %.3g (units of tr(Lambda)/n), below -eta: (SDP) is not solved",
-                             ev(0));
-    return report;
-  }
-  Eigen::Index k = 0;
-  while (k < n && ev(k) <= kNullEtas * eta) ++k;
-  double largest_null = eta;
-  for (Eigen::Index i = 0; i < k; ++i) largest_null = std::max(largest_null, std::abs(ev(i)));
-  report.null_dimension = static_cast<int>(k);
-  if (k == n || k >= kEigenvaluesShown) {
-    if (!report.certificate.certified)
-      report.reason = "null(S) has more than " + std::to_string(kEigenvaluesShown - 1) + " dimensions";
-    return report;
-  }
-  report.null_gap = ev(k) / largest_null;
-  if (k == 0 || report.null_gap < kMinNullGap) {
-    if (!report.certificate.certified)
-      report.reason = format("null(S) is not separated from the rest of the spectrum (gap %.3g)", report.null_gap);
-    return report;
-  }
-
-  const Eigen::MatrixXcd u = spectrum.eigenvectors().leftCols(k);
-  const Eigen::MatrixXd a = diagonal_map(u);
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const Eigen::VectorXd& sv = svd.singularValues();
-  report.uniqueness_conditioning = sv(sv.size() - 1) / sv(0);
-  if (report.uniqueness_conditioning < kMinUniquenessConditioning) {
-    if (!report.certificate.certified)
-      report.reason = format("the optimum of (SDP) is not unique (conditioning %.3g): one of rank one may exist",
-                             report.uniqueness_conditioning);
-    return report;
-  }
-  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(n);
-  const Eigen::VectorXd w = svd.solve(ones);
-  const Eigen::MatrixXcd optimum = hermitian_from(w, k);
-  const Eigen::MatrixXcd yu = u.adjoint() * y;
-  report.distance_to_optimum = (optimum - yu * yu.adjoint()).norm() / optimum.norm();
-  const Eigen::VectorXd wev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd>(optimum).eigenvalues().reverse();
-  report.optimum_eigenvalues.assign(wev.data(), wev.data() + wev.size());
-  // How far W is from the exact null space's: its residual through the
-  // smallest singular value, and at least round-off of its trace, n.
-  const double error = std::max((a * w - ones).norm() / sv(sv.size() - 1), 1e-12 * static_cast<double>(n));
-  for (Eigen::Index i = 0; i < wev.size(); ++i)
-    if (wev(i) > 10 * error) ++report.optimum_rank;
-  if (report.certificate.certified) {
+                           c.relative_gap);
     if (report.optimum_rank >= 2)  // (M3500c's first 1912 poses: W's eigenvalues 1909 and 2.8)
-      report.reason += format("; the optimum of (SDP) has rank %.0f, so exact only to within that gap",
+      report.reason += format("; the optimum of (SDP) has rank %d, so exact only to within that gap",
                               report.optimum_rank);
-    return report;
-  }
-  if (wev(wev.size() - 1) < -10 * error) {
-    report.reason = format("the optimum's W has an eigenvalue of %.3g: not positive semidefinite", wev(wev.size() - 1));
-    return report;
-  }
-  if (report.optimum_rank >= 2) {
+  } else if (!stopped.empty()) {
+    report.reason = stopped;  // undecided
+  } else if (report.optimum_rank >= 2) {
     report.verdict = Exactness::kNotExact;
-    report.reason = format("the optimum of (SDP) is unique and has rank %.0f (its second eigenvalue %.3g of n)",
-                           report.optimum_rank, wev(1) / static_cast<double>(n));
+    report.reason = format("the optimum of (SDP) is unique and has rank %d (its second eigenvalue %.3g of n)",
+                           report.optimum_rank, report.optimum_eigenvalues[1] / static_cast<double>(graph.num_poses()));
   } else {
     report.verdict = Exactness::kExact;
     report.reason = "the optimum of (SDP) is unique and of rank one: rounding should reach it (the staircase "

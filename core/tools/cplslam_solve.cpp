@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <utility>
 
 #include "cplslam/errors.h"
 #include "cplslam/graph_reader.h"
@@ -50,7 +51,7 @@ bool parse_count(const std::string& s, std::size_t* out) {
   return true;
 }
 
-void print_exactness(const cplslam::ExactnessReport& r) {
+void print_exactness(const cplslam::ExactnessReport& r, double seconds) {
   std::printf("SDP relaxation  %s: %s\n", cplslam::to_string(r.verdict), r.reason.c_str());
   std::printf("  singular values of Y:");
   for (const double s : r.y_singular_values) std::printf(" %.4g", s);
@@ -63,6 +64,7 @@ void print_exactness(const cplslam::ExactnessReport& r) {
     for (const double e : r.optimum_eigenvalues) std::printf(" %.4g", e);
     std::printf(" (rank %d; Y at %.2g of it)\n", r.optimum_rank, r.distance_to_optimum);
   }
+  std::printf("  checked in %.3f s, its solve included\n", seconds);
 }
 
 bool parse_int(const std::string& s, int* out) {
@@ -138,7 +140,15 @@ int main(int argc, char** argv) {
                          std::to_string(read.num_poses()) + " poses");
     const cplslam::MeasurementGraph graph = num_first_poses > 0 ? cplslam::first_poses(read, num_first_poses) : read;
     const double t_parse = std::chrono::duration<double>(Clock::now() - t_start).count();
-    const cplslam::Solution sol = cplslam::solve(graph, options);
+    // With --check-exactness the check's own batch solve is the one reported.
+    cplslam::ExactnessReport exactness;
+    double t_check = 0;
+    if (check_exactness) {
+      const auto t0 = Clock::now();
+      exactness = cplslam::check_relaxation_exactness(graph, options);
+      t_check = std::chrono::duration<double>(Clock::now() - t0).count();
+    }
+    const cplslam::Solution sol = check_exactness ? std::move(exactness.solution) : cplslam::solve(graph, options);
     if (!output.empty()) {
       std::ofstream out(output);
       cplslam::write_g2o_vertices(out, sol);
@@ -167,7 +177,7 @@ int main(int argc, char** argv) {
                   t_parse, sol.stats.time_build, sol.stats.time_init, sol.stats.time_optimize,
                   sol.stats.time_certify, sol.stats.time_recover, t_total);
     }
-    if (check_exactness) print_exactness(cplslam::check_relaxation_exactness(graph, options));
+    if (check_exactness) print_exactness(exactness, t_check);
     return c.certified ? 0 : 1;
   } catch (const cplslam::InputError& e) {
     std::cerr << "cplslam-solve: " << e.what() << "\n";

@@ -17,7 +17,7 @@ namespace {
 TEST(RelaxationExactness, ACertifiedGraphIsExactWithARankOneOptimum) {
   const auto s = testing::square_loops(12, 3, 0.05, 0.02, true);
   const ExactnessReport r = check_relaxation_exactness(s.graph);
-  ASSERT_TRUE(r.certificate.certified);
+  ASSERT_TRUE(r.solution.certificate.certified);
   EXPECT_EQ(r.verdict, Exactness::kExact);
   EXPECT_EQ(r.reason.rfind("certified: ", 0), 0u) << r.reason;
   EXPECT_EQ(r.null_dimension, 1);
@@ -36,7 +36,7 @@ TEST(RelaxationExactness, UncertifiedPrefixesOfANoisyStreamAreShownNotExact) {
     SCOPED_TRACE(std::to_string(n) + " poses");
     const ExactnessReport r = check_relaxation_exactness(first_poses(s.graph, n));
     ASSERT_NE(r.verdict, Exactness::kUndecided) << r.reason;
-    EXPECT_EQ(r.verdict == Exactness::kExact, r.certificate.certified) << r.reason;
+    EXPECT_EQ(r.verdict == Exactness::kExact, r.solution.certificate.certified) << r.reason;
     if (r.verdict == Exactness::kNotExact) {
       ++not_exact;
       // The evidence behind the verdict: S >= 0 with a separated null space
@@ -51,7 +51,7 @@ TEST(RelaxationExactness, UncertifiedPrefixesOfANoisyStreamAreShownNotExact) {
       EXPECT_GT(r.y_singular_values.at(1), 1e-3 * r.y_singular_values.at(0));  // Y itself is of rank two
       EXPECT_LT(r.distance_to_optimum, 1e-2);
       EXPECT_EQ(r.reason.rfind("the optimum of (SDP) is unique and has rank ", 0), 0u) << r.reason;
-      EXPECT_GT(r.certificate.relative_gap, 1e-5);
+      EXPECT_GT(r.solution.certificate.relative_gap, 1e-5);
     } else {
       ++exact;
     }

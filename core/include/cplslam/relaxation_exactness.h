@@ -41,7 +41,7 @@ const char* to_string(Exactness e);
 struct ExactnessReport {
   Exactness verdict = Exactness::kUndecided;
   std::string reason;         // one sentence: what decided the verdict
-  Certificate certificate;    // of the batch solve examined
+  Solution solution;          // the batch solve examined (its certificate, poses, stats)
   std::vector<double> y_singular_values;  // of the staircase's final Y, largest first
   // The smallest eigenvalues of S (up to 8, increasing), in units of
   // tr(Lambda) / n (the certificate's eta is 1e-6 of that unit).
@@ -61,8 +61,8 @@ struct ExactnessReport {
 
 inline constexpr std::size_t kMaxExactnessPoses = 4000;
 
-// Solves `graph` in batch (solve(), same options) and examines the result
-// as above. Throws what solve() throws, and InputError if the graph has more
+// Solves `graph` in batch (solve(), same options; the report carries that
+// Solution) and examines the result as above. Throws what solve() throws, and InputError if the graph has more
 // than kMaxExactnessPoses poses (the dense check would take too long).
 ExactnessReport check_relaxation_exactness(const MeasurementGraph& graph, const SolverOptions& options = {});
 
