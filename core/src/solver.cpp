@@ -135,13 +135,7 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
 
   t0 = std::chrono::steady_clock::now();
   Eigen::VectorXcd z = round_solution(st.y);
-  // tr(Lambda) - n eta is a bound only where S + eta I > 0 was proved (Lemma
-  // 2's dual feasibility, shifted). A staircase that stopped without that
-  // proof (at its maximum rank, or a failed escape) may sit at a saddle whose
-  // tr(Lambda) lies above the optimum: then only F >= 0 is proved (M >= 0:
-  // F is a sum of squares).
-  const double lower_bound =
-      st.certified ? std::max(0.0, st.relaxed_objective - static_cast<double>(n) * st.eta) : 0.0;
+  const double lower_bound = st.lower_bound;  // 0 unless S + eta I > 0 was proved
   // Gaps are relative to F; for a (nearly) noiseless graph F ~ 0 is round-off,
   // so the denominator is at least a resolution of 1e-10 n d, d a typical
   // diagonal entry of Gamma~ (n d is the size of F for unit residuals). The

@@ -123,6 +123,7 @@ StaircaseResult riemannian_staircase(const DataMatrix& m, const Preconditioner& 
     refinements = 0;
   }
   if (res.certified) {
+    res.lower_bound = std::max(0.0, res.relaxed_objective - static_cast<double>(n) * res.eta);
     // lambda_min(S) lies in (-eta, z^H S z / n] for any unit-modulus z; report
     // the Rayleigh quotient of the leading column direction as the estimate.
     const auto z = y.col(0);

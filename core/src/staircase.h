@@ -28,6 +28,12 @@ struct StaircaseResult {
   double relaxed_objective = 0;  // tr(Lambda)
   double eta = 0;
   bool certified = false;    // S + eta I > 0 was proved
+  // What is proved about (SDP)'s optimum, so about F: tr(Lambda) - n eta
+  // where S + eta I > 0 was proved (Lemma 2's dual feasibility, shifted),
+  // else only 0 (M >= 0: F is a sum of squares). A staircase stopped without
+  // that proof (at its maximum rank, or a failed escape) may sit at a saddle
+  // whose tr(Lambda) lies above the optimum.
+  double lower_bound = 0;
   double lambda_min = 0;     // lambda_min(S) estimate (upper bound when certified)
   int rank = 0;
   int escalations = 0;

@@ -260,6 +260,35 @@ TEST(Staircase, EscapesTheTwistedSaddleAndCertifiesTheGlobalOptimum) {
   EXPECT_NEAR(z.dot(m.apply(z).col(0)).real(), 0, 1e-9);
 }
 
+TEST(Staircase, ReportsABoundOnlyWhereItProvedOne) {
+  const auto run = [](const MeasurementGraph& g, const Eigen::MatrixXcd& y0, int max_rank) {
+    const ProblemMatrices p = build_problem_matrices(g);
+    const DataMatrix m(p);
+    AugmentedSystem system(p);
+    const auto precon = make_preconditioner(p, PreconditionerKind::kAugmented, &system);
+    CertificateChecker checker(p, system);
+    StaircaseOptions options;
+    options.max_rank = max_rank;
+    return riemannian_staircase(m, *precon, checker, y0, options);
+  };
+  // Held at rank one on the twisted ring's saddle: tr(Lambda) > 1 lies above
+  // the optimum, 0, and is not reported.
+  const int n = 16;
+  Eigen::MatrixXcd saddle(n, 1);
+  for (int k = 0; k < n; ++k) saddle(k, 0) = std::polar(1.0, 2 * M_PI * k / n);
+  const StaircaseResult stuck = run(twisted_ring_graph(n), saddle, 1);
+  EXPECT_FALSE(stuck.certified);
+  EXPECT_GT(stuck.relaxed_objective, 1);
+  EXPECT_EQ(stuck.lower_bound, 0);
+  // Proved: tr(Lambda) - n eta.
+  const auto s = square_loops(12, 3, 0.05, 0.02, true);
+  const auto nodes = static_cast<Eigen::Index>(s.graph.num_poses());
+  const StaircaseResult proved = run(s.graph, Eigen::MatrixXcd::Ones(nodes, 2) / std::sqrt(2.0), 4);
+  ASSERT_TRUE(proved.certified);
+  EXPECT_GT(proved.lower_bound, 0);
+  EXPECT_DOUBLE_EQ(proved.lower_bound, proved.relaxed_objective - static_cast<double>(nodes) * proved.eta);
+}
+
 TEST(Solver, RankOneStartEscalatesOnHardNoiseAndStillCertifies) {
   // r0 = 1 with odometry init on a noisy multi-lap graph: whatever path the
   // staircase takes, the answer equals the r0 = 2 chordal one.
