@@ -2,7 +2,13 @@
 
 #include <Spectra/SymEigsSolver.h>
 
+#include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <random>
+
+#include "data_matrix.h"
 
 namespace cplslam {
 namespace {
@@ -75,6 +81,52 @@ MinEigenpair CertificateChecker::min_eigenpair(const Eigen::VectorXd& lambda, do
   for (Eigen::Index k = 0; k < n; ++k) out.vector(k) = {v(k), v(n + k)};
   out.vector.normalize();
   out.converged = true;
+  return out;
+}
+
+SmallestEigenpairs CertificateChecker::smallest_eigenpairs(const DataMatrix& m, const Eigen::VectorXd& lambda,
+                                                           double eta, int count) {
+  constexpr int kExtraVectors = 8;  // past `count`: the last wanted converges at ratio theta_count / theta_p
+  constexpr int kMaxIterations = 500;
+  SmallestEigenpairs out;
+  const Eigen::Index n = static_cast<Eigen::Index>(problem_.num_poses);
+  const Eigen::Index wanted = std::min<Eigen::Index>(count, n);
+  const Eigen::Index p = std::min<Eigen::Index>(wanted + kExtraVectors, n);
+  const double sigma = -2 * eta;
+  if (wanted <= 0 || !factor_shifted(lambda, sigma)) return out;
+  std::mt19937 random(1);
+  std::normal_distribution<double> normal;
+  Eigen::MatrixXcd v(n, p);
+  for (Eigen::Index j = 0; j < p; ++j)
+    for (Eigen::Index i = 0; i < n; ++i) v(i, j) = {normal(random), normal(random)};
+  // Residuals stop at the round-off of S v (as the staircase's gradient does).
+  const double floor = 1e1 * std::numeric_limits<double>::epsilon() * problem_.scale * std::sqrt(static_cast<double>(n));
+  Eigen::MatrixXcd sv;
+  Eigen::VectorXd theta;
+  while (out.iterations < kMaxIterations) {
+    ++out.iterations;
+    const Eigen::HouseholderQR<Eigen::MatrixXcd> qr(system_.solve_rotation_block(v));  // (S - sigma I)^-1 V
+    v = qr.householderQ() * Eigen::MatrixXcd::Identity(n, p);
+    sv = m.apply(v) - lambda.asDiagonal() * v;
+    Eigen::MatrixXcd h = v.adjoint() * sv;
+    h = 0.5 * (h + h.adjoint()).eval();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> ritz(h);
+    if (ritz.info() != Eigen::Success) return out;
+    theta = ritz.eigenvalues();
+    v = v * ritz.eigenvectors();
+    sv = sv * ritz.eigenvectors();
+    bool done = true;
+    for (Eigen::Index j = 0; j < wanted && done; ++j)
+      done = (sv.col(j) - theta(j) * v.col(j)).norm() <= std::max(1e-3 * std::max(std::abs(theta(j)), eta), floor);
+    if (done) {
+      out.converged = true;
+      break;
+    }
+  }
+  out.values = theta.head(wanted);
+  out.vectors = v.leftCols(wanted);
+  out.residuals.resize(wanted);
+  for (Eigen::Index j = 0; j < wanted; ++j) out.residuals(j) = (sv.col(j) - theta(j) * v.col(j)).norm();
   return out;
 }
 

@@ -17,9 +17,19 @@
 
 namespace cplslam {
 
+class DataMatrix;
+
 struct MinEigenpair {
   double value = 0;        // lambda_min(S) estimate
   Eigen::VectorXcd vector; // unit eigenvector (the escape direction)
+  bool converged = false;
+};
+
+struct SmallestEigenpairs {
+  Eigen::VectorXd values;    // increasing
+  Eigen::MatrixXcd vectors;  // n x count, orthonormal
+  Eigen::VectorXd residuals; // ||S v - value v|| of each
+  int iterations = 0;
   bool converged = false;
 };
 
@@ -35,6 +45,16 @@ class CertificateChecker {
   // K(sigma), then runs Lanczos on (S - sigma I)^-1.
   MinEigenpair min_eigenpair(const Eigen::VectorXd& lambda, double eta);
 
+  // The `count` smallest eigenpairs of S (at most n), assuming S + eta I > 0
+  // (is_positive_definite passed): block subspace iteration on
+  // (S + 2 eta I)^-1 in complex arithmetic, with Rayleigh-Ritz on S (M applied
+  // by `m`), until each residual is at most 1e-3 max(|value|, eta), or the
+  // round-off of S v (10 eps scale sqrt(n)) where that is larger.
+  // Not Spectra's Lanczos as above: on C^n's real embedding every eigenvalue
+  // of S is double, and a one-vector Krylov method finds one vector per
+  // distinct eigenvalue, so it would miss dimensions of a null space.
+  SmallestEigenpairs smallest_eigenpairs(const DataMatrix& m, const Eigen::VectorXd& lambda, double eta,
+                                         int count);
 
  private:
   bool factor_shifted(const Eigen::VectorXd& lambda, double sigma);

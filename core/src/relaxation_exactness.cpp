@@ -1,4 +1,4 @@
-// Lemma 2 of the paper applied densely: see cplslam/relaxation_exactness.h.
+// Lemma 2 of the paper at the staircase's optimum: see cplslam/relaxation_exactness.h.
 #include "cplslam/relaxation_exactness.h"
 
 #include <Eigen/Dense>
@@ -8,6 +8,8 @@
 #include <cstdio>
 
 #include "cplslam/errors.h"
+#include "augmented_system.h"
+#include "certificate.h"
 #include "data_matrix.h"
 #include "oblique_manifold.h"
 #include "solve_pipeline.h"
@@ -71,34 +73,40 @@ Eigen::MatrixXcd hermitian_from(const Eigen::VectorXd& w, Eigen::Index k) {
 // Fills `report`'s evidence at the staircase's final Y, as far as it goes.
 // Returns why it stopped short of a unique, positive semidefinite W, or ""
 // when it did not.
-std::string examine(const Eigen::MatrixXcd& y, const DataMatrix& data, double eta, ExactnessReport* report) {
+std::string examine(const Eigen::MatrixXcd& y, const ProblemMatrices& problem, double eta, ExactnessReport* report) {
   const Eigen::Index n = y.rows();
-  Eigen::MatrixXcd s = data.dense();  // M
-  const Eigen::VectorXd lambda = oblique::multipliers(y, s * y);  // Re ddiag(M Y Y^H)
+  const DataMatrix data(problem);
+  AugmentedSystem system(problem);
+  CertificateChecker checker(problem, system);
+  const Eigen::VectorXd lambda = oblique::multipliers(y, data.apply(y));  // Re ddiag(M Y Y^H)
   const double unit = lambda.sum() / static_cast<double>(n);
-  eta /= unit;
-  s.diagonal() -= lambda.cast<std::complex<double>>();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> spectrum(s);
-  if (spectrum.info() != Eigen::Success) return "the eigenvalues of S did not converge";
-  const Eigen::VectorXd ev = spectrum.eigenvalues() / unit;
-  for (Eigen::Index i = 0; i < std::min(n, kEigenvaluesShown); ++i) report->s_eigenvalues.push_back(ev(i));
   const Eigen::VectorXd sigma = Eigen::JacobiSVD<Eigen::MatrixXcd>(y).singularValues();
   report->y_singular_values.assign(sigma.data(), sigma.data() + sigma.size());
-  if (ev(0) <= -eta)
-    return format("S has an eigenvalue of %.3g (units of tr(Lambda)/n), below -eta: (SDP) is not solved", ev(0));
+  if (!checker.is_positive_definite(lambda, eta)) {
+    const MinEigenpair eig = checker.min_eigenpair(lambda, eta);
+    if (eig.converged) report->s_eigenvalues.push_back(eig.value / unit);
+    return format("S has an eigenvalue of %.3g (units of tr(Lambda)/n), below -eta: (SDP) is not solved",
+                  eig.value / unit);
+  }
+  const SmallestEigenpairs spectrum = checker.smallest_eigenpairs(data, lambda, eta, kEigenvaluesShown);
+  if (!spectrum.converged)
+    return format("the smallest eigenvalues of S did not converge in %d iterations", spectrum.iterations);
+  const Eigen::VectorXd ev = spectrum.values / unit;
+  report->s_eigenvalues.assign(ev.data(), ev.data() + ev.size());
+  eta /= unit;
 
   Eigen::Index k = 0;
-  while (k < n && ev(k) <= kNullEtas * eta) ++k;
+  while (k < ev.size() && ev(k) <= kNullEtas * eta) ++k;
   double largest_null = eta;
   for (Eigen::Index i = 0; i < k; ++i) largest_null = std::max(largest_null, std::abs(ev(i)));
   report->null_dimension = static_cast<int>(k);
-  if (k == n || k >= kEigenvaluesShown)
-    return format("null(S) has more than %d dimensions", static_cast<int>(kEigenvaluesShown - 1));
+  if (k == ev.size())
+    return format("null(S) has more than %d dimensions", static_cast<int>(ev.size() - 1));
   report->null_gap = ev(k) / largest_null;
   if (k == 0 || report->null_gap < kMinNullGap)
     return format("null(S) is not separated from the rest of the spectrum (gap %.3g)", report->null_gap);
 
-  const Eigen::MatrixXcd u = spectrum.eigenvectors().leftCols(k);
+  const Eigen::MatrixXcd u = spectrum.vectors.leftCols(k);
   const Eigen::MatrixXd a = diagonal_map(u);
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd& sv = svd.singularValues();
@@ -136,15 +144,12 @@ const char* to_string(Exactness e) {
 }
 
 ExactnessReport check_relaxation_exactness(const MeasurementGraph& graph, const SolverOptions& options) {
-  if (graph.num_poses() > kMaxExactnessPoses)
-    throw InputError("check_relaxation_exactness: " + std::to_string(graph.num_poses()) +
-                     " poses; the dense check takes at most " + std::to_string(kMaxExactnessPoses));
   check_options(options);
   SolveInternals internals;
   ExactnessReport report;
   report.solution = solve_from(graph, options, SolveHints{}, &internals);
   const Certificate& c = report.solution.certificate;
-  const std::string stopped = examine(internals.y, DataMatrix(*internals.problem), c.eta, &report);
+  const std::string stopped = examine(internals.y, *internals.problem, c.eta, &report);
 
   if (c.certified) {
     report.verdict = Exactness::kExact;

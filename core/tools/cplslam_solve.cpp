@@ -35,7 +35,7 @@ constexpr const char* kUsage =
     "  --first-poses N  solve only the first N poses (in order of appearance)\n"
     "                 and the measurements among them and their landmarks\n"
     "  --check-exactness  also say whether the SDP relaxation is exact, from\n"
-    "                 the optimum's uniqueness and rank (dense: at most 4000 poses)\n"
+    "                 the optimum's uniqueness and rank (S's 8 smallest eigenpairs)\n"
     "Exit code: 0 certified, 1 solved but not certified, 2 bad input.\n";
 
 int usage_error(const std::string& msg) {

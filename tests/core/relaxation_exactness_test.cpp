@@ -1,14 +1,23 @@
 // check_relaxation_exactness: a certified graph is exact with a rank-one
 // optimum; the prefixes of M3500c in small that the batch solver cannot
 // certify are shown not exact, numerically (a unique optimum of (SDP) of rank two or
-// more, Lemma 2); graphs too large for the dense check are refused by name.
+// more, Lemma 2); the eigenpairs behind it are the dense ones, and large
+// graphs are checked too.
 #include "cplslam/relaxation_exactness.h"
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <complex>
 #include <string>
 
-#include "cplslam/errors.h"
+#include "augmented_system.h"
+#include "certificate.h"
+#include "data_matrix.h"
+#include "oblique_manifold.h"
+#include "solve_pipeline.h"
 #include "test_graphs.h"
 
 namespace cplslam {
@@ -26,6 +35,17 @@ TEST(RelaxationExactness, ACertifiedGraphIsExactWithARankOneOptimum) {
   EXPECT_NEAR(r.optimum_eigenvalues[0], static_cast<double>(s.graph.num_poses()), 1e-6);  // tr W = n
   EXPECT_GT(r.null_gap, 100);
   EXPECT_LT(r.distance_to_optimum, 1e-3);
+}
+
+TEST(RelaxationExactness, ANearlyNoiselessGraphIsExactToo) {
+  // F is tiny next to the weights (1e6): S's eigenvectors are accurate only
+  // to the round-off of S v, and must still be found.
+  const auto s = testing::square_loops(100, 5, 1e-3, 5e-4, true);
+  const ExactnessReport r = check_relaxation_exactness(s.graph);
+  ASSERT_TRUE(r.solution.certificate.certified);
+  EXPECT_EQ(r.verdict, Exactness::kExact);
+  EXPECT_EQ(r.null_dimension, 1) << r.reason;
+  EXPECT_EQ(r.optimum_rank, 1);
 }
 
 TEST(RelaxationExactness, UncertifiedPrefixesOfANoisyStreamAreShownNotExact) {
@@ -60,16 +80,50 @@ TEST(RelaxationExactness, UncertifiedPrefixesOfANoisyStreamAreShownNotExact) {
   EXPECT_GT(exact, 0);
 }
 
-TEST(RelaxationExactness, AGraphTooLargeForTheDenseCheckIsRefusedByName) {
-  MeasurementGraph chain;
-  for (PoseId k = 0; k < static_cast<PoseId>(kMaxExactnessPoses); ++k)
-    chain.add_pose_measurement({k, k + 1, 1.0, 0.0, 0.0, 100.0, 100.0});
-  try {
-    check_relaxation_exactness(chain);
-    FAIL() << "a graph of " << chain.num_poses() << " poses was checked";
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), "check_relaxation_exactness: 4001 poses; the dense check takes at most 4000");
+TEST(RelaxationExactness, TheSmallestEigenpairsOfSAreTheDenseOnesAlsoForATwoDimensionalNullSpace) {
+  // The whole noisy stream (48 poses, so that 16 vectors do not span C^n):
+  // its optimum has rank two, null(S) is two-dimensional, and both
+  // dimensions must be found.
+  const MeasurementGraph g = testing::square_loops(12, 4, 0.3, 0.6, false, 6).graph;
+  const auto n = static_cast<Eigen::Index>(g.num_poses());
+  ASSERT_GT(n, 32);
+  SolveInternals internals;
+  solve_from(g, SolverOptions{}, SolveHints{}, &internals);
+  const ProblemMatrices& problem = *internals.problem;
+  const DataMatrix m(problem);
+  const Eigen::VectorXd lambda = oblique::multipliers(internals.y, m.apply(internals.y));
+  Eigen::MatrixXcd dense_s = m.dense();
+  dense_s.diagonal() -= lambda.cast<std::complex<double>>();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> dense(dense_s);
+
+  AugmentedSystem system(problem);
+  CertificateChecker checker(problem, system);
+  const double eta = 1e-6 * lambda.sum() / static_cast<double>(n);
+  ASSERT_TRUE(checker.is_positive_definite(lambda, eta));
+  const SmallestEigenpairs sparse = checker.smallest_eigenpairs(m, lambda, eta, 8);
+  ASSERT_TRUE(sparse.converged);
+  ASSERT_EQ(sparse.values.size(), 8);
+  for (int j = 0; j < 8; ++j) {
+    EXPECT_NEAR(sparse.values(j), dense.eigenvalues()(j), 1e-3 * std::max(std::abs(dense.eigenvalues()(j)), eta)) << j;
+    EXPECT_LE(sparse.residuals(j), 1e-3 * std::max(std::abs(sparse.values(j)), eta));
   }
+  EXPECT_LT(dense.eigenvalues()(1), 100 * eta);  // the null space, two-dimensional ...
+  EXPECT_GT(dense.eigenvalues()(2), 1e4 * eta);
+  const Eigen::MatrixXcd u_sparse = sparse.vectors.leftCols(2), u_dense = dense.eigenvectors().leftCols(2);
+  // ... is the same subspace: equal projectors.
+  EXPECT_LT((u_sparse * u_sparse.adjoint() - u_dense * u_dense.adjoint()).norm(), 1e-6);
+  EXPECT_GT(sparse.iterations, 1);
+  EXPECT_NEAR((sparse.vectors.adjoint() * sparse.vectors - Eigen::MatrixXcd::Identity(8, 8)).norm(), 0, 1e-12);
+}
+
+TEST(RelaxationExactness, AGraphOfManyPosesIsCheckedToo) {
+  // Past the 4000 poses that the dense version refused: five laps of 1000.
+  const auto s = testing::square_loops(1000, 5, 0.02, 0.01, false);
+  ASSERT_GT(s.graph.num_poses(), 4000u);
+  const ExactnessReport r = check_relaxation_exactness(s.graph);
+  EXPECT_EQ(r.verdict, Exactness::kExact) << r.reason;
+  EXPECT_EQ(r.null_dimension, 1);
+  EXPECT_EQ(r.optimum_rank, 1);
   EXPECT_STREQ(to_string(Exactness::kNotExact), "not exact");
 }
 
