@@ -28,9 +28,10 @@ constexpr double kMinUniquenessConditioning = 1e-6;
 
 template <typename... Values>
 std::string format(const char* pattern, Values... values) {
-  char buffer[200];
-  std::snprintf(buffer, sizeof buffer, pattern, values...);
-  return buffer;
+  const int size = std::snprintf(nullptr, 0, pattern, values...);
+  std::string out(static_cast<std::size_t>(std::max(size, 0)), '\0');
+  std::snprintf(out.data(), out.size() + 1, pattern, values...);
+  return out;
 }
 
 // The real linear map W -> diag(U W U^H) on Hermitian W, in k^2 real
@@ -166,8 +167,22 @@ ExactnessReport check_relaxation_exactness(const MeasurementGraph& graph, const 
                            report.optimum_rank, report.optimum_eigenvalues[1] / static_cast<double>(graph.num_poses()));
   } else {
     report.verdict = Exactness::kExact;
-    report.reason = "the optimum of (SDP) is unique and of rank one: rounding should reach it (the staircase "
-                    "stopped short of it)";
+    // F - bound = (F - tr(Lambda)) + n eta. Where n eta makes up most of it,
+    // the certificate's resolution is what stopped it, not the staircase.
+    const double n = static_cast<double>(graph.num_poses());
+    const double n_eta = n * c.eta, slack = c.objective - c.lower_bound;
+    const bool eta_at_floor = c.eta > (1 + 1e-9) * options.eta_rel * std::abs(c.relaxed_objective) / n;
+    if (n_eta >= 0.5 * slack) {
+      report.reason = format("the optimum of (SDP) is unique and of rank one, but n eta (%.3g of F) is %.0f%% of "
+                             "F - bound: %s",
+                             n_eta / c.objective, 100 * std::min(1.0, n_eta / slack),
+                             eta_at_floor ? "eta is at its floor (1e-15 of the heaviest weight), so F is too small "
+                                            "next to the weights to be certified in double precision"
+                                          : "eta_rel is too large for the gap asked");
+    } else {
+      report.reason = "the optimum of (SDP) is unique and of rank one: rounding should reach it (the staircase "
+                      "stopped short of it)";
+    }
   }
   return report;
 }

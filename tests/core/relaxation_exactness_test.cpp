@@ -48,6 +48,19 @@ TEST(RelaxationExactness, ANearlyNoiselessGraphIsExactToo) {
   EXPECT_EQ(r.optimum_rank, 1);
 }
 
+TEST(RelaxationExactness, AGraphFarMorePreciseThanItsWeightsSayIsExactButTooCloseToRoundOffToCertify) {
+  // Noise 1e-5 under information 100: F ~ 1e-6, while eta cannot go below
+  // 1e-15 of the heaviest weight, and n eta alone is over the gap allowed.
+  const auto s = testing::square_loops(100, 5, 1e-5, 5e-6, false);
+  const ExactnessReport r = check_relaxation_exactness(s.graph);
+  const Certificate& c = r.solution.certificate;
+  ASSERT_FALSE(c.certified);
+  EXPECT_GT(static_cast<double>(s.graph.num_poses()) * c.eta, 1e-5 * c.objective);
+  EXPECT_EQ(r.verdict, Exactness::kExact) << r.reason;
+  EXPECT_EQ(r.optimum_rank, 1);
+  EXPECT_NE(r.reason.find("eta is at its floor"), std::string::npos) << r.reason;
+}
+
 TEST(RelaxationExactness, UncertifiedPrefixesOfANoisyStreamAreShownNotExact) {
   // LeavesUncertifiedOnlyGraphsTheBatchSolverCannotCertifyEither's stream.
   const auto s = testing::square_loops(12, 4, 0.3, 0.6, false, 6);
