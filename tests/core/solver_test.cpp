@@ -194,13 +194,19 @@ MeasurementGraph twisted_ring_graph(int n) {
   return g;
 }
 
+// That critical point: z_k = exp(2 pi i k / n), one turn around the ring.
+Eigen::MatrixXcd twisted_ring_saddle(int n) {
+  Eigen::MatrixXcd y(n, 1);
+  for (int k = 0; k < n; ++k) y(k, 0) = std::polar(1.0, 2 * M_PI * k / n);
+  return y;
+}
+
 TEST(Certificate, FailsAtANonOptimalCriticalPointAndGivesTheEscapeDirection) {
   const int n = 16;
   const MeasurementGraph g = twisted_ring_graph(n);
   const ProblemMatrices p = build_problem_matrices(g);
   const DataMatrix m(p);
-  Eigen::MatrixXcd y(n, 1);
-  for (int k = 0; k < n; ++k) y(k, 0) = std::polar(1.0, 2 * M_PI * k / n);
+  const Eigen::MatrixXcd y = twisted_ring_saddle(n);
   const Eigen::MatrixXcd my = m.apply(y);
   const Eigen::VectorXd lambda = oblique::multipliers(y, my);
   EXPECT_LT(oblique::gradient(y, my, lambda).norm(), 1e-10);  // critical
@@ -222,8 +228,7 @@ TEST(Certificate, FailsAtANonOptimalCriticalPointAndGivesTheEscapeDirection) {
 TEST(Solver, AStaircaseStoppedAtItsMaximumRankReportsOnlyAProvedBound) {
   const int n = 16;
   const MeasurementGraph g = twisted_ring_graph(n);
-  Eigen::MatrixXcd saddle(n, 1);
-  for (int k = 0; k < n; ++k) saddle(k, 0) = std::polar(1.0, 2 * M_PI * k / n);
+  const Eigen::MatrixXcd saddle = twisted_ring_saddle(n);
   SolverOptions capped;
   capped.r0 = 1;
   capped.max_rank = 1;
@@ -241,49 +246,43 @@ TEST(Solver, AStaircaseStoppedAtItsMaximumRankReportsOnlyAProvedBound) {
   EXPECT_GE(stuck.certificate.objective, stuck.certificate.lower_bound);
 }
 
-TEST(Staircase, EscapesTheTwistedSaddleAndCertifiesTheGlobalOptimum) {
-  const int n = 16;
-  const MeasurementGraph g = twisted_ring_graph(n);
+// The staircase run directly on `g` from y0, as solve_from sets it up.
+StaircaseResult run_staircase(const MeasurementGraph& g, const Eigen::MatrixXcd& y0,
+                              int max_rank = StaircaseOptions{}.max_rank) {
   const ProblemMatrices p = build_problem_matrices(g);
   const DataMatrix m(p);
   AugmentedSystem system(p);
   const auto precon = make_preconditioner(p, PreconditionerKind::kAugmented, &system);
   CertificateChecker checker(p, system);
-  Eigen::MatrixXcd y0 = Eigen::MatrixXcd::Zero(n, 1);  // r0 = 1: must escalate
-  for (int k = 0; k < n; ++k) y0(k, 0) = std::polar(1.0, 2 * M_PI * k / n);
-  const StaircaseResult st = riemannian_staircase(m, *precon, checker, y0, StaircaseOptions{});
+  StaircaseOptions options;
+  options.max_rank = max_rank;
+  return riemannian_staircase(m, *precon, checker, y0, options);
+}
+
+TEST(Staircase, EscapesTheTwistedSaddleAndCertifiesTheGlobalOptimum) {
+  const int n = 16;
+  const MeasurementGraph g = twisted_ring_graph(n);
+  const StaircaseResult st = run_staircase(g, twisted_ring_saddle(n));  // r0 = 1: must escalate
   EXPECT_TRUE(st.certified);
   EXPECT_GE(st.escalations, 1);
   EXPECT_GE(st.rank, 2);
   EXPECT_NEAR(st.relaxed_objective, 0, 1e-9);
   const Eigen::VectorXcd z = round_solution(st.y);
-  EXPECT_NEAR(z.dot(m.apply(z).col(0)).real(), 0, 1e-9);
+  const ProblemMatrices p = build_problem_matrices(g);
+  EXPECT_NEAR(z.dot(DataMatrix(p).apply(z).col(0)).real(), 0, 1e-9);
 }
 
 TEST(Staircase, ReportsABoundOnlyWhereItProvedOne) {
-  const auto run = [](const MeasurementGraph& g, const Eigen::MatrixXcd& y0, int max_rank) {
-    const ProblemMatrices p = build_problem_matrices(g);
-    const DataMatrix m(p);
-    AugmentedSystem system(p);
-    const auto precon = make_preconditioner(p, PreconditionerKind::kAugmented, &system);
-    CertificateChecker checker(p, system);
-    StaircaseOptions options;
-    options.max_rank = max_rank;
-    return riemannian_staircase(m, *precon, checker, y0, options);
-  };
   // Held at rank one on the twisted ring's saddle: tr(Lambda) > 1 lies above
   // the optimum, 0, and is not reported.
-  const int n = 16;
-  Eigen::MatrixXcd saddle(n, 1);
-  for (int k = 0; k < n; ++k) saddle(k, 0) = std::polar(1.0, 2 * M_PI * k / n);
-  const StaircaseResult stuck = run(twisted_ring_graph(n), saddle, 1);
+  const StaircaseResult stuck = run_staircase(twisted_ring_graph(16), twisted_ring_saddle(16), 1);
   EXPECT_FALSE(stuck.certified);
   EXPECT_GT(stuck.relaxed_objective, 1);
   EXPECT_EQ(stuck.lower_bound, 0);
   // Proved: tr(Lambda) - n eta.
   const auto s = square_loops(12, 3, 0.05, 0.02, true);
   const auto nodes = static_cast<Eigen::Index>(s.graph.num_poses());
-  const StaircaseResult proved = run(s.graph, Eigen::MatrixXcd::Ones(nodes, 2) / std::sqrt(2.0), 4);
+  const StaircaseResult proved = run_staircase(s.graph, Eigen::MatrixXcd::Ones(nodes, 2) / std::sqrt(2.0), 4);
   ASSERT_TRUE(proved.certified);
   EXPECT_GT(proved.lower_bound, 0);
   EXPECT_DOUBLE_EQ(proved.lower_bound, proved.relaxed_objective - static_cast<double>(nodes) * proved.eta);
