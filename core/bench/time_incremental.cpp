@@ -15,9 +15,9 @@
 //        --prepare background; the next step then overlaps it), CPLSLAM_PROFILE_FROM=k to
 //        call the solves from step k on through late_solve() (for a profiler's
 //        --toggle-collect), CPLSLAM_CHECK_UNCERTIFIED=1 to solve the graph of every
-//        map that is not certified again in batch (cplslam::solve, outside the
-//        timings) and report whether the batch solver certifies it; final F is after
-//        refine())
+//        map that is not certified again in batch (check_relaxation_exactness, outside
+//        the timings) and report whether the batch solver certifies it and whether its
+//        relaxation is exact; final F is after refine())
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -29,6 +29,7 @@
 
 #include "cplslam/graph_reader.h"
 #include "cplslam/incremental_solver.h"
+#include "cplslam/relaxation_exactness.h"
 #include "online_steps.h"
 #include "percentile.h"
 
@@ -86,9 +87,11 @@ int main(int argc, char** argv) {
     const bool prepare = std::getenv("CPLSLAM_PREPARE") == nullptr || background || std::atoi(std::getenv("CPLSLAM_PREPARE")) != 0;
     // CPLSLAM_CHECK_UNCERTIFIED: each uncertified map's graph solved again in
     // batch: a stream may only leave uncertified what the batch solver cannot
-    // certify either (a relaxation that is not tight).
+    // certify either (a relaxation that is not tight), which the exactness
+    // check then shows.
     const bool check_uncertified = std::getenv("CPLSLAM_CHECK_UNCERTIFIED") != nullptr;
     int uncertified = 0, batch_certifies = 0;
+    int verdicts[3] = {0, 0, 0};  // of the exactness check, by cplslam::Exactness
     std::vector<double> batch_gaps, streamed_excess;
     int prepared = 0;
     double t_prepare = 0;
@@ -109,8 +112,12 @@ int main(int argc, char** argv) {
       const cplslam::Solution& s = k >= profile_from ? late_solve(inc) : inc.solve();
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       if (check_uncertified && !s.certificate.certified) {
-        const cplslam::Solution b = cplslam::solve(inc.graph());
+        const cplslam::ExactnessReport e = cplslam::check_relaxation_exactness(inc.graph());
+        const cplslam::Solution& b = e.solution;  // the batch solve
         ++uncertified;
+        ++verdicts[static_cast<int>(e.verdict)];
+        if (e.verdict != cplslam::Exactness::kNotExact)
+          std::fprintf(stderr, "step %zu: relaxation %s: %s\n", k, cplslam::to_string(e.verdict), e.reason.c_str());
         if (b.certificate.certified) {
           ++batch_certifies;
           std::fprintf(stderr, "step %zu: streamed map not certified (gap %.3e), batch certifies (gap %.3e)\n", k,
@@ -173,9 +180,12 @@ int main(int argc, char** argv) {
                 1e3 * t_rec / solves, 100.0 * reordered / solves, 100.0 * shifted / solves, 100.0 * updated / solves, relative_to_batch(streamed_f, batch),
                 refine_ms);
     if (check_uncertified)
-      std::printf("    uncertified maps: %d, of which the batch solver certifies %d; batch relative gaps of their graphs "
+      std::printf("    uncertified maps: %d, of which the batch solver certifies %d; relaxation not exact %d, exact %d, "
+                  "undecided %d; batch relative gaps of their graphs "
                   "min %.2e median %.2e max %.2e; streamed F over batch F (relative) min %.2e median %.2e max %.2e\n",
-                  uncertified, batch_certifies, percentile(batch_gaps, 0), percentile(batch_gaps, 0.5),
+                  uncertified, batch_certifies, verdicts[static_cast<int>(cplslam::Exactness::kNotExact)],
+                  verdicts[static_cast<int>(cplslam::Exactness::kExact)],
+                  verdicts[static_cast<int>(cplslam::Exactness::kUndecided)], percentile(batch_gaps, 0), percentile(batch_gaps, 0.5),
                   percentile(batch_gaps, 1), percentile(streamed_excess, 0), percentile(streamed_excess, 0.5),
                   percentile(streamed_excess, 1));
     if (prepared > 0)
