@@ -37,6 +37,22 @@ TEST(RelaxationExactness, ACertifiedGraphIsExactWithARankOneOptimum) {
   EXPECT_LT(r.distance_to_optimum, 1e-3);
 }
 
+TEST(RelaxationExactness, ACertifiedGraphWhoseOptimumHasRankTwoSaysSo) {
+  // As M3500c's first 1912 poses: rounding lands within the certified gap of
+  // the bound, yet the SDP's optimum is unique and of rank two (W's
+  // eigenvalues ~22 and ~0.025 here).
+  const auto s = testing::square_loops(12, 4, 0.3, 0.8, false, 37);
+  const ExactnessReport r = check_relaxation_exactness(first_poses(s.graph, 22));
+  ASSERT_TRUE(r.solution.certificate.certified);
+  EXPECT_EQ(r.verdict, Exactness::kExact);
+  EXPECT_EQ(r.null_dimension, 2);
+  EXPECT_EQ(r.optimum_rank, 2);
+  ASSERT_EQ(r.optimum_eigenvalues.size(), 2u);
+  EXPECT_GT(r.optimum_eigenvalues[1], 1e-3);
+  EXPECT_NE(r.reason.find("; the optimum of (SDP) has rank 2, so exact only to within that gap"), std::string::npos)
+      << r.reason;
+}
+
 TEST(RelaxationExactness, ANearlyNoiselessGraphIsExactToo) {
   // F is tiny next to the weights (1e6): S's eigenvectors are accurate only
   // to the round-off of S v, and must still be found.
