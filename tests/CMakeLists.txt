@@ -61,3 +61,12 @@ file(GLOB fragments CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/tests.cmake)
 foreach(fragment ${fragments})
   include(${fragment})
 endforeach()
+
+# The same check's --json output, parsed (CPLSLAM_PYTHON comes from the
+# lcmtypes fragment above).
+if(TARGET cplslam-solve AND CPLSLAM_PYTHON)
+  add_test(NAME core_solve_checks_exactness_in_json
+           COMMAND ${CPLSLAM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/core/check_exactness_json.py
+                   $<TARGET_FILE:cplslam-solve> ${CMAKE_SOURCE_DIR}/replay/data/tree_demo.g2o)
+  set_tests_properties(core_solve_checks_exactness_in_json PROPERTIES LABELS integration)
+endif()

@@ -131,7 +131,6 @@ int main(int argc, char** argv) {
     }
   }
   if (input.empty()) return usage_error("no input file");
-  if (json && check_exactness) return usage_error("--check-exactness prints text: not with --json");
 
   try {
     const cplslam::MeasurementGraph read = cplslam::read_graph_file(input, read_options);
@@ -162,7 +161,8 @@ int main(int argc, char** argv) {
     const double t_total = std::chrono::duration<double>(Clock::now() - t_start).count();
     const cplslam::Certificate& c = sol.certificate;
     if (json) {
-      cplslam::write_json_summary(std::cout, graph, sol, t_parse, t_total);
+      cplslam::write_json_summary(std::cout, graph, sol, t_parse, t_total, check_exactness ? &exactness : nullptr,
+                                  t_check);
     } else {
       std::printf("%s: %zu poses, %zu landmarks, %zu pose and %zu landmark measurements\n",
                   input.c_str(), graph.num_poses(), graph.num_landmarks(),
@@ -177,7 +177,7 @@ int main(int argc, char** argv) {
                   t_parse, sol.stats.time_build, sol.stats.time_init, sol.stats.time_optimize,
                   sol.stats.time_certify, sol.stats.time_recover, t_total);
     }
-    if (check_exactness) print_exactness(exactness, t_check);
+    if (check_exactness && !json) print_exactness(exactness, t_check);
     return c.certified ? 0 : 1;
   } catch (const cplslam::InputError& e) {
     std::cerr << "cplslam-solve: " << e.what() << "\n";

@@ -1,14 +1,69 @@
 #include "solution_writer.h"
 
 #include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <limits>
+#include <string>
+#include <vector>
 
 namespace cplslam {
 namespace {
 
 // Full precision: round-trips every double.
 constexpr int kDigits = std::numeric_limits<double>::max_digits10;
+
+// A JSON number, or null for what JSON cannot hold.
+void write_number(std::ostream& out, double x) {
+  if (std::isfinite(x)) out << x;
+  else out << "null";
+}
+
+void write_numbers(std::ostream& out, const std::vector<double>& xs) {
+  out << '[';
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    if (i > 0) out << ',';
+    write_number(out, xs[i]);
+  }
+  out << ']';
+}
+
+// A JSON string: quotes, backslashes and control characters escaped.
+void write_string(std::ostream& out, const std::string& s) {
+  out << '"';
+  for (const char ch : s) {
+    if (ch == '"' || ch == '\\') {
+      out << '\\' << ch;
+    } else if (static_cast<unsigned char>(ch) < 0x20) {
+      char buffer[8];
+      std::snprintf(buffer, sizeof buffer, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(ch)));
+      out << buffer;
+    } else {
+      out << ch;
+    }
+  }
+  out << '"';
+}
+
+void write_exactness(std::ostream& out, const ExactnessReport& r, double seconds) {
+  out << ",\"exactness\":{\"verdict\":";
+  write_string(out, to_string(r.verdict));
+  out << ",\"reason\":";
+  write_string(out, r.reason);
+  out << ",\"y_singular_values\":";
+  write_numbers(out, r.y_singular_values);
+  out << ",\"s_eigenvalues\":";
+  write_numbers(out, r.s_eigenvalues);
+  out << ",\"null_dimension\":" << r.null_dimension << ",\"null_gap\":";
+  write_number(out, r.null_gap);
+  out << ",\"uniqueness_conditioning\":";
+  write_number(out, r.uniqueness_conditioning);
+  out << ",\"optimum_eigenvalues\":";
+  write_numbers(out, r.optimum_eigenvalues);
+  out << ",\"optimum_rank\":" << r.optimum_rank << ",\"distance_to_optimum\":";
+  write_number(out, r.distance_to_optimum);
+  out << ",\"seconds\":" << seconds << '}';
+}
 
 }  // namespace
 
@@ -32,7 +87,8 @@ void write_tum_trajectory(std::ostream& out, const Solution& s) {
 }
 
 void write_json_summary(std::ostream& out, const MeasurementGraph& g, const Solution& s,
-                        double time_parse, double time_total) {
+                        double time_parse, double time_total, const ExactnessReport* exactness,
+                        double time_exactness) {
   const Certificate& c = s.certificate;
   const SolveStatistics& st = s.stats;
   out << std::setprecision(kDigits) << "{\"n_poses\":" << g.num_poses()
@@ -47,7 +103,9 @@ void write_json_summary(std::ostream& out, const MeasurementGraph& g, const Solu
       << ",\"times\":{\"parse\":" << time_parse << ",\"build\":" << st.time_build
       << ",\"init\":" << st.time_init << ",\"optimize\":" << st.time_optimize
       << ",\"certify\":" << st.time_certify << ",\"recover\":" << st.time_recover
-      << ",\"total\":" << time_total << "}}\n";
+      << ",\"total\":" << time_total << '}';
+  if (exactness != nullptr) write_exactness(out, *exactness, time_exactness);
+  out << "}\n";
 }
 
 }  // namespace cplslam
