@@ -46,23 +46,20 @@ void write_string(std::ostream& out, const std::string& s) {
 }
 
 void write_exactness(std::ostream& out, const ExactnessReport& r, double seconds) {
+  const auto key = [&out](const char* name) { out << ",\"" << name << "\":"; };
   out << ",\"exactness\":{\"verdict\":";
   write_string(out, to_string(r.verdict));
-  out << ",\"reason\":";
-  write_string(out, r.reason);
-  out << ",\"y_singular_values\":";
-  write_numbers(out, r.y_singular_values);
-  out << ",\"s_eigenvalues\":";
-  write_numbers(out, r.s_eigenvalues);
-  out << ",\"null_dimension\":" << r.null_dimension << ",\"null_gap\":";
-  write_number(out, r.null_gap);
-  out << ",\"uniqueness_conditioning\":";
-  write_number(out, r.uniqueness_conditioning);
-  out << ",\"optimum_eigenvalues\":";
-  write_numbers(out, r.optimum_eigenvalues);
-  out << ",\"optimum_rank\":" << r.optimum_rank << ",\"distance_to_optimum\":";
-  write_number(out, r.distance_to_optimum);
-  out << ",\"seconds\":" << seconds << '}';
+  key("reason"); write_string(out, r.reason);
+  key("y_singular_values"); write_numbers(out, r.y_singular_values);
+  key("s_eigenvalues"); write_numbers(out, r.s_eigenvalues);
+  key("null_dimension"); out << r.null_dimension;
+  key("null_gap"); write_number(out, r.null_gap);
+  key("uniqueness_conditioning"); write_number(out, r.uniqueness_conditioning);
+  key("optimum_eigenvalues"); write_numbers(out, r.optimum_eigenvalues);
+  key("optimum_rank"); out << r.optimum_rank;
+  key("distance_to_optimum"); write_number(out, r.distance_to_optimum);
+  key("seconds"); out << seconds;
+  out << '}';
 }
 
 }  // namespace
