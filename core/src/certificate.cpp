@@ -39,6 +39,10 @@ class ShiftedInverseOp {
 
 }  // namespace
 
+double s_product_roundoff(double problem_scale, std::size_t n) {
+  return 1e1 * std::numeric_limits<double>::epsilon() * problem_scale * std::sqrt(static_cast<double>(n));
+}
+
 CertificateChecker::CertificateChecker(const ProblemMatrices& problem, AugmentedSystem& system)
     : problem_(problem), system_(system) {}
 
@@ -100,7 +104,7 @@ SmallestEigenpairs CertificateChecker::smallest_eigenpairs(const DataMatrix& m, 
   for (Eigen::Index j = 0; j < p; ++j)
     for (Eigen::Index i = 0; i < n; ++i) v(i, j) = {normal(random), normal(random)};
   // Residuals stop at the round-off of S v (as the staircase's gradient does).
-  const double floor = 1e1 * std::numeric_limits<double>::epsilon() * problem_.scale * std::sqrt(static_cast<double>(n));
+  const double floor = s_product_roundoff(problem_.scale, static_cast<std::size_t>(n));
   Eigen::MatrixXcd sv;
   Eigen::VectorXd theta;
   while (out.iterations < kMaxIterations) {

@@ -19,6 +19,12 @@ namespace cplslam {
 
 class DataMatrix;
 
+// Round-off of S V = M V - Lambda V for unit columns, in each column's norm:
+// about eps times the heaviest entry of Gamma~ (`problem_scale`) per entry,
+// so 10 eps scale sqrt(n). Residuals (the staircase's gradient, an
+// eigenpair's) cannot be asked to go below it.
+double s_product_roundoff(double problem_scale, std::size_t n);
+
 struct MinEigenpair {
   double value = 0;        // lambda_min(S) estimate
   Eigen::VectorXcd vector; // unit eigenvector (the escape direction)
@@ -49,7 +55,7 @@ class CertificateChecker {
   // (is_positive_definite passed): block subspace iteration on
   // (S + 2 eta I)^-1 in complex arithmetic, with Rayleigh-Ritz on S (M applied
   // by `m`), until each residual is at most 1e-3 max(|value|, eta), or the
-  // round-off of S v (10 eps scale sqrt(n)) where that is larger.
+  // round-off of S v (s_product_roundoff) where that is larger.
   // Not Spectra's Lanczos as above: on C^n's real embedding every eigenvalue
   // of S is double, and a one-vector Krylov method finds one vector per
   // distinct eigenvalue, so it would miss dimensions of a null space.

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <limits>
 
 #include "oblique_manifold.h"
 
@@ -62,10 +61,9 @@ StaircaseResult riemannian_staircase(const DataMatrix& m, const Preconditioner& 
   TrustRegionOptions tr = options.trust_region;
   // Gradient tolerance relative to the size of the multipliers (~ F / n per row).
   const auto grad_tolerance = [&](double f) {
-    // Floor: the round-off of MY - Lambda Y, about eps * scale per entry.
+    // Floor: the round-off of MY - Lambda Y.
     return std::max(options.grad_tol_rel * std::abs(f) / std::sqrt(static_cast<double>(n)),
-                    1e1 * std::numeric_limits<double>::epsilon() * m.problem().scale *
-                        std::sqrt(static_cast<double>(n)));
+                    s_product_roundoff(m.problem().scale, n));
   };
   int refinements = 0;
   bool escaped = false;
