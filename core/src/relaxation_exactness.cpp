@@ -13,6 +13,7 @@
 #include "data_matrix.h"
 #include "oblique_manifold.h"
 #include "solve_pipeline.h"
+#include "staircase.h"
 
 namespace cplslam {
 namespace {
@@ -171,7 +172,7 @@ ExactnessReport check_relaxation_exactness(const MeasurementGraph& graph, const 
     // the certificate's resolution is what stopped it, not the staircase.
     const double n = static_cast<double>(graph.num_poses());
     const double n_eta = n * c.eta, slack = c.objective - c.lower_bound;
-    const bool eta_at_floor = c.eta > (1 + 1e-9) * options.eta_rel * std::abs(c.relaxed_objective) / n;
+    const bool eta_at_floor = c.eta <= (1 + 1e-9) * certificate_eta_floor(internals.problem->scale);
     if (n_eta >= 0.5 * slack) {
       report.reason = format("the optimum of (SDP) is unique and of rank one, but n eta (%.3g of F) is %.0f%% of "
                              "F - bound: %s",

@@ -46,8 +46,11 @@ bool escape_saddle(const DataMatrix& m, const Eigen::MatrixXcd& y, double f, con
 }  // namespace
 
 double certificate_eta(double relaxed_objective, std::size_t n, double problem_scale, double eta_rel) {
-  return std::max(eta_rel * std::abs(relaxed_objective) / static_cast<double>(n), 1e-15 * problem_scale);
+  return std::max(eta_rel * std::abs(relaxed_objective) / static_cast<double>(n),
+                  certificate_eta_floor(problem_scale));
 }
+
+double certificate_eta_floor(double problem_scale) { return 1e-15 * problem_scale; }
 
 StaircaseResult riemannian_staircase(const DataMatrix& m, const Preconditioner& precon,
                                      CertificateChecker& checker, const Eigen::MatrixXcd& y0,

@@ -44,8 +44,12 @@ struct StaircaseResult {
 };
 
 // eta used for a certificate at a given relaxed objective (documented in
-// StaircaseOptions): eta_rel * tr(Lambda) / n, at least 1e-15 * scale(Gamma~).
+// StaircaseOptions): eta_rel * tr(Lambda) / n, at least certificate_eta_floor.
 double certificate_eta(double relaxed_objective, std::size_t n, double problem_scale, double eta_rel);
+
+// The least eta, 1e-15 * scale(Gamma~): below it the positive definiteness
+// test of S + eta I would rest on round-off.
+double certificate_eta_floor(double problem_scale);
 
 // Runs the staircase from y0 in OB(r0, n) (zero columns allowed).
 StaircaseResult riemannian_staircase(const DataMatrix& m, const Preconditioner& precon,
