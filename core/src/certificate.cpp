@@ -107,6 +107,7 @@ SmallestEigenpairs CertificateChecker::smallest_eigenpairs(const DataMatrix& m, 
   const double floor = s_product_roundoff(problem_.scale, static_cast<std::size_t>(n));
   Eigen::MatrixXcd sv;
   Eigen::VectorXd theta;
+  Eigen::VectorXd residuals(wanted);  // of the wanted Ritz pairs, at the last iteration
   while (out.iterations < kMaxIterations) {
     ++out.iterations;
     const Eigen::HouseholderQR<Eigen::MatrixXcd> qr(system_.solve_rotation_block(v));  // (S - sigma I)^-1 V
@@ -120,8 +121,10 @@ SmallestEigenpairs CertificateChecker::smallest_eigenpairs(const DataMatrix& m, 
     v = v * ritz.eigenvectors();
     sv = sv * ritz.eigenvectors();
     bool done = true;
-    for (Eigen::Index j = 0; j < wanted && done; ++j)
-      done = (sv.col(j) - theta(j) * v.col(j)).norm() <= std::max(1e-3 * std::max(std::abs(theta(j)), eta), floor);
+    for (Eigen::Index j = 0; j < wanted; ++j) {
+      residuals(j) = (sv.col(j) - theta(j) * v.col(j)).norm();
+      done = done && residuals(j) <= std::max(1e-3 * std::max(std::abs(theta(j)), eta), floor);
+    }
     if (done) {
       out.converged = true;
       break;
@@ -129,8 +132,7 @@ SmallestEigenpairs CertificateChecker::smallest_eigenpairs(const DataMatrix& m, 
   }
   out.values = theta.head(wanted);
   out.vectors = v.leftCols(wanted);
-  out.residuals.resize(wanted);
-  for (Eigen::Index j = 0; j < wanted; ++j) out.residuals(j) = (sv.col(j) - theta(j) * v.col(j)).norm();
+  out.residuals = residuals;
   return out;
 }
 
