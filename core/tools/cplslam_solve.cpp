@@ -147,7 +147,9 @@ int main(int argc, char** argv) {
       exactness = cplslam::check_relaxation_exactness(graph, options);
       t_check = std::chrono::duration<double>(Clock::now() - t0).count();
     }
-    const cplslam::Solution sol = check_exactness ? std::move(exactness.solution) : cplslam::solve(graph, options);
+    cplslam::Solution solved;
+    if (!check_exactness) solved = cplslam::solve(graph, options);
+    const cplslam::Solution& sol = check_exactness ? exactness.solution : solved;
     if (!output.empty()) {
       std::ofstream out(output);
       cplslam::write_g2o_vertices(out, sol);
