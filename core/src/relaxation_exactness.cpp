@@ -81,13 +81,15 @@ std::string examine(const Eigen::MatrixXcd& y, const ProblemMatrices& problem, d
   AugmentedSystem system(problem);
   CertificateChecker checker(problem, system);
   const Eigen::VectorXd lambda = oblique::multipliers(y, data.apply(y));  // Re ddiag(M Y Y^H)
-  const double unit = lambda.sum() / static_cast<double>(n);
+  // The unit of S's eigenvalues: tr(Lambda) / n, or eta where that is larger
+  // (F ~ 0, a tree: tr(Lambda) is round-off of either sign, eta its floor).
+  const double unit = std::max(std::abs(lambda.sum()) / static_cast<double>(n), eta);
   const Eigen::VectorXd sigma = Eigen::JacobiSVD<Eigen::MatrixXcd>(y).singularValues();
   report->y_singular_values.assign(sigma.data(), sigma.data() + sigma.size());
   if (!checker.is_positive_definite(lambda, eta)) {
     const MinEigenpair eig = checker.min_eigenpair(lambda, eta);
     if (eig.converged) report->s_eigenvalues.push_back(eig.value / unit);
-    return format("S has an eigenvalue of %.3g (units of tr(Lambda)/n), below -eta: (SDP) is not solved",
+    return format("S has an eigenvalue of %.3g (units of tr(Lambda)/n or eta), below -eta: (SDP) is not solved",
                   eig.value / unit);
   }
   const SmallestEigenpairs spectrum = checker.smallest_eigenpairs(data, lambda, eta, kEigenvaluesShown);

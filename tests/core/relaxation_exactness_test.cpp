@@ -37,6 +37,25 @@ TEST(RelaxationExactness, ACertifiedGraphIsExactWithARankOneOptimum) {
   EXPECT_LT(r.distance_to_optimum, 1e-3);
 }
 
+TEST(RelaxationExactness, ATreeIsExactWithARankOneOptimumToo) {
+  // F ~ 1e-28: tr(Lambda) is round-off (here negative), so S's eigenvalues
+  // are in units of eta; they were divided by that round-off (null(S) came
+  // out empty, the eigenvalues -1e15 and inf).
+  const auto s = testing::square_loops(12, 4, 0.3, 0.6, false, 6);
+  for (const std::size_t n : {2, 5}) {
+    SCOPED_TRACE(std::to_string(n) + " poses");
+    const ExactnessReport r = check_relaxation_exactness(first_poses(s.graph, n));
+    ASSERT_TRUE(r.solution.certificate.certified);
+    EXPECT_EQ(r.verdict, Exactness::kExact);
+    EXPECT_EQ(r.null_dimension, 1);
+    EXPECT_EQ(r.optimum_rank, 1);
+    ASSERT_EQ(r.s_eigenvalues.size(), n);
+    EXPECT_LE(std::abs(r.s_eigenvalues[0]), 100);  // eta's
+    EXPECT_GT(r.s_eigenvalues[1], 1e6);
+    EXPECT_GT(r.null_gap, 100);
+  }
+}
+
 TEST(RelaxationExactness, ACertifiedGraphWhoseOptimumHasRankTwoSaysSo) {
   // As M3500c's first 1912 poses: rounding lands within the certified gap of
   // the bound, yet the SDP's optimum is unique and of rank two (W's

@@ -45,7 +45,8 @@ struct ExactnessReport {
   Solution solution;          // the batch solve examined (its certificate, poses, stats)
   std::vector<double> y_singular_values;  // of the staircase's final Y, largest first
   // The smallest eigenvalues of S (up to 8, increasing), in units of
-  // tr(Lambda) / n (the certificate's eta is 1e-6 of that unit).
+  // tr(Lambda) / n (the certificate's eta is 1e-6 of that unit), or of eta
+  // where that is larger (F ~ 0: a tree, or a graph without noise).
   std::vector<double> s_eigenvalues;
   int null_dimension = 0;     // k: eigenvalues of S at most 100 eta below a gap
   double null_gap = 0;        // the next eigenvalue over max(|eigenvalues in null(S)|, eta)
