@@ -14,6 +14,7 @@
 
 #include "background_reordering.h"
 #include "cplslam/errors.h"
+#include "exactness_judgement.h"
 #include "solve_pipeline.h"
 
 namespace cplslam {
@@ -57,6 +58,11 @@ struct IncrementalSolver::WarmStart {
   std::optional<StepwiseReordering> stepwise;  // one prepare() stopped part way
   bool stepwise_interrupted = false;  // ... which prepare() had to stop at least once
   bool busy = false;  // the last re-ordering adopted was interrupted (busy_reorder_fill_growth)
+  // The last solve's final Y where `y` is its truncation to r0 columns
+  // (empty where it is `y` itself); `examinable`: the solution is that
+  // solve's, not a trivial extension since (check_exactness).
+  Eigen::MatrixXcd staircase_y;
+  bool examinable = false;
   double prepare_seconds = 0;       // re-ordering time adopted since the last solve
   std::string prepare_error;        // of the last background re-ordering that failed
 
@@ -218,6 +224,7 @@ void IncrementalSolver::extend_trivially() {
   // Without a previous proof there is none now either: the leaves add terms
   // both (QP) and its relaxation can zero, so neither optimum moves and the
   // relaxation is no tighter than before; the map says "not certified".
+  warm_->examinable = false;
   Certificate& c = sol.certificate;
   c.lower_bound = std::max(0.0, c.lower_bound - static_cast<double>(graph_.num_poses() - n_old) * c.eta);
   c.relative_gap = relative_gap(c.objective, c.lower_bound, warm_->gap_resolution);
@@ -287,6 +294,20 @@ const Solution& IncrementalSolver::refine() {
   const Solution& sol = solve_warm(options_);
   refined_ = true;
   return sol;
+}
+
+ExactnessReport IncrementalSolver::check_exactness() {
+  if (!solution_ || unsolved_ > 0) solve();
+  refine();
+  // Solved again where the solution was extended trivially since (Y and the
+  // matrices are of the graph before), or a re-ordering adopted since is of
+  // an older graph.
+  if (!warm_->examinable || !is_up_to_date(*warm_->problem, graph_, &warm_->problem->node_order)) {
+    solve_warm(options_);
+    refined_ = true;
+  }
+  const Eigen::MatrixXcd& y = warm_->staircase_y.size() > 0 ? warm_->staircase_y : warm_->y;
+  return judge_relaxation_exactness(*solution_, y, *warm_->problem);
 }
 
 bool IncrementalSolver::reorder_due() const {
@@ -432,13 +453,16 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   warm_->gap_resolution = internals.gap_resolution;
   Eigen::MatrixXcd& final_y = internals.y;
   const Eigen::Index r0 = std::max(1, options.r0);
+  warm_->staircase_y.resize(0, 0);
   if (final_y.cols() > r0) {
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> eig(final_y.adjoint() * final_y);
     const Eigen::MatrixXcd v = eig.eigenvectors().rightCols(r0).rowwise().reverse();
-    final_y = final_y * v;
+    warm_->staircase_y = std::move(final_y);
+    final_y = warm_->staircase_y * v;
     final_y.rowwise().normalize();
   }
   warm_->y = std::move(final_y);
+  warm_->examinable = true;
   warm_->rotations = std::move(internals.rotations);
   solution_ = std::make_unique<Solution>(std::move(sol));
   record_solved_sizes();

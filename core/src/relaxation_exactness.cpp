@@ -11,6 +11,7 @@
 #include "augmented_system.h"
 #include "certificate.h"
 #include "data_matrix.h"
+#include "exactness_judgement.h"
 #include "oblique_manifold.h"
 #include "solve_pipeline.h"
 #include "staircase.h"
@@ -150,10 +151,16 @@ const char* to_string(Exactness e) {
 ExactnessReport check_relaxation_exactness(const MeasurementGraph& graph, const SolverOptions& options) {
   check_options(options);
   SolveInternals internals;
+  Solution solution = solve_from(graph, options, SolveHints{}, &internals);
+  return judge_relaxation_exactness(std::move(solution), internals.y, *internals.problem);
+}
+
+ExactnessReport judge_relaxation_exactness(Solution solution, const Eigen::MatrixXcd& y,
+                                           const ProblemMatrices& problem) {
   ExactnessReport report;
-  report.solution = solve_from(graph, options, SolveHints{}, &internals);
+  report.solution = std::move(solution);
   const Certificate& c = report.solution.certificate;
-  const std::string stopped = examine(internals.y, *internals.problem, c.eta, &report);
+  const std::string stopped = examine(y, problem, c.eta, &report);
 
   if (c.certified) {
     report.verdict = Exactness::kExact;
@@ -167,14 +174,14 @@ ExactnessReport check_relaxation_exactness(const MeasurementGraph& graph, const 
   } else if (report.optimum_rank >= 2) {
     report.verdict = Exactness::kNotExact;
     report.reason = format("the optimum of (SDP) is unique and has rank %d (its second eigenvalue %.3g of n)",
-                           report.optimum_rank, report.optimum_eigenvalues[1] / static_cast<double>(graph.num_poses()));
+                           report.optimum_rank, report.optimum_eigenvalues[1] / static_cast<double>(y.rows()));
   } else {
     report.verdict = Exactness::kExact;
     // F - bound = (F - tr(Lambda)) + n eta. Where n eta makes up most of it,
     // the certificate's resolution is what stopped it, not the staircase.
-    const double n = static_cast<double>(graph.num_poses());
+    const double n = static_cast<double>(y.rows());
     const double n_eta = n * c.eta, slack = c.objective - c.lower_bound;
-    const bool eta_at_floor = c.eta <= (1 + 1e-9) * certificate_eta_floor(internals.problem->scale);
+    const bool eta_at_floor = c.eta <= (1 + 1e-9) * certificate_eta_floor(problem.scale);
     if (n_eta >= 0.5 * slack) {
       report.reason = format("the optimum of (SDP) is unique and of rank one, but n eta (%.3g of F) is %.0f%% of "
                              "F - bound: %s",

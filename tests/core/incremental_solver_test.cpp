@@ -677,6 +677,61 @@ TEST(IncrementalSolver, LeavesUncertifiedOnlyGraphsTheBatchSolverCannotCertifyEi
   }
 }
 
+TEST(IncrementalSolver, ChecksExactnessFromItsOwnRefinedSolveAsTheBatchCheckDoes) {
+  // LeavesUncertifiedOnlyGraphsTheBatchSolverCannotCertifyEither's first
+  // stream. After every step, the verdict from the streamed solver's own
+  // refined Y (no batch solve) is the batch check's for the same graph, with
+  // the same evidence; maps extended trivially (their Y and matrices are of
+  // the graph before) included, certified or not. From r0 = 1 too: then the
+  // rank-two optima are found at rank 2 and the warm start kept at rank 1,
+  // and it is the untruncated Y that is examined.
+  const auto s = testing::square_loops(12, 4, 0.3, 0.6, false, 6);
+  for (const int r0 : {2, 1}) {
+  SCOPED_TRACE("r0 " + std::to_string(r0));
+  SolverOptions options;
+  options.r0 = r0;
+  IncrementalSolver inc(options);
+  int not_exact = 0, trivial_certified = 0, trivial_uncertified = 0;
+  for (const Step& step : online_steps(s.graph)) {
+    const Solution* solved = solve_step(inc, step);
+    if (solved == nullptr) continue;
+    if (solved->stats.trivial_extension) (solved->certificate.certified ? trivial_certified : trivial_uncertified)++;
+    const ExactnessReport streamed = inc.check_exactness();
+    const ExactnessReport batch = check_relaxation_exactness(inc.graph(), options);
+    SCOPED_TRACE(std::to_string(inc.graph().num_poses()) + " poses: " + streamed.reason + " / " + batch.reason);
+    EXPECT_TRUE(inc.is_refined());
+    EXPECT_EQ(streamed.solution.certificate.objective, inc.solution().certificate.objective);
+    EXPECT_EQ(streamed.solution.poses.size(), inc.graph().num_poses());
+    ASSERT_NE(streamed.verdict, Exactness::kUndecided);
+    EXPECT_EQ(streamed.verdict, batch.verdict);
+    EXPECT_EQ(streamed.null_dimension, batch.null_dimension);
+    EXPECT_EQ(streamed.optimum_rank, batch.optimum_rank);
+    ASSERT_EQ(streamed.optimum_eigenvalues.size(), batch.optimum_eigenvalues.size());
+    for (std::size_t i = 0; i < batch.optimum_eigenvalues.size(); ++i)
+      EXPECT_NEAR(streamed.optimum_eigenvalues[i], batch.optimum_eigenvalues[i],
+                  1e-2 * batch.optimum_eigenvalues[0]);
+    if (streamed.verdict == Exactness::kNotExact) ++not_exact;
+  }
+  EXPECT_GT(not_exact, 0);  // not vacuous: both kinds of extension and graphs that are not exact
+  EXPECT_GT(trivial_certified, 0);
+  EXPECT_GT(trivial_uncertified, 0);
+  }
+}
+
+TEST(IncrementalSolver, ChecksExactnessOfMeasurementsNotSolvedYetBySolvingThemFirst) {
+  IncrementalSolver inc;
+  EXPECT_THROW(inc.check_exactness(), EmptyGraphError);
+  const auto s = testing::square_loops(12, 3, 0.05, 0.02, true);
+  for (const auto& m : s.graph.pose_measurements()) inc.add(m);
+  for (const auto& m : s.graph.landmark_measurements()) inc.add(m);
+  const ExactnessReport r = inc.check_exactness();
+  EXPECT_EQ(inc.num_unsolved(), 0u);
+  EXPECT_EQ(r.solution.poses.size(), s.graph.num_poses());
+  EXPECT_TRUE(r.solution.certificate.certified);
+  EXPECT_EQ(r.verdict, Exactness::kExact) << r.reason;
+  EXPECT_EQ(r.optimum_rank, 1);
+}
+
 TEST(IncrementalSolver, StreamingToleranceTightensAfterARefinementAndLoosensBack) {
   // A streaming tolerance this loose leaves the multipliers too inexact for
   // the first certificate on some loop closures: the next solve then stops

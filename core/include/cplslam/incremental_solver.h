@@ -11,6 +11,7 @@
 #include <variant>
 
 #include "cplslam/measurement_graph.h"
+#include "cplslam/relaxation_exactness.h"
 #include "cplslam/solver.h"
 
 namespace cplslam {
@@ -59,6 +60,16 @@ class IncrementalSolver {
   // of an uncertified one not). Throws EmptyGraphError before the first solve().
   const Solution& refine();
   bool is_refined() const { return refined_; }
+  // Why a map is not certified: whether the SDP relaxation is exact on the
+  // graph (cplslam/relaxation_exactness.h, the same verdict and evidence as
+  // check_relaxation_exactness), from the staircase's final Y of the refined
+  // solve: solve()s first if measurements are unsolved, refine()s, and
+  // solves at the batch tolerance once more only if the map was extended
+  // trivially since (or its matrices were replaced by a re-ordering of an
+  // older graph). The check itself is S's smallest eigenpairs through one
+  // factorization: on M3500c's uncertified prefixes of 600-1800 poses 17-48
+  // ms, 2-5 times their refine(). The report's solution is solution().
+  ExactnessReport check_exactness();
   // The gradient tolerance (relative, as SolverOptions::grad_tol_rel) the
   // next solve() after a proved solve stops its first pass at: at most
   // streaming_grad_tol_rel, 5x tighter after a solve whose first certificate
