@@ -7,7 +7,10 @@ CPLSLAMD="$1"
 WORKDIR="$2"
 mkdir -p "$WORKDIR"
 
-"$CPLSLAMD" --help | grep -q CPLSLAM_MAP || { echo "FAIL: --help lacks channel names"; exit 1; }
+# (Into a file: grep -q stops reading at the match, and a help text over the
+# 4 KiB stdout buffer then dies of SIGPIPE, which pipefail reports.)
+"$CPLSLAMD" --help > "$WORKDIR/help.txt"
+grep -q CPLSLAM_MAP "$WORKDIR/help.txt" || { echo "FAIL: --help lacks channel names"; exit 1; }
 expect_exit() {  # expected-code message-substring args...
   local want="$1" text="$2"; shift 2
   local rc=0 err
