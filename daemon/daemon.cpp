@@ -35,6 +35,7 @@ Daemon::Daemon(DaemonOptions options, lcm::LCM* shared)
       options_.solver, queue_, stats_, log_,
       [transport](const certified_map_t& map) { transport->publish(map); });
   worker_->set_refine_idle(options_.refine_idle_s);
+  worker_->set_check_exactness(options_.check_exactness);
   worker_->set_prepare_mode(options_.prepare_in_background ? SolverWorker::PrepareMode::kBackground
                                                            : SolverWorker::PrepareMode::kIdle);
   worker_->set_spin_after_update(

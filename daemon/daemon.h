@@ -43,6 +43,9 @@ struct DaemonOptions {
   double spin_after_update_s = 3e-3;
   // Where the solver's idle-time re-ordering runs (SolverWorker::PrepareMode).
   bool prepare_in_background = false;
+  // Refined maps that are not certified say whether the relaxation is exact
+  // on their graph (SolverWorker::set_check_exactness).
+  bool check_exactness = true;
   // Threads for the large factorizations (cplslam::set_solver_threads, set
   // by the constructor): 1 or 2; 0 leaves the process's setting (2 unless
   // CPLSLAM_THREADS=1).

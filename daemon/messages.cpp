@@ -42,6 +42,8 @@ certified_map_t to_certified_map(const Solution& solution, const MapInfo& info) 
   map.lambda_min = c.lambda_min;
   map.rank = c.rank;
   map.refined = info.refined;
+  map.relaxation_exactness =
+      c.certified ? static_cast<std::int8_t>(certified_map_t::EXACTNESS_EXACT) : info.relaxation_exactness;
 
   const SolveStatistics& s = solution.stats;
   map.iterations = s.rtr_iterations;
@@ -53,6 +55,15 @@ certified_map_t to_certified_map(const Solution& solution, const MapInfo& info) 
   map.newest_sequence = info.newest.sequence;
   map.newest_utime = info.newest.utime;
   return map;
+}
+
+std::int8_t exactness_code(Exactness verdict) {
+  switch (verdict) {
+    case Exactness::kExact: return certified_map_t::EXACTNESS_EXACT;
+    case Exactness::kNotExact: return certified_map_t::EXACTNESS_NOT_EXACT;
+    case Exactness::kUndecided: return certified_map_t::EXACTNESS_UNDECIDED;
+  }
+  return certified_map_t::EXACTNESS_UNDECIDED;
 }
 
 status_t to_status(const StatsSnapshot& s, std::int64_t queue_depth, std::int64_t utime) {

@@ -7,6 +7,7 @@
 #include <cplslam/gap_report_t.hpp>
 #include <cplslam/status_t.hpp>
 
+#include "cplslam/relaxation_exactness.h"
 #include "cplslam/solver.h"
 #include "daemon/daemon_stats.h"
 #include "daemon/gap_tracker.h"
@@ -26,10 +27,16 @@ struct MapInfo {
   std::int32_t num_measurements = 0;
   std::int64_t solve_us = 0;      // wall time of the solve [us]
   bool refined = false;           // IncrementalSolver::is_refined()
+  // certified_map_t.relaxation_exactness of an uncertified map (a certified
+  // one is EXACTNESS_EXACT): exactness_code of its check, if it was checked.
+  std::int8_t relaxation_exactness = certified_map_t::EXACTNESS_NOT_CHECKED;
   NewestIncluded newest;
 };
 
 certified_map_t to_certified_map(const Solution& solution, const MapInfo& info);
+
+// certified_map_t's EXACTNESS_* for a verdict.
+std::int8_t exactness_code(Exactness verdict);
 
 status_t to_status(const StatsSnapshot& stats, std::int64_t queue_depth, std::int64_t utime);
 // Also fills status_t's loss fields (sources, missing) from `gaps`.

@@ -67,6 +67,12 @@ std::string usage() {
          "                           the batch solver's tolerance and publish it again with\n"
          "                           refined=true; -1 never (the last map is refined at\n"
          "                           shutdown all the same) (default 200)\n"
+         "  --exactness-check on|off\n"
+         "                           before publishing a refined map that is not certified,\n"
+         "                           check whether the SDP relaxation is exact on its graph:\n"
+         "                           certified_map_t.relaxation_exactness says NOT_EXACT when\n"
+         "                           no relaxation-based certificate exists for it (costs\n"
+         "                           S's smallest eigenpairs, 2-5x the refine) (default on)\n"
          "  --spin-us US             after each map, poll for the next measurement for US\n"
          "                           microseconds before sleeping: a solve right after the\n"
          "                           core slept runs slower; 0 sleeps at once (default 3000)\n"
@@ -154,6 +160,11 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
       const double ms = parse_double(flag, next());
       if (ms < 0 && ms != -1) throw std::invalid_argument("--refine-idle-ms: must be >= 0, or -1 for never");
       o.refine_idle_s = ms < 0 ? -1 : ms / 1e3;
+    } else if (flag == "--exactness-check") {
+      const std::string v = next();
+      if (v != "on" && v != "off")
+        throw std::invalid_argument("--exactness-check: must be 'on' or 'off', not '" + v + "'");
+      o.check_exactness = v == "on";
     } else if (flag == "--spin-us") {
       const double us = parse_double(flag, next());
       if (!(us >= 0) || us > 1e6) throw std::invalid_argument("--spin-us: must be in [0, 1000000]");

@@ -141,8 +141,11 @@ bool SolverWorker::apply(std::vector<MeasurementRecord> records, Journal* journa
 }
 
 Clock::time_point SolverWorker::publish_solution(const Solution& solution, std::int64_t num_measurements,
-                                                 Clock::time_point t0, Clock::time_point t1, UpdateRecord& u) {
+                                                 Clock::time_point t0, Clock::time_point t1, UpdateRecord& u,
+                                                 std::int8_t exactness) {
+  const auto start = Clock::now();  // (t1, unless an exactness check ran in between)
   MapInfo info;
+  info.relaxation_exactness = exactness;
   info.map_sequence = next_map_sequence_++;
   info.num_measurements = static_cast<std::int32_t>(num_measurements);
   info.solve_us = std::chrono::duration_cast<std::chrono::microseconds>(t1 - t0).count();
@@ -162,7 +165,7 @@ Clock::time_point SolverWorker::publish_solution(const Solution& solution, std::
   u.n_poses = map.num_poses;
   u.n_landmarks = map.num_landmarks;
   u.solve_ms = ms_between(t0, t1);
-  u.publish_ms = ms_between(t1, published);
+  u.publish_ms = ms_between(start, published);
   u.certify_ms = solution.stats.time_certify * 1e3;
   u.prepare_ms = solution.stats.time_prepare * 1e3;
   u.dissection = solution.stats.dissection_order;
@@ -196,7 +199,22 @@ bool SolverWorker::refine() {
     return false;
   }
   const auto t1 = Clock::now();
-  publish_solution(*solution, m, t0, t1, u);
+  std::int8_t exactness = certified_map_t::EXACTNESS_NOT_CHECKED;
+  if (check_exactness_ && !solution->certificate.certified) {
+    try {
+      const ExactnessReport r = solver_.check_exactness();
+      exactness = exactness_code(r.verdict);
+      u.exactness = to_string(r.verdict);
+      u.exactness_reason = r.reason;
+    } catch (const std::exception& e) {  // the refined map is published all the same
+      exactness = certified_map_t::EXACTNESS_UNDECIDED;
+      u.exactness = to_string(Exactness::kUndecided);
+      u.exactness_reason = std::string("the check failed: ") + e.what();
+    }
+    u.exactness_ms = ms_between(t1, Clock::now());
+    solution = &solver_.solution();  // (the check re-solves only a map extended since: not here)
+  }
+  publish_solution(*solution, m, t0, t1, u, exactness);
   stats_.set_graph(u.n_poses, u.n_landmarks, m, u.pending);
   u.apply_ms = 0;
   u.queue_depth = static_cast<std::int64_t>(queue_.size());

@@ -42,6 +42,15 @@ class SolverWorker {
   // After each update, poll the queue this long before sleeping on it (see
   // MeasurementQueue::take_all); 0 sleeps at once. Set before run().
   void set_spin_after_update(std::chrono::microseconds spin) { spin_after_update_ = spin; }
+  // Whether refine(), when the refined map is not certified, first checks
+  // whether the relaxation is exact on its graph (IncrementalSolver::
+  // check_exactness), so that the map says why (certified_map_t.
+  // relaxation_exactness; the log's "exactness", "exactness_reason",
+  // "exactness_ms"). The map is published after the check: on M3500c's
+  // uncertified prefixes of 600-1800 poses 17-48 ms, 2-5 times the refine's
+  // solve, which a measurement arriving meanwhile waits for (as for the
+  // refine). Set before run(); on by default.
+  void set_check_exactness(bool check) { check_exactness_ = check; }
   // Refines the solution and publishes it (certified_map_t.refined), if it
   // is not refined yet and the graph has nothing unsolved. Returns true if a
   // map was published. Exposed for tests; run() calls it.
@@ -106,10 +115,13 @@ class SolverWorker {
   // again, run() once more before it returns.
   void log_prepare_error();
   // Publishes `solution` as the next map (newest included: the last of
-  // unpublished_, else the last map's), fills u's map and solution fields and
-  // returns when it was published.
+  // unpublished_, else the last map's), fills u's map and solution fields
+  // (solve_ms from t0 to t1; publish_ms from this call on) and returns when
+  // it was published. `exactness`: certified_map_t.relaxation_exactness of an
+  // uncertified map.
   Clock::time_point publish_solution(const Solution& solution, std::int64_t num_measurements, Clock::time_point t0,
-                        Clock::time_point t1, UpdateRecord& u);
+                        Clock::time_point t1, UpdateRecord& u,
+                        std::int8_t exactness = certified_map_t::EXACTNESS_NOT_CHECKED);
 
   IncrementalSolver solver_;
   MeasurementQueue& queue_;
@@ -121,6 +133,7 @@ class SolverWorker {
   Journal* journal_ = nullptr;
   double refine_idle_s_ = -1;
   std::chrono::microseconds spin_after_update_{0};
+  bool check_exactness_ = true;
   PrepareMode prepare_mode_ = PrepareMode::kIdle;
   std::function<void(const std::string&)> on_fatal_;
   std::mutex idle_mutex_;

@@ -119,6 +119,8 @@ void UpdateLog::log_update(const UpdateRecord& u) {
       .boolean("dissection", u.dissection)
       .num("objective", u.objective)
       .num("relative_gap", u.relative_gap);
+  if (!u.exactness.empty())
+    o.str("exactness", u.exactness).str("exactness_reason", u.exactness_reason).num("exactness_ms", u.exactness_ms);
   if (!u.error.empty()) o.str("error", u.error);
   write_line(o.done());
 }

@@ -46,6 +46,13 @@ struct UpdateRecord {
   bool dissection = false;         // in a nested dissection order (SolveStatistics::dissection_order)
   double objective = 0;
   double relative_gap = 0;
+  // The relaxation's exactness check of a refined map that is not certified
+  // (SolverWorker::set_check_exactness): its verdict ("exact", "not exact",
+  // "undecided"; "" not checked), reason and wall time (in no solve_ms, in
+  // the latencies).
+  std::string exactness;
+  std::string exactness_reason;
+  double exactness_ms = 0;
   std::string error;               // non-empty if the solve failed
 };
 

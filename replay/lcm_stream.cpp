@@ -358,6 +358,7 @@ StreamSummary Streamer::run(const std::vector<Step>& steps) {
   if (have_map_) {
     summary_.last_map_sequence = last_map_.map_sequence;
     summary_.last_map_certified = last_map_.certified;
+    summary_.last_map_relaxation_exactness = last_map_.relaxation_exactness;
     summary_.last_map_poses = static_cast<std::size_t>(last_map_.num_poses);
     summary_.last_map_landmarks = static_cast<std::size_t>(last_map_.num_landmarks);
   }
@@ -387,6 +388,21 @@ void Streamer::write_latency_jsonl(std::ostream& out) const {
   }
 }
 
+namespace {
+
+// What an uncertified map says of its graph's relaxation (certified_map_t).
+const char* exactness_note(std::int8_t code) {
+  switch (code) {
+    case certified_map_t::EXACTNESS_NOT_EXACT:
+      return " (the relaxation is not exact on this graph: no relaxation-based certificate exists)";
+    case certified_map_t::EXACTNESS_EXACT: return " (the relaxation is exact on this graph)";
+    case certified_map_t::EXACTNESS_UNDECIDED: return " (whether the relaxation is exact: undecided)";
+    default: return "";
+  }
+}
+
+}  // namespace
+
 void Streamer::print_summary(std::ostream& out, const StreamSummary& s) {
   out << "cplslam-replay summary:\n"
       << "  steps            " << s.steps << " (" << s.steps_sent << " with measurements)\n"
@@ -404,7 +420,7 @@ void Streamer::print_summary(std::ostream& out, const StreamSummary& s) {
   if (s.last_map_sequence >= 0)
     out << "  last map         #" << s.last_map_sequence << ", " << s.last_map_poses << " poses, "
         << s.last_map_landmarks << " landmarks, " << (s.last_map_certified ? "certified" : "NOT certified")
-        << "\n";
+        << (s.last_map_certified ? "" : exactness_note(s.last_map_relaxation_exactness)) << "\n";
   out << std::defaultfloat;
 }
 

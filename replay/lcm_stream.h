@@ -97,6 +97,7 @@ struct StreamSummary {
   double latency_min_s = 0, latency_median_s = 0, latency_p95_s = 0, latency_max_s = 0;
   std::int64_t last_map_sequence = -1;
   bool last_map_certified = false;
+  std::int8_t last_map_relaxation_exactness = 0;  // certified_map_t.relaxation_exactness
   std::size_t last_map_poses = 0, last_map_landmarks = 0;
 };
 

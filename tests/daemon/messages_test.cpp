@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <utility>
+
 namespace cplslam::daemon {
 namespace {
 
@@ -65,6 +67,21 @@ TEST(Messages, CertifiedMapCarriesSolutionCertificateAndNewest) {
   ASSERT_EQ(back.decode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
   EXPECT_EQ(back.pose_ids, m.pose_ids);
   EXPECT_EQ(back.landmark_y, m.landmark_y);
+}
+
+TEST(Messages, AMapSaysWhetherTheRelaxationIsExact) {
+  Solution s;
+  s.certificate.certified = true;
+  MapInfo info;  // not checked
+  EXPECT_EQ(to_certified_map(s, info).relaxation_exactness, +certified_map_t::EXACTNESS_EXACT);  // certified
+  s.certificate.certified = false;
+  EXPECT_EQ(to_certified_map(s, info).relaxation_exactness, +certified_map_t::EXACTNESS_NOT_CHECKED);
+  for (const auto& [verdict, code] : {std::pair{Exactness::kExact, +certified_map_t::EXACTNESS_EXACT},
+                                      std::pair{Exactness::kNotExact, +certified_map_t::EXACTNESS_NOT_EXACT},
+                                      std::pair{Exactness::kUndecided, +certified_map_t::EXACTNESS_UNDECIDED}}) {
+    info.relaxation_exactness = exactness_code(verdict);
+    EXPECT_EQ(to_certified_map(s, info).relaxation_exactness, code) << to_string(verdict);
+  }
 }
 
 TEST(Messages, StatusCarriesCountsByReason) {

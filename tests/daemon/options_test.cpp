@@ -23,13 +23,14 @@ TEST(CommandLine, DefaultsAreDocumented) {
   EXPECT_DOUBLE_EQ(cl.options.solver.reorder_fill_growth, 0.1);
   EXPECT_DOUBLE_EQ(cl.options.solver.dissection_flops_per_node, 1000);
   EXPECT_FALSE(cl.options.prepare_in_background);
+  EXPECT_TRUE(cl.options.check_exactness);
   EXPECT_EQ(cl.options.solver_threads, 0);
   const std::string help = usage();
   for (const char* s : {"CPLSLAM_POSE", "CPLSLAM_LANDMARK", "CPLSLAM_BATCH", "CPLSLAM_MAP",
                         "CPLSLAM_STATUS", "LCM_DEFAULT_URL", "--lcm-url", "--log",
                         "--status-period", "--refine-idle-ms", "--spin-us", "(default 3000)", "--prepare",
                         "--reorder-fill-growth", "(default 0.1)", "--dissection-flops-per-node", "(default 1000)",
-                        "--threads", "CPLSLAM_THREADS", "SIGTERM"}) {
+                        "--threads", "CPLSLAM_THREADS", "--exactness-check on|off", "SIGTERM"}) {
     EXPECT_NE(help.find(s), std::string::npos) << s;
   }
 }
@@ -39,7 +40,7 @@ TEST(CommandLine, ParsesEveryFlag) {
       {"--lcm-url", "memq://", "--pose-channel", "P", "--landmark-channel=L", "--batch-channel",
        "B", "--map-channel", "M", "--status-channel", "S", "--log", "/tmp/x.jsonl",
        "--status-period", "0.25", "--refine-idle-ms", "50", "--spin-us", "250", "--prepare", "background", "--reorder-fill-growth", "0.3",
-       "--dissection-flops-per-node", "0", "--threads", "1", "--r0", "3", "--max-rank=5"});
+       "--dissection-flops-per-node", "0", "--threads", "1", "--r0", "3", "--max-rank=5", "--exactness-check", "off"});
   EXPECT_EQ(cl.options.lcm_url, "memq://");
   EXPECT_EQ(cl.options.channels.pose, "P");
   EXPECT_EQ(cl.options.channels.landmark, "L");
@@ -54,6 +55,8 @@ TEST(CommandLine, ParsesEveryFlag) {
   EXPECT_DOUBLE_EQ(parse_command_line({"--spin-us", "0"}).options.spin_after_update_s, 0);
   EXPECT_TRUE(cl.options.prepare_in_background);
   EXPECT_FALSE(parse_command_line({"--prepare=idle"}).options.prepare_in_background);
+  EXPECT_FALSE(cl.options.check_exactness);
+  EXPECT_TRUE(parse_command_line({"--exactness-check=on"}).options.check_exactness);
   EXPECT_DOUBLE_EQ(cl.options.solver.reorder_fill_growth, 0.3);
   EXPECT_DOUBLE_EQ(cl.options.solver.dissection_flops_per_node, 0);
   EXPECT_EQ(cl.options.solver_threads, 1);
@@ -79,6 +82,7 @@ TEST(CommandLine, BadInputIsAClearError) {
   EXPECT_EQ(message({"--refine-idle-ms", "-5"}), "--refine-idle-ms: must be >= 0, or -1 for never");
   EXPECT_EQ(message({"--spin-us", "-1"}), "--spin-us: must be in [0, 1000000]");
   EXPECT_EQ(message({"--prepare", "later"}), "--prepare: must be 'idle' or 'background', not 'later'");
+  EXPECT_EQ(message({"--exactness-check", "yes"}), "--exactness-check: must be 'on' or 'off', not 'yes'");
   EXPECT_EQ(message({"--reorder-fill-growth", "0"}), "--reorder-fill-growth: must be in (0, 1000]");
   EXPECT_EQ(message({"--dissection-flops-per-node", "-1"}), "--dissection-flops-per-node: must be >= 0");
   EXPECT_EQ(message({"--dissection-flops-per-node", "inf"}),

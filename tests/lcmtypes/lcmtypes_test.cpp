@@ -85,8 +85,10 @@ TEST(LcmTypes, BatchMapAndStatusRoundTrip) {
   map.num_landmarks = 0;
   map.certified = true;
   map.newest_sequence = 44;
+  map.relaxation_exactness = cplslam::certified_map_t::EXACTNESS_UNDECIDED;
   const auto m2 = round_trip(map);
   EXPECT_TRUE(m2.certified);
+  EXPECT_EQ(m2.relaxation_exactness, 3);
   EXPECT_EQ(m2.theta.at(0), 0.5);
   EXPECT_EQ(m2.newest_sequence, 44);
 

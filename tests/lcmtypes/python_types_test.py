@@ -46,6 +46,8 @@ def main():
     if (list(m.pose_ids), list(m.theta), list(m.landmark_ids), m.certified,
             m.newest_sequence) != ([10, 11], [0.0, -1.5], [20], True, 4):
         failures.append("certified_map_t decoded wrongly: %r" % ((m.pose_ids, m.theta),))
+    if (m.relaxation_exactness, cplslam.certified_map_t.EXACTNESS_NOT_EXACT) != (2, 2):
+        failures.append("certified_map_t.relaxation_exactness decoded as %r" % (m.relaxation_exactness,))
 
     with open(os.path.join(workdir, "py_batch.bin"), "wb") as f:
         f.write(reference_batch().encode())

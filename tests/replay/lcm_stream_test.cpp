@@ -360,6 +360,27 @@ TEST(LcmStream, MessagesRoundTripThroughCoreValidation) {
   EXPECT_THROW(from_message(bad), InvalidMeasurementError);
 }
 
+TEST(LcmStream, TheSummarySaysWhetherAnUncertifiedLastMapsRelaxationIsExact) {
+  StreamSummary s;
+  s.last_map_sequence = 3;
+  s.last_map_poses = 1000;
+  auto printed = [&] {
+    std::ostringstream out;
+    Streamer::print_summary(out, s);
+    return out.str();
+  };
+  s.last_map_relaxation_exactness = certified_map_t::EXACTNESS_NOT_EXACT;
+  EXPECT_NE(printed().find("#3, 1000 poses, 0 landmarks, NOT certified (the relaxation is not exact on this graph: "
+                           "no relaxation-based certificate exists)\n"),
+            std::string::npos)
+      << printed();
+  s.last_map_relaxation_exactness = certified_map_t::EXACTNESS_NOT_CHECKED;
+  EXPECT_NE(printed().find("NOT certified\n"), std::string::npos) << printed();
+  s.last_map_certified = true;
+  s.last_map_relaxation_exactness = certified_map_t::EXACTNESS_EXACT;
+  EXPECT_NE(printed().find("0 landmarks, certified\n"), std::string::npos) << printed();
+}
+
 }  // namespace
 }  // namespace cplslam::replay
 

@@ -13,6 +13,7 @@
 #include <variant>
 #include <vector>
 
+#include "../../core/test_graphs.h"
 #include "daemon/message_validator.h"
 #include "test_graph.h"
 #include "test_messages.h"
@@ -177,6 +178,69 @@ TEST_F(SolverWorkerTest, RefinePublishesTheBatchAccurateMapOnceAndOnlyWhenSolved
   EXPECT_FALSE(worker_.refine());  // refined already
   EXPECT_EQ(maps_.size(), 3u);
   EXPECT_EQ(stats_.snapshot().last_map_sequence, 2);
+}
+
+// The measurements of `g` (poses in visiting order) as pose_measurement_t
+// messages, grouped by step: step k carries those whose newest pose is k.
+std::vector<std::vector<pose_measurement_t>> online_messages(const MeasurementGraph& g) {
+  std::vector<std::vector<pose_measurement_t>> steps(g.num_poses());
+  std::int64_t sequence = 0;
+  for (const PoseMeasurement& m : g.pose_measurements()) {
+    pose_measurement_t msg = pose_msg(1, sequence++, m.from, m.to, m.dx, m.dy, m.dtheta);
+    // information diag(tau, tau, kappa / 2) gives back (kappa, tau)
+    const double info[6] = {m.tau, 0, 0, m.tau, 0, m.kappa / 2};
+    std::copy(info, info + 6, msg.information);
+    steps[std::max(*g.pose_index(m.from), *g.pose_index(m.to))].push_back(msg);
+  }
+  return steps;
+}
+
+TEST_F(SolverWorkerTest, ARefinedMapThatIsNotCertifiedSaysWhetherTheRelaxationIsExact) {
+  // The core tests' noisy stream (UncertifiedPrefixesOfANoisyStreamAreShownNotExact):
+  // its first uncertified map, refined, is published as NOT_EXACT, with
+  // the verdict's reason in the log; without the check, NOT_CHECKED.
+  const auto s = cplslam::testing::square_loops(12, 4, 0.3, 0.6, false, 6);
+  const auto steps = online_messages(s.graph);
+  for (const bool check : {true, false}) {
+    SCOPED_TRACE(check ? "checked" : "not checked");
+    std::ostringstream text;
+    UpdateLog log(&text);
+    std::vector<certified_map_t> maps;
+    MessageValidator validator;
+    SolverWorker w(SolverOptions{}, queue_, stats_, log, [&](const certified_map_t& m) { maps.push_back(m); });
+    w.set_check_exactness(check);
+    std::size_t step = 0;
+    while (step < steps.size() && (maps.empty() || maps.back().certified)) {
+      std::vector<MeasurementRecord> records;
+      for (const auto& m : steps[step++])
+        records.push_back(std::get<MeasurementRecord>(validator.validate(m, Clock::now())));
+      w.update(records);
+    }
+    ASSERT_FALSE(maps.empty());
+    ASSERT_FALSE(maps.back().certified) << "the stream has no uncertified map";
+    for (std::size_t i = 0; i + 1 < maps.size(); ++i)
+      EXPECT_EQ(maps[i].relaxation_exactness, +certified_map_t::EXACTNESS_EXACT);  // certified
+    EXPECT_FALSE(maps.back().refined);
+    EXPECT_EQ(maps.back().relaxation_exactness, +certified_map_t::EXACTNESS_NOT_CHECKED);  // streamed
+    const std::size_t published = maps.size();
+    ASSERT_TRUE(w.refine());
+    ASSERT_EQ(maps.size(), published + 1);
+    const certified_map_t& refined = maps.back();
+    EXPECT_TRUE(refined.refined);
+    ASSERT_FALSE(refined.certified);
+    const std::string last_line = text.str().substr(text.str().rfind("{\"event\""));
+    if (check) {
+      EXPECT_EQ(refined.relaxation_exactness, +certified_map_t::EXACTNESS_NOT_EXACT);
+      EXPECT_NE(last_line.find("\"exactness\":\"not exact\",\"exactness_reason\":\"the optimum of (SDP) is "
+                               "unique and has rank 2"),
+                std::string::npos)
+          << last_line;
+      EXPECT_NE(last_line.find("\"exactness_ms\":"), std::string::npos);
+    } else {
+      EXPECT_EQ(refined.relaxation_exactness, +certified_map_t::EXACTNESS_NOT_CHECKED);
+      EXPECT_EQ(last_line.find("exactness"), std::string::npos) << last_line;
+    }
+  }
 }
 
 TEST_F(SolverWorkerTest, RunRefinesWhenTheStreamPauses) {

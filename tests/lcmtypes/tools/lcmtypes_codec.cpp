@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
     map.certified = true;
     map.objective = 1.25;
     map.rank = 2;
+    map.relaxation_exactness = cplslam::certified_map_t::EXACTNESS_NOT_EXACT;
     map.newest_source = 2;
     map.newest_sequence = 4;
     map.newest_utime = 12;
