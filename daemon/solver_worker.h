@@ -46,10 +46,10 @@ class SolverWorker {
   // whether the relaxation is exact on its graph (IncrementalSolver::
   // check_exactness), so that the map says why (certified_map_t.
   // relaxation_exactness; the log's "exactness", "exactness_reason",
-  // "exactness_ms"). The map is published after the check: on M3500c's
-  // uncertified prefixes of 600-1800 poses 17-48 ms, 2-5 times the refine's
-  // solve, which a measurement arriving meanwhile waits for (as for the
-  // refine). Set before run(); on by default.
+  // "exactness_ms"). The map is published after the check (on M3500c's
+  // uncertified maps median 28 ms, max 63 ms, beyond a refine of median 1.3
+  // ms, see IncrementalSolver::check_exactness), which a measurement arriving
+  // meanwhile waits for (as for the refine). Set before run(); on by default.
   void set_check_exactness(bool check) { check_exactness_ = check; }
   // Refines the solution and publishes it (certified_map_t.refined), if it
   // is not refined yet and the graph has nothing unsolved. Returns true if a

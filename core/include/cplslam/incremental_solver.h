@@ -67,8 +67,9 @@ class IncrementalSolver {
   // solves at the batch tolerance once more only if the map was extended
   // trivially since (or its matrices were replaced by a re-ordering of an
   // older graph). The check itself is S's smallest eigenpairs through one
-  // factorization: on M3500c's uncertified prefixes of 600-1800 poses 17-48
-  // ms, 2-5 times their refine(). The report's solution is solution().
+  // factorization: on all 1296 uncertified maps of M3500c's stream (599-1911
+  // poses) median 28 ms, max 63 ms, against their refine()'s median 1.3 ms,
+  // max 35 ms. The report's solution is solution().
   ExactnessReport check_exactness();
   // The gradient tolerance (relative, as SolverOptions::grad_tol_rel) the
   // next solve() after a proved solve stops its first pass at: at most
