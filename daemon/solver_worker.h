@@ -47,8 +47,8 @@ class SolverWorker {
   // check_exactness), so that the map says why (certified_map_t.
   // relaxation_exactness; the log's "exactness", "exactness_reason",
   // "exactness_ms"). The map is published after the check (on M3500c's
-  // uncertified maps median 28 ms, max 63 ms, beyond a refine of median 1.3
-  // ms, see IncrementalSolver::check_exactness), which a measurement arriving
+  // uncertified maps median 24-28 ms, max 42-63 ms, beyond a refine of median
+  // 12 ms, see IncrementalSolver::check_exactness), which a measurement arriving
   // meanwhile waits for (as for the refine). Set before run(); on by default.
   void set_check_exactness(bool check) { check_exactness_ = check; }
   // Refines the solution and publishes it (certified_map_t.refined), if it

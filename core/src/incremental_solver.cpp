@@ -291,7 +291,7 @@ double IncrementalSolver::streaming_grad_tol_rel() const {
 const Solution& IncrementalSolver::refine() {
   if (!solution_) throw EmptyGraphError("refine() before any solve()");
   if (refined_ || unsolved_ > 0) return *solution_;
-  const Solution& sol = solve_warm(options_);
+  const Solution& sol = solve_warm(options_, true);
   refined_ = true;
   return sol;
 }
@@ -303,7 +303,7 @@ ExactnessReport IncrementalSolver::check_exactness() {
   // matrices are of the graph before), or a re-ordering adopted since is of
   // an older graph.
   if (!warm_->examinable || !is_up_to_date(*warm_->problem, graph_, &warm_->problem->node_order)) {
-    solve_warm(options_);
+    solve_warm(options_, true);
     refined_ = true;
   }
   const Eigen::MatrixXcd& y = warm_->staircase_y.size() > 0 ? warm_->staircase_y : warm_->y;
@@ -379,7 +379,7 @@ std::string IncrementalSolver::take_prepare_error() {
   return e;
 }
 
-const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
+const Solution& IncrementalSolver::solve_warm(const SolverOptions& options, bool refining) {
   const Eigen::Index n = static_cast<Eigen::Index>(graph_.num_poses());
   SolveInternals internals;
   Solution sol;
@@ -430,6 +430,7 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options) {
   if (warm_->rotations.size() > 0) {
     extend_rotations();
     hints.rotations = &warm_->rotations;
+    hints.polish_rounded_too = refining;
   }
   sol = solve_from(graph_, options, hints, &internals);
   sol.stats.shifted_preconditioner = internals.used_shifted_preconditioner;

@@ -55,6 +55,11 @@ struct SolveHints {
   // extended): where rounding does not reach the bound, the polish on (QP)
   // starts from them if their F is lower than the rounded solution's.
   const Eigen::VectorXcd* rotations = nullptr;
+  // ... and where polishing starts from those, polish from the rounded
+  // solution too and keep the lower F (two polishes: for IncrementalSolver::
+  // refine(), which is to reach the batch solver's F, and that polishes from
+  // the rounded solution alone).
+  bool polish_rounded_too = false;
   // The graph is connected by construction (IncrementalSolver applies a
   // measurement only once it touches the graph): skip the O(n + m)
   // component search of MeasurementGraph::check_solvable.

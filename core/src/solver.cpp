@@ -182,8 +182,12 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
     if (hinted) hint_mz = m.apply(*hints.rotations);
     const bool from_hint = hinted && oblique::inner(*hints.rotations, hint_mz) < f_rounded;
     sol.stats.polished = true;
-    const TrustRegionResult local = from_hint ? minimize_trust_region(m, *precon, *hints.rotations, polish, &hint_mz)
-                                              : minimize_trust_region(m, *precon, z, polish);
+    TrustRegionResult local = from_hint ? minimize_trust_region(m, *precon, *hints.rotations, polish, &hint_mz)
+                                        : minimize_trust_region(m, *precon, z, polish);
+    if (from_hint && hints.polish_rounded_too) {
+      TrustRegionResult rounded = minimize_trust_region(m, *precon, z, polish);
+      if (rounded.f < local.f) local = std::move(rounded);
+    }
     if (local.f < f_rounded) {
       const Eigen::VectorXcd polished = round_solution(local.y);
       const std::vector<Pose2> poses = sol.poses;

@@ -677,6 +677,28 @@ TEST(IncrementalSolver, LeavesUncertifiedOnlyGraphsTheBatchSolverCannotCertifyEi
   }
 }
 
+TEST(IncrementalSolver, RefinesAnUncertifiedMapToNoWorseAnFThanTheBatchSolvers) {
+  // Noisy streams whose relaxation is not tight in places: there the refine
+  // polished from the previous map's rotations alone and stayed in their
+  // basin, up to 9.5% (seed 30) and 12.8% (seed 40) above the F the batch
+  // solver reaches by polishing the rounded solution (M3500c: 8.6e-4 at
+  // 603 poses). It polishes from both now and keeps the lower F.
+  for (const unsigned seed : {30u, 40u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const auto s = testing::square_loops(12, 4, 0.3, 0.6, false, seed);
+    IncrementalSolver inc;
+    int uncertified = 0;
+    for (const Step& step : online_steps(s.graph)) {
+      if (solve_step(inc, step) == nullptr || inc.solution().certificate.certified) continue;
+      ++uncertified;
+      const double refined = inc.refine().certificate.objective;
+      const double batch = solve(inc.graph()).certificate.objective;
+      EXPECT_LE(refined, batch * (1 + 1e-9)) << inc.graph().num_poses() << " poses";
+    }
+    EXPECT_GT(uncertified, 0);
+  }
+}
+
 TEST(IncrementalSolver, ChecksExactnessFromItsOwnRefinedSolveAsTheBatchCheckDoes) {
   // LeavesUncertifiedOnlyGraphsTheBatchSolverCannotCertifyEither's first
   // stream. After every step, the verdict from the streamed solver's own

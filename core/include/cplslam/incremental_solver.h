@@ -58,6 +58,12 @@ class IncrementalSolver {
   // if the graph has measurements solve() has not seen yet, or the solution is
   // refined already (trivial extensions of a certified map keep it refined,
   // of an uncertified one not). Throws EmptyGraphError before the first solve().
+  // Where rounding does not reach the bound (a relaxation that is not tight),
+  // solves polish on (QP) from the previous map's rotations if those are
+  // better; refine() polishes from the rounded solution too, as the batch
+  // solver does, and keeps the lower F: on all 1296 uncertified maps of
+  // M3500c's stream its F is then the batch solver's (at most 9e-15 relative
+  // above; from the previous rotations alone up to 8.6e-4 above, at 603 poses).
   const Solution& refine();
   bool is_refined() const { return refined_; }
   // Why a map is not certified: whether the SDP relaxation is exact on the
@@ -68,8 +74,9 @@ class IncrementalSolver {
   // trivially since (or its matrices were replaced by a re-ordering of an
   // older graph). The check itself is S's smallest eigenpairs through one
   // factorization: on all 1296 uncertified maps of M3500c's stream (599-1911
-  // poses) median 28 ms, max 63 ms, against their refine()'s median 1.3 ms,
-  // max 35 ms. The report's solution is solution().
+  // poses) median 24-28 ms, max 42-63 ms (two runs), against their refine()'s
+  // median 12 ms, max 41 ms (it polishes twice there, see refine()). The
+  // report's solution is solution().
   ExactnessReport check_exactness();
   // The gradient tolerance (relative, as SolverOptions::grad_tol_rel) the
   // next solve() after a proved solve stops its first pass at: at most
@@ -139,7 +146,8 @@ class IncrementalSolver {
   void adopt_dissection(bool wait);  // as adopt_reordering, if it needs fewer flops than AMD's
   // Runs the staircase on the whole graph from the previous Y (extended to new
   // poses) with `options`, and keeps its solution and final Y.
-  const Solution& solve_warm(const SolverOptions& options);
+  // `refining`: to the batch solver's F (SolveHints::polish_rounded_too).
+  const Solution& solve_warm(const SolverOptions& options, bool refining = false);
 
   SolverOptions options_;
   MeasurementGraph graph_;
