@@ -202,9 +202,11 @@ bool SolverWorker::refine() {
   std::int8_t exactness = certified_map_t::EXACTNESS_NOT_CHECKED;
   if (check_exactness_ && !solution->certificate.certified) {
     try {
-      const ExactnessReport r = solver_.check_exactness();
-      exactness = exactness_code(r.verdict);
-      u.exactness = to_string(r.verdict);
+      // Stopped as soon as a measurement waits: that map is published
+      // without the verdict (NOT_CHECKED) rather than delay the next solve.
+      const ExactnessReport r = solver_.check_exactness([this] { return abandon_ || queue_.size() > 0; });
+      exactness = r.interrupted ? certified_map_t::EXACTNESS_NOT_CHECKED : exactness_code(r.verdict);
+      u.exactness = r.interrupted ? "interrupted" : to_string(r.verdict);
       u.exactness_reason = r.reason;
     } catch (const std::exception& e) {  // the refined map is published all the same
       exactness = certified_map_t::EXACTNESS_UNDECIDED;

@@ -48,8 +48,11 @@ class SolverWorker {
   // relaxation_exactness; the log's "exactness", "exactness_reason",
   // "exactness_ms"). The map is published after the check (on M3500c's
   // uncertified maps median 24-28 ms, max 42-63 ms, beyond a refine of median
-  // 12 ms, see IncrementalSolver::check_exactness), which a measurement arriving
-  // meanwhile waits for (as for the refine). Set before run(); on by default.
+  // 12 ms, see IncrementalSolver::check_exactness). A measurement queued
+  // meanwhile stops it between two of its iterations (the log's exactness
+  // "interrupted"; the map is then published NOT_CHECKED), so that it waits
+  // a few milliseconds at most, not the whole check (it still waits for the
+  // refine's solve). Set before run(); on by default.
   void set_check_exactness(bool check) { check_exactness_ = check; }
   // Refines the solution and publishes it (certified_map_t.refined), if it
   // is not refined yet and the graph has nothing unsolved. Returns true if a

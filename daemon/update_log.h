@@ -48,8 +48,9 @@ struct UpdateRecord {
   double relative_gap = 0;
   // The relaxation's exactness check of a refined map that is not certified
   // (SolverWorker::set_check_exactness): its verdict ("exact", "not exact",
-  // "undecided"; "" not checked), reason and wall time (in no solve_ms, in
-  // the latencies).
+  // "undecided", or "interrupted" by a queued measurement; "" not checked),
+  // reason and wall time (in no solve_ms; a measurement that arrived
+  // meanwhile and stopped it counts what it waited in its wait_ms).
   std::string exactness;
   std::string exactness_reason;
   double exactness_ms = 0;

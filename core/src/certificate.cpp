@@ -89,7 +89,8 @@ MinEigenpair CertificateChecker::min_eigenpair(const Eigen::VectorXd& lambda, do
 }
 
 SmallestEigenpairs CertificateChecker::smallest_eigenpairs(const DataMatrix& m, const Eigen::VectorXd& lambda,
-                                                           double eta, int count) {
+                                                           double eta, int count,
+                                                           const std::function<bool()>& interrupted) {
   constexpr int kExtraVectors = 8;  // past `count`: the last wanted converges at ratio theta_count / theta_p
   constexpr int kMaxIterations = 500;
   SmallestEigenpairs out;
@@ -109,6 +110,10 @@ SmallestEigenpairs CertificateChecker::smallest_eigenpairs(const DataMatrix& m, 
   Eigen::VectorXd theta;
   Eigen::VectorXd residuals(wanted);  // of the wanted Ritz pairs, at the last iteration
   while (out.iterations < kMaxIterations) {
+    if (interrupted && interrupted()) {
+      out.interrupted = true;  // (values and vectors left empty)
+      return out;
+    }
     ++out.iterations;
     const Eigen::HouseholderQR<Eigen::MatrixXcd> qr(system_.solve_rotation_block(v));  // (S - sigma I)^-1 V
     v = qr.householderQ() * Eigen::MatrixXcd::Identity(n, p);

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 
 #include "augmented_system.h"
 #include "problem_matrices.h"
@@ -37,6 +38,7 @@ struct SmallestEigenpairs {
   Eigen::VectorXd residuals; // ||S v - value v|| of each
   int iterations = 0;
   bool converged = false;
+  bool interrupted = false;  // stopped by `interrupted` (not converged)
 };
 
 class CertificateChecker {
@@ -59,8 +61,11 @@ class CertificateChecker {
   // Not Spectra's Lanczos as above: on C^n's real embedding every eigenvalue
   // of S is double, and a one-vector Krylov method finds one vector per
   // distinct eigenvalue, so it would miss dimensions of a null space.
+  // `interrupted`, if given, is asked before each iteration (a few
+  // milliseconds apart at M3500c's size): once it returns true, the
+  // iteration stops, unconverged.
   SmallestEigenpairs smallest_eigenpairs(const DataMatrix& m, const Eigen::VectorXd& lambda, double eta,
-                                         int count);
+                                         int count, const std::function<bool()>& interrupted = {});
 
  private:
   bool factor_shifted(const Eigen::VectorXd& lambda, double sigma);

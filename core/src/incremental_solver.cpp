@@ -296,7 +296,7 @@ const Solution& IncrementalSolver::refine() {
   return sol;
 }
 
-ExactnessReport IncrementalSolver::check_exactness() {
+ExactnessReport IncrementalSolver::check_exactness(const std::function<bool()>& interrupted) {
   if (!solution_ || unsolved_ > 0) solve();
   refine();
   // Solved again where the solution was extended trivially since (Y and the
@@ -307,7 +307,7 @@ ExactnessReport IncrementalSolver::check_exactness() {
     refined_ = true;
   }
   const Eigen::MatrixXcd& y = warm_->staircase_y.size() > 0 ? warm_->staircase_y : warm_->y;
-  return judge_relaxation_exactness(*solution_, y, *warm_->problem);
+  return judge_relaxation_exactness(*solution_, y, *warm_->problem, interrupted);
 }
 
 bool IncrementalSolver::reorder_due() const {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <functional>
 
 #include "cplslam/errors.h"
 #include "augmented_system.h"
@@ -76,7 +77,8 @@ Eigen::MatrixXcd hermitian_from(const Eigen::VectorXd& w, Eigen::Index k) {
 // Fills `report`'s evidence at the staircase's final Y, as far as it goes.
 // Returns why it stopped short of a unique, positive semidefinite W, or ""
 // when it did not.
-std::string examine(const Eigen::MatrixXcd& y, const ProblemMatrices& problem, double eta, ExactnessReport* report) {
+std::string examine(const Eigen::MatrixXcd& y, const ProblemMatrices& problem, double eta,
+                    const std::function<bool()>& interrupted, ExactnessReport* report) {
   const Eigen::Index n = y.rows();
   const DataMatrix data(problem);
   AugmentedSystem system(problem);
@@ -93,7 +95,11 @@ std::string examine(const Eigen::MatrixXcd& y, const ProblemMatrices& problem, d
     return format("S has an eigenvalue of %.3g (units of tr(Lambda)/n or eta), below -eta: (SDP) is not solved",
                   eig.value / unit);
   }
-  const SmallestEigenpairs spectrum = checker.smallest_eigenpairs(data, lambda, eta, kEigenvaluesShown);
+  const SmallestEigenpairs spectrum = checker.smallest_eigenpairs(data, lambda, eta, kEigenvaluesShown, interrupted);
+  if (spectrum.interrupted) {
+    report->interrupted = true;
+    return format("interrupted after %d iterations of the smallest eigenvalues of S", spectrum.iterations);
+  }
   if (!spectrum.converged)
     return format("the smallest eigenvalues of S did not converge in %d iterations", spectrum.iterations);
   const Eigen::VectorXd ev = spectrum.values / unit;
@@ -156,13 +162,16 @@ ExactnessReport check_relaxation_exactness(const MeasurementGraph& graph, const 
 }
 
 ExactnessReport judge_relaxation_exactness(Solution solution, const Eigen::MatrixXcd& y,
-                                           const ProblemMatrices& problem) {
+                                           const ProblemMatrices& problem,
+                                           const std::function<bool()>& interrupted) {
   ExactnessReport report;
   report.solution = std::move(solution);
   const Certificate& c = report.solution.certificate;
-  const std::string stopped = examine(y, problem, c.eta, &report);
+  const std::string stopped = examine(y, problem, c.eta, interrupted, &report);
 
-  if (c.certified) {
+  if (report.interrupted) {
+    report.reason = stopped;  // undecided, whether certified or not
+  } else if (c.certified) {
     report.verdict = Exactness::kExact;
     report.reason = format("certified: the rounded solution is within a relative gap of %.2g of the bound",
                            c.relative_gap);

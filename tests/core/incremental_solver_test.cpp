@@ -740,6 +740,30 @@ TEST(IncrementalSolver, ChecksExactnessFromItsOwnRefinedSolveAsTheBatchCheckDoes
   }
 }
 
+TEST(IncrementalSolver, AnExactnessCheckStopsWhenInterrupted) {
+  // The noisy stream's first uncertified map (cplslamd stops the check once a
+  // measurement is queued).
+  const auto s = testing::square_loops(12, 4, 0.3, 0.6, false, 6);
+  IncrementalSolver inc;
+  for (const Step& step : online_steps(s.graph)) {
+    solve_step(inc, step);
+    if (inc.has_solution() && !inc.solution().certificate.certified) break;
+  }
+  ASSERT_FALSE(inc.solution().certificate.certified);
+  int asked = 0;
+  const ExactnessReport stopped = inc.check_exactness([&] { return ++asked > 0; });
+  EXPECT_EQ(asked, 1);
+  EXPECT_TRUE(stopped.interrupted);
+  EXPECT_EQ(stopped.verdict, Exactness::kUndecided);
+  EXPECT_EQ(stopped.reason, "interrupted after 0 iterations of the smallest eigenvalues of S");
+  EXPECT_TRUE(stopped.s_eigenvalues.empty());
+  asked = 0;
+  const ExactnessReport done = inc.check_exactness([&] { return ++asked < 0; });
+  EXPECT_GE(asked, 1);
+  EXPECT_FALSE(done.interrupted);
+  EXPECT_EQ(done.verdict, Exactness::kNotExact) << done.reason;
+}
+
 TEST(IncrementalSolver, ChecksExactnessOfMeasurementsNotSolvedYetBySolvingThemFirst) {
   IncrementalSolver inc;
   EXPECT_THROW(inc.check_exactness(), EmptyGraphError);

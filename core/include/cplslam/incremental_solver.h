@@ -76,8 +76,11 @@ class IncrementalSolver {
   // factorization: on all 1296 uncertified maps of M3500c's stream (599-1911
   // poses) median 24-28 ms, max 42-63 ms (two runs), against their refine()'s
   // median 12 ms, max 41 ms (it polishes twice there, see refine()). The
-  // report's solution is solution().
-  ExactnessReport check_exactness();
+  // report's solution is solution(). `interrupted`, if given, is asked
+  // between the eigen-solver's iterations (a few ms apart at M3500c's size;
+  // not during the solves before them): once it returns true the check stops,
+  // report.interrupted (cplslamd passes "a measurement is queued").
+  ExactnessReport check_exactness(const std::function<bool()>& interrupted = {});
   // The gradient tolerance (relative, as SolverOptions::grad_tol_rel) the
   // next solve() after a proved solve stops its first pass at: at most
   // streaming_grad_tol_rel, 5x tighter after a solve whose first certificate

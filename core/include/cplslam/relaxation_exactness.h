@@ -59,6 +59,9 @@ struct ExactnessReport {
   int optimum_rank = 0;
   // ||W - U^H Y Y^H U|| / ||W||: how close the staircase's Y is to that optimum.
   double distance_to_optimum = 0;
+  // IncrementalSolver::check_exactness only: stopped by its `interrupted`
+  // before S's eigenpairs converged (verdict undecided, even when certified).
+  bool interrupted = false;
 };
 
 // Solves `graph` in batch (solve(), same options; the report carries that

@@ -243,6 +243,32 @@ TEST_F(SolverWorkerTest, ARefinedMapThatIsNotCertifiedSaysWhetherTheRelaxationIs
   }
 }
 
+TEST_F(SolverWorkerTest, AnExactnessCheckGivesWayToAQueuedMeasurement) {
+  // As above, but a measurement is queued when the refinement starts: the
+  // check stops before its first iteration, the refined map is published
+  // NOT_CHECKED, and the log says "interrupted".
+  const auto s = cplslam::testing::square_loops(12, 4, 0.3, 0.6, false, 6);
+  const auto steps = online_messages(s.graph);
+  std::size_t step = 0;
+  while (step < steps.size() && (maps_.empty() || maps_.back().certified)) {
+    std::vector<MeasurementRecord> records;
+    for (const auto& m : steps[step++]) records.push_back(record(m));
+    worker_.update(records);
+  }
+  ASSERT_FALSE(maps_.back().certified);
+  ASSERT_LT(step, steps.size());
+  queue_.push(record(steps[step].front()));
+  ASSERT_TRUE(worker_.refine());
+  const certified_map_t& refined = maps_.back();
+  EXPECT_TRUE(refined.refined);
+  EXPECT_EQ(refined.relaxation_exactness, +certified_map_t::EXACTNESS_NOT_CHECKED);
+  const std::string last_line = log_text_.str().substr(log_text_.str().rfind("{\"event\""));
+  EXPECT_NE(last_line.find("\"exactness\":\"interrupted\",\"exactness_reason\":\"interrupted after 0 iterations"),
+            std::string::npos)
+      << last_line;
+  EXPECT_EQ(queue_.size(), 1u);  // still there for the next update
+}
+
 TEST_F(SolverWorkerTest, RunRefinesWhenTheStreamPauses) {
   MeasurementQueue queue;
   std::mutex mutex;
