@@ -3,6 +3,7 @@
 // the 8 smallest eigenpairs of S by block subspace iteration through the
 // certificate's sparse factorization (a few solves per iteration; 0.2 s
 // beyond the solve for M3500c's 3500 poses, 1.0 s for ais2klinik's 15115).
+// Online, from an incremental solve's own Y: IncrementalSolver::check_exactness.
 //
 // Lemma 2 of the paper (the KKT conditions of (SDP)): if S = M - Lambda,
 // Lambda = Re ddiag(M Y Y^H), is positive semidefinite, then Y Y^H solves
