@@ -17,7 +17,10 @@
 //        --toggle-collect), CPLSLAM_CHECK_UNCERTIFIED=1 to solve the graph of every
 //        map that is not certified again in batch (check_relaxation_exactness, outside
 //        the timings) and report whether the batch solver certifies it and whether its
-//        relaxation is exact; final F is after refine())
+//        relaxation is exact, CPLSLAM_REFINE_UNCERTIFIED=1 to refine() every map that is
+//        not certified and check_exactness() it, as cplslamd does at a pause (outside the
+//        timings, but the stream goes on from the refined map), and compare its F with a
+//        batch solve's; final F is after refine())
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -90,6 +93,12 @@ int main(int argc, char** argv) {
     // certify either (a relaxation that is not tight), which the exactness
     // check then shows.
     const bool check_uncertified = std::getenv("CPLSLAM_CHECK_UNCERTIFIED") != nullptr;
+    // CPLSLAM_REFINE_UNCERTIFIED: what a refined map that is not certified
+    // says of itself in cplslamd, and whether its F is the batch solver's.
+    const bool refine_uncertified = std::getenv("CPLSLAM_REFINE_UNCERTIFIED") != nullptr;
+    int refined_uncertified = 0, refined_above_batch = 0;
+    int streamed_verdicts[3] = {0, 0, 0};
+    std::vector<double> refine_ms_each, check_ms_each, refined_excess;
     int uncertified = 0, batch_certifies = 0;
     int verdicts[3] = {0, 0, 0};  // of the exactness check, by cplslam::Exactness
     std::vector<double> batch_gaps, streamed_excess;
@@ -154,6 +163,27 @@ int main(int argc, char** argv) {
       dissected += s.stats.dissection_order ? 1 : 0;
       updated += s.stats.updated_preconditioner ? 1 : 0;
       certified += s.certificate.certified ? 1 : 0;
+      // (Last: refine() replaces the solution `s` refers to.)
+      if (refine_uncertified && !s.certificate.certified) {
+        const auto tr = std::chrono::steady_clock::now();
+        const cplslam::Solution& r = inc.refine();
+        const auto tc = std::chrono::steady_clock::now();
+        if (!r.certificate.certified) {
+          const double refined_f = r.certificate.objective;  // (check_exactness does not solve again here)
+          const cplslam::ExactnessReport e = inc.check_exactness();
+          const auto te = std::chrono::steady_clock::now();
+          ++refined_uncertified;
+          ++streamed_verdicts[static_cast<int>(e.verdict)];
+          refine_ms_each.push_back(std::chrono::duration<double, std::milli>(tc - tr).count());
+          check_ms_each.push_back(std::chrono::duration<double, std::milli>(te - tc).count());
+          const double batch_f = cplslam::solve(inc.graph()).certificate.objective;
+          refined_excess.push_back((refined_f - batch_f) / batch_f);
+          if (refined_f > (1 + 1e-9) * batch_f) {
+            ++refined_above_batch;
+            std::fprintf(stderr, "step %zu: refined F %.10g above batch F %.10g\n", k, refined_f, batch_f);
+          }
+        }
+      }
     }
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     const double batch = cplslam::solve(g).certificate.objective;
@@ -188,6 +218,16 @@ int main(int argc, char** argv) {
                   verdicts[static_cast<int>(cplslam::Exactness::kUndecided)], percentile(batch_gaps, 0), percentile(batch_gaps, 0.5),
                   percentile(batch_gaps, 1), percentile(streamed_excess, 0), percentile(streamed_excess, 0.5),
                   percentile(streamed_excess, 1));
+    if (refine_uncertified)
+      std::printf("    refined maps not certified: %d; from the stream's own Y relaxation not exact %d, exact %d, "
+                  "undecided %d; refine() ms median %.1f max %.1f, check_exactness() ms median %.1f max %.1f; "
+                  "refined F over batch F (relative) min %.2e median %.2e max %.2e, above it by 1e-9: %d\n",
+                  refined_uncertified, streamed_verdicts[static_cast<int>(cplslam::Exactness::kNotExact)],
+                  streamed_verdicts[static_cast<int>(cplslam::Exactness::kExact)],
+                  streamed_verdicts[static_cast<int>(cplslam::Exactness::kUndecided)], percentile(refine_ms_each, 0.5),
+                  percentile(refine_ms_each, 1), percentile(check_ms_each, 0.5), percentile(check_ms_each, 1),
+                  percentile(refined_excess, 0), percentile(refined_excess, 0.5), percentile(refined_excess, 1),
+                  refined_above_batch);
     if (prepared > 0)
       std::printf("    prepare() between steps (not in the step times): %d times, %.2f ms each; nested dissection "
                   "tried %zu times, kept %zu (%d solves in its orders)\n",

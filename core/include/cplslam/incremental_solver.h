@@ -74,8 +74,9 @@ class IncrementalSolver {
   // trivially since (or its matrices were replaced by a re-ordering of an
   // older graph). The check itself is S's smallest eigenpairs through one
   // factorization: on all 1296 uncertified maps of M3500c's stream (599-1911
-  // poses) median 24-28 ms, max 42-63 ms (two runs), against their refine()'s
-  // median 12 ms, max 41 ms (it polishes twice there, see refine()). The
+  // poses) median 24-29 ms, max 42-72 ms (three runs; CPLSLAM_REFINE_UNCERTIFIED
+  // of time_incremental), against their refine()'s median 12-14 ms, max 41-59
+  // ms (it polishes twice there, see refine()). The
   // report's solution is solution(). `interrupted`, if given, is asked
   // between the eigen-solver's iterations (a few ms apart at M3500c's size;
   // not during the solves before them): once it returns true the check stops,
