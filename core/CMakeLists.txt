@@ -40,10 +40,13 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(cplslam_core PRIVATE -fcx-limited-range)
 endif()
 
+# JSON text, shared by cplslam-solve and cplslamd's log (no solver code).
+add_library(cplslam_json STATIC tools/json_text.cpp)
+
 # Batch command-line solver (does file output, so it lives outside the library).
 add_executable(cplslam-solve tools/cplslam_solve.cpp tools/solution_writer.cpp)
 target_include_directories(cplslam-solve PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tools)
-target_link_libraries(cplslam-solve PRIVATE cplslam_core)
+target_link_libraries(cplslam-solve PRIVATE cplslam_core cplslam_json)
 install(TARGETS cplslam-solve RUNTIME DESTINATION bin)
 
 # timeX-style benchmarks beside the module (not tests): incremental latency,

@@ -19,7 +19,7 @@ add_library(cplslam_daemon_base STATIC
   idle_priority.cpp
 )
 target_include_directories(cplslam_daemon_base PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(cplslam_daemon_base PUBLIC cplslam_core cplslam_lcmtypes Threads::Threads)
+target_link_libraries(cplslam_daemon_base PUBLIC cplslam_core cplslam_json cplslam_lcmtypes Threads::Threads)
 
 add_library(cplslam_daemon_lib STATIC
   solver_worker.cpp

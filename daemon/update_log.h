@@ -9,6 +9,7 @@
 #include <ostream>
 #include <string>
 
+#include "core/tools/json_text.h"  // json_string, json_number
 #include "daemon/message_validator.h"
 
 namespace cplslam::daemon {
@@ -81,10 +82,5 @@ class UpdateLog {
   std::ofstream file_;
   std::ostream* out_ = nullptr;
 };
-
-// JSON helpers (exposed for tests): a quoted, escaped string; a number, or
-// null when not finite.
-std::string json_string(const std::string& s);
-std::string json_number(double v);
 
 }  // namespace cplslam::daemon

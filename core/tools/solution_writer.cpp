@@ -1,11 +1,12 @@
 #include "solution_writer.h"
 
 #include <cmath>
-#include <cstdio>
 #include <iomanip>
 #include <limits>
 #include <string>
 #include <vector>
+
+#include "json_text.h"
 
 namespace cplslam {
 namespace {
@@ -13,51 +14,24 @@ namespace {
 // Full precision: round-trips every double.
 constexpr int kDigits = std::numeric_limits<double>::max_digits10;
 
-// A JSON number, or null for what JSON cannot hold.
-void write_number(std::ostream& out, double x) {
-  if (std::isfinite(x)) out << x;
-  else out << "null";
-}
-
 void write_numbers(std::ostream& out, const std::vector<double>& xs) {
   out << '[';
-  for (std::size_t i = 0; i < xs.size(); ++i) {
-    if (i > 0) out << ',';
-    write_number(out, xs[i]);
-  }
+  for (std::size_t i = 0; i < xs.size(); ++i) out << (i > 0 ? "," : "") << json_number(xs[i]);
   out << ']';
-}
-
-// A JSON string: quotes, backslashes and control characters escaped.
-void write_string(std::ostream& out, const std::string& s) {
-  out << '"';
-  for (const char ch : s) {
-    if (ch == '"' || ch == '\\') {
-      out << '\\' << ch;
-    } else if (static_cast<unsigned char>(ch) < 0x20) {
-      char buffer[8];
-      std::snprintf(buffer, sizeof buffer, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(ch)));
-      out << buffer;
-    } else {
-      out << ch;
-    }
-  }
-  out << '"';
 }
 
 void write_exactness(std::ostream& out, const ExactnessReport& r, double seconds) {
   const auto key = [&out](const char* name) { out << ",\"" << name << "\":"; };
-  out << ",\"exactness\":{\"verdict\":";
-  write_string(out, to_string(r.verdict));
-  key("reason"); write_string(out, r.reason);
+  out << ",\"exactness\":{\"verdict\":" << json_string(to_string(r.verdict));
+  key("reason"); out << json_string(r.reason);
   key("y_singular_values"); write_numbers(out, r.y_singular_values);
   key("s_eigenvalues"); write_numbers(out, r.s_eigenvalues);
   key("null_dimension"); out << r.null_dimension;
-  key("null_gap"); write_number(out, r.null_gap);
-  key("uniqueness_conditioning"); write_number(out, r.uniqueness_conditioning);
+  key("null_gap"); out << json_number(r.null_gap);
+  key("uniqueness_conditioning"); out << json_number(r.uniqueness_conditioning);
   key("optimum_eigenvalues"); write_numbers(out, r.optimum_eigenvalues);
   key("optimum_rank"); out << r.optimum_rank;
-  key("distance_to_optimum"); write_number(out, r.distance_to_optimum);
+  key("distance_to_optimum"); out << json_number(r.distance_to_optimum);
   key("seconds"); out << seconds;
   out << '}';
 }
