@@ -59,10 +59,8 @@ struct IncrementalSolver::WarmStart {
   bool stepwise_interrupted = false;  // ... which prepare() had to stop at least once
   bool busy = false;  // the last re-ordering adopted was interrupted (busy_reorder_fill_growth)
   // The last solve's final Y where `y` is its truncation to r0 columns
-  // (empty where it is `y` itself); `examinable`: the solution is that
-  // solve's, not a trivial extension since (check_exactness).
+  // (empty where it is `y` itself), for check_exactness.
   Eigen::MatrixXcd staircase_y;
-  bool examinable = false;
   double prepare_seconds = 0;       // re-ordering time adopted since the last solve
   std::string prepare_error;        // of the last background re-ordering that failed
 
@@ -224,7 +222,6 @@ void IncrementalSolver::extend_trivially() {
   // Without a previous proof there is none now either: the leaves add terms
   // both (QP) and its relaxation can zero, so neither optimum moves and the
   // relaxation is no tighter than before; the map says "not certified".
-  warm_->examinable = false;
   Certificate& c = sol.certificate;
   c.lower_bound = std::max(0.0, c.lower_bound - static_cast<double>(graph_.num_poses() - n_old) * c.eta);
   c.relative_gap = relative_gap(c.objective, c.lower_bound, warm_->gap_resolution);
@@ -299,10 +296,10 @@ const Solution& IncrementalSolver::refine() {
 ExactnessReport IncrementalSolver::check_exactness(const std::function<bool()>& interrupted) {
   if (!solution_ || unsolved_ > 0) solve();
   refine();
-  // Solved again where the solution was extended trivially since (Y and the
-  // matrices are of the graph before), or a re-ordering adopted since is of
-  // an older graph.
-  if (!warm_->examinable || !is_up_to_date(*warm_->problem, graph_, &warm_->problem->node_order)) {
+  // Solved again where the kept matrices (and Y) are of an older graph: the
+  // solution was extended trivially since, or a re-ordering of an older
+  // graph was adopted.
+  if (!is_up_to_date(*warm_->problem, graph_, &warm_->problem->node_order)) {
     solve_warm(options_, true);
     refined_ = true;
   }
@@ -463,7 +460,6 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options, bool
     final_y.rowwise().normalize();
   }
   warm_->y = std::move(final_y);
-  warm_->examinable = true;
   warm_->rotations = std::move(internals.rotations);
   solution_ = std::make_unique<Solution>(std::move(sol));
   record_solved_sizes();
