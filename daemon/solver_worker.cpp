@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <string>
 #include <utility>
@@ -188,9 +189,12 @@ bool SolverWorker::refine() {
   u.m = m;
   u.pending = static_cast<std::int64_t>(solver_.num_pending());
   const auto t0 = Clock::now();
+  const auto measurement_waits = [this] { return abandon_ || queue_.size() > 0; };
   const Solution* solution = nullptr;
   try {
-    solution = &solver_.refine();
+    // Stopped as soon as a measurement waits (dropped: the next idle moment
+    // starts it over), rather than delay that measurement's map.
+    solution = &solver_.refine(measurement_waits);
   } catch (const std::exception& e) {
     stats_.count_solve_failure();
     u.error = std::string("refine: ") + e.what();
@@ -199,12 +203,19 @@ bool SolverWorker::refine() {
     return false;
   }
   const auto t1 = Clock::now();
+  if (!solver_.is_refined()) {
+    char message[96];
+    std::snprintf(message, sizeof message, "after %.1f ms: a measurement is queued", ms_between(t0, t1));
+    log_.log_event("refine_interrupted", message);
+    return false;
+  }
   std::int8_t exactness = certified_map_t::EXACTNESS_NOT_CHECKED;
   if (check_exactness_ && !solution->certificate.certified) {
+    if (before_exactness_check_) before_exactness_check_();
     try {
       // Stopped as soon as a measurement waits: that map is published
       // without the verdict (NOT_CHECKED) rather than delay the next solve.
-      const ExactnessReport r = solver_.check_exactness([this] { return abandon_ || queue_.size() > 0; });
+      const ExactnessReport r = solver_.check_exactness(measurement_waits);
       exactness = r.interrupted ? certified_map_t::EXACTNESS_NOT_CHECKED : exactness_code(r.verdict);
       u.exactness = r.interrupted ? "interrupted" : to_string(r.verdict);
       u.exactness_reason = r.reason;

@@ -51,12 +51,19 @@ class SolverWorker {
   // 12-14 ms, see IncrementalSolver::check_exactness). A measurement queued
   // meanwhile stops it between two of its iterations (the log's exactness
   // "interrupted"; the map is then published NOT_CHECKED), so that it waits
-  // a few milliseconds at most, not the whole check (it still waits for the
-  // refine's solve). Set before run(); on by default.
+  // a few milliseconds at most, not the whole check (as for the refine's
+  // solve, see refine()). Set before run(); on by default.
   void set_check_exactness(bool check) { check_exactness_ = check; }
+  // Tests only: called by refine() after its solve, before the exactness
+  // check (where a test queues the measurement that stops the check).
+  void set_before_exactness_check(std::function<void()> hook) { before_exactness_check_ = std::move(hook); }
   // Refines the solution and publishes it (certified_map_t.refined), if it
   // is not refined yet and the graph has nothing unsolved. Returns true if a
-  // map was published. Exposed for tests; run() calls it.
+  // map was published. A measurement queued meanwhile stops the refine's
+  // solve between two inner iterations of its trust region (a millisecond or
+  // so apart at M3500c's size): nothing is published, the log has the event
+  // "refine_interrupted", and the next idle moment starts it over. Exposed
+  // for tests; run() calls it.
   bool refine();
   // Where prepare() runs the next solve's start-up work (a due re-ordering):
   // kIdle on this thread (IncrementalSolver::prepare, a step at a time, at
@@ -137,6 +144,7 @@ class SolverWorker {
   double refine_idle_s_ = -1;
   std::chrono::microseconds spin_after_update_{0};
   bool check_exactness_ = true;
+  std::function<void()> before_exactness_check_;
   PrepareMode prepare_mode_ = PrepareMode::kIdle;
   std::function<void(const std::string&)> on_fatal_;
   std::mutex idle_mutex_;

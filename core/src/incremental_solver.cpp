@@ -15,6 +15,7 @@
 #include "background_reordering.h"
 #include "cplslam/errors.h"
 #include "exactness_judgement.h"
+#include "solve_interruption.h"
 #include "solve_pipeline.h"
 
 namespace cplslam {
@@ -285,23 +286,38 @@ double IncrementalSolver::streaming_grad_tol_rel() const {
   return std::max(options_.grad_tol_rel, warm_->grad_scale * options_.streaming_grad_tol_rel);
 }
 
-const Solution& IncrementalSolver::refine() {
+const Solution& IncrementalSolver::refine(const std::function<bool()>& interrupted) {
   if (!solution_) throw EmptyGraphError("refine() before any solve()");
   if (refined_ || unsolved_ > 0) return *solution_;
-  const Solution& sol = solve_warm(options_, true);
+  try {
+    solve_warm(options_, true, &interrupted);
+  } catch (const SolveInterrupted&) {
+    return *solution_;  // not refined (solve_warm left the solver as it was)
+  }
   refined_ = true;
-  return sol;
+  return *solution_;
 }
 
 ExactnessReport IncrementalSolver::check_exactness(const std::function<bool()>& interrupted) {
   if (!solution_ || unsolved_ > 0) solve();
-  refine();
+  ExactnessReport stopped;
+  stopped.interrupted = true;
+  stopped.reason = "interrupted during the refining solve";
+  refine(interrupted);
+  if (!refined_) {
+    stopped.solution = *solution_;
+    return stopped;
+  }
   // Solved again where the kept matrices (and Y) are of an older graph: the
   // solution was extended trivially since, or a re-ordering of an older
   // graph was adopted.
   if (!is_up_to_date(*warm_->problem, graph_, &warm_->problem->node_order)) {
-    solve_warm(options_, true);
-    refined_ = true;
+    try {
+      solve_warm(options_, true, &interrupted);
+    } catch (const SolveInterrupted&) {
+      stopped.solution = *solution_;
+      return stopped;
+    }
   }
   const Eigen::MatrixXcd& y = warm_->staircase_y.size() > 0 ? warm_->staircase_y : warm_->y;
   return judge_relaxation_exactness(*solution_, y, *warm_->problem, interrupted);
@@ -376,7 +392,8 @@ std::string IncrementalSolver::take_prepare_error() {
   return e;
 }
 
-const Solution& IncrementalSolver::solve_warm(const SolverOptions& options, bool refining) {
+const Solution& IncrementalSolver::solve_warm(const SolverOptions& options, bool refining,
+                                              const std::function<bool()>* interrupted) {
   const Eigen::Index n = static_cast<Eigen::Index>(graph_.num_poses());
   SolveInternals internals;
   Solution sol;
@@ -384,7 +401,6 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options, bool
   adopt_dissection(false);
   const bool dissected = warm_->ordered_by == NodeOrdering::kNestedDissection;
   const double prepare_seconds = warm_->prepare_seconds;
-  warm_->prepare_seconds = 0;
   // The previous elimination order with new landmarks, then new poses last:
   // a new pose's row of the factor is the etree path of its neighbours, the
   // old rows keep their pattern (no AMD, a fill that grows slowly). Also
@@ -409,10 +425,13 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options, bool
   // extended order; anew with AMD's): in place if nothing else holds them (a
   // re-ordering under way reads its snapshot), so they are handed over and
   // come back with the solve's internals; a solve that throws drops them.
-  if (warm_->problem != nullptr && warm_->problem.use_count() == 1 && !warm_->reordering_under_way())
-    hints.own_problem = std::const_pointer_cast<ProblemMatrices>(std::move(warm_->problem));
-  else
+  if (warm_->problem != nullptr && warm_->problem.use_count() == 1 && !warm_->reordering_under_way()) {
+    // (C++17's const_pointer_cast copies: the reset hands them over.)
+    hints.own_problem = std::const_pointer_cast<ProblemMatrices>(warm_->problem);
+    warm_->problem.reset();
+  } else {
     hints.problem = warm_->problem;
+  }
   hints.connected = true;  // see try_apply
   // Precondition with the last certified solve's S + eta I (plus what is new).
   if (warm_->certified.proved()) hints.previous = &warm_->certified;
@@ -429,7 +448,16 @@ const Solution& IncrementalSolver::solve_warm(const SolverOptions& options, bool
     hints.rotations = &warm_->rotations;
     hints.polish_rounded_too = refining;
   }
-  sol = solve_from(graph_, options, hints, &internals);
+  hints.interrupted = interrupted;
+  try {
+    sol = solve_from(graph_, options, hints, &internals);
+  } catch (const SolveInterrupted&) {
+    // The matrices are whole (SolveHints::interrupted): kept for the next
+    // solve, grown or not. (The rotations extended above stay valid too.)
+    warm_->problem = hints.own_problem != nullptr ? std::move(hints.own_problem) : std::move(hints.problem);
+    throw;
+  }
+  warm_->prepare_seconds = 0;
   sol.stats.shifted_preconditioner = internals.used_shifted_preconditioner;
   sol.stats.time_prepare = prepare_seconds;
   sol.stats.dissection_order = dissected && !sol.stats.reordered;

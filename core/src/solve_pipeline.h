@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 
 #include "cplslam/solver.h"
@@ -64,6 +65,11 @@ struct SolveHints {
   // measurement only once it touches the graph): skip the O(n + m)
   // component search of MeasurementGraph::check_solvable.
   bool connected = false;
+  // Asked between the steps of the staircase's and the polish's trust
+  // regions (TrustRegionOptions::interrupted): once it returns true the solve
+  // throws SolveInterrupted (solve_interruption.h). Its matrices are then
+  // whole: the hinted ones as they were, or own_problem grown in place.
+  const std::function<bool()>* interrupted = nullptr;
 };
 
 // Relative gap as reported everywhere: (F - bound) / max(F, resolution).

@@ -125,6 +125,7 @@ Solution solve_from(const MeasurementGraph& graph, const SolverOptions& options,
   so.trust_region.max_inner_iterations = options.max_tcg_iterations;
   so.trust_region.kappa = options.tcg_kappa;
   so.trust_region.min_inner_iterations = options.min_tcg_iterations;
+  so.trust_region.interrupted = hints.interrupted;
   const StaircaseResult st = riemannian_staircase(m, *precon, checker, y0, so);
   sol.stats.time_optimize = st.time_optimize;
   sol.stats.time_certify = st.time_certify;

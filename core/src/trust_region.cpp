@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "oblique_manifold.h"
+#include "solve_interruption.h"
 
 namespace cplslam {
 namespace {
@@ -43,6 +44,7 @@ InnerResult truncated_cg(const DataMatrix& m, const Preconditioner& precon, cons
   double e_e = 0, e_d = 0, d_d = inner(delta, delta);
 
   for (int j = 0; j < opt.max_inner_iterations; ++j) {
+    stop_if_interrupted(opt.interrupted);
     const Eigen::MatrixXcd hdelta = hessian(y, m.apply(delta), delta, lambda);
     const double d_hd = inner(delta, hdelta);
     const double alpha = z_r / d_hd;
@@ -91,6 +93,7 @@ TrustRegionResult minimize_trust_region(const DataMatrix& m, const Preconditione
   res.grad_norm = norm(grad);
   int rejected_in_a_row = 0;
   while (res.iterations < opt.max_iterations) {
+    stop_if_interrupted(opt.interrupted);
     if (res.grad_norm <= opt.grad_tol) {
       res.converged = true;
       break;

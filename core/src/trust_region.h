@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 
 #include "data_matrix.h"
 #include "preconditioner.h"
@@ -18,6 +19,10 @@ struct TrustRegionOptions {
   double kappa = 0.1;           // tCG linear convergence target
   double theta = 1.0;           // tCG superlinear exponent (1: quadratic)
   double initial_radius = 0;    // 0: automatic
+  // Asked before each inner iteration (one M product and one preconditioner
+  // solve apart): once it returns true, SolveInterrupted is thrown
+  // (solve_interruption.h). None: never.
+  const std::function<bool()>* interrupted = nullptr;
 };
 
 struct TrustRegionResult {

@@ -750,7 +750,18 @@ TEST(IncrementalSolver, AnExactnessCheckStopsWhenInterrupted) {
     if (inc.has_solution() && !inc.solution().certificate.certified) break;
   }
   ASSERT_FALSE(inc.solution().certificate.certified);
+  // Stopped in the refining solve, which is dropped.
   int asked = 0;
+  const ExactnessReport in_refine = inc.check_exactness([&] { return ++asked > 0; });
+  EXPECT_EQ(asked, 1);
+  EXPECT_TRUE(in_refine.interrupted);
+  EXPECT_EQ(in_refine.verdict, Exactness::kUndecided);
+  EXPECT_EQ(in_refine.reason, "interrupted during the refining solve");
+  EXPECT_FALSE(inc.is_refined());
+  EXPECT_EQ(in_refine.solution.certificate.objective, inc.solution().certificate.objective);
+  // Stopped in S's eigen-iteration, after the refine.
+  inc.refine();
+  asked = 0;
   const ExactnessReport stopped = inc.check_exactness([&] { return ++asked > 0; });
   EXPECT_EQ(asked, 1);
   EXPECT_TRUE(stopped.interrupted);
@@ -762,6 +773,76 @@ TEST(IncrementalSolver, AnExactnessCheckStopsWhenInterrupted) {
   EXPECT_GE(asked, 1);
   EXPECT_FALSE(done.interrupted);
   EXPECT_EQ(done.verdict, Exactness::kNotExact) << done.reason;
+}
+
+TEST(IncrementalSolver, ARefineStopsWhenInterruptedAndLeavesTheSolverAsItWas) {
+  // cplslamd stops a refine once a measurement is queued. Stopped at any of
+  // its questions, the solver is as if it had never started: the same
+  // solution, not refined, and what follows (a refine, more of the stream)
+  // is what an uninterrupted twin computes. The map refined here is the
+  // noisy stream's first uncertified one extended by the leaf poses after
+  // it (trivially, so its matrices are of an older graph and the refine
+  // grows them in place; it polishes twice, SolveHints::polish_rounded_too).
+  const auto s = testing::square_loops(12, 4, 0.3, 0.6, false, 6);
+  const std::vector<Step> steps = online_steps(s.graph);
+  std::size_t upto = 0;  // steps streamed before the refine: [0, upto)
+  std::size_t first_uncertified = 0;
+  {
+    IncrementalSolver probe;
+    while (upto < steps.size() && (solve_step(probe, steps[upto]) == nullptr || probe.solution().certificate.certified))
+      ++upto;
+    ASSERT_LT(upto, steps.size());
+    first_uncertified = upto;
+    while (++upto < steps.size() && solve_step(probe, steps[upto]) != nullptr && probe.solution().stats.trivial_extension) {
+    }
+  }
+  ASSERT_GE(upto, first_uncertified + 2);  // at least one trivial extension
+  const auto stream_to_refine = [&](IncrementalSolver& inc) {
+    for (std::size_t k = 0; k < upto; ++k) solve_step(inc, steps[k]);
+  };
+  IncrementalSolver twin;
+  stream_to_refine(twin);
+  int questions = 0;
+  const Solution& refined = twin.refine([&] { return ++questions < 0; });
+  ASSERT_TRUE(twin.is_refined());
+  ASSERT_GT(questions, 10);  // asked throughout, not once
+  const Solution expected = refined;
+  for (const int stop_at : {1, 2, questions / 2, questions}) {
+    SCOPED_TRACE("stopped at question " + std::to_string(stop_at) + " of " + std::to_string(questions));
+    IncrementalSolver inc;
+    stream_to_refine(inc);
+    const Solution* before = &inc.solution();
+    const double f_before = before->certificate.objective;
+    int asked = 0;
+    const Solution& returned = inc.refine([&] { return ++asked >= stop_at; });
+    EXPECT_EQ(asked, stop_at);
+    EXPECT_FALSE(inc.is_refined());
+    EXPECT_EQ(&returned, before);
+    EXPECT_EQ(returned.certificate.objective, f_before);
+    const Solution& again = inc.refine();
+    EXPECT_TRUE(inc.is_refined());
+    EXPECT_NEAR(again.certificate.objective, expected.certificate.objective, 1e-12 * expected.certificate.objective);
+    EXPECT_EQ(again.stats.reordered, expected.stats.reordered);  // the kept matrices and order, kept
+    EXPECT_EQ(again.stats.data_matrix_products, expected.stats.data_matrix_products);
+    EXPECT_FALSE(again.certificate.certified);
+    EXPECT_TRUE(again.stats.polished);
+  }
+  // The rest of the stream after an interrupted refine: the maps of a twin
+  // that never refined.
+  IncrementalSolver inc, plain;
+  stream_to_refine(inc);
+  stream_to_refine(plain);
+  inc.refine([] { return true; });
+  ASSERT_FALSE(inc.is_refined());
+  for (std::size_t k = upto; k < steps.size(); ++k) {
+    const Solution* a = solve_step(inc, steps[k]);
+    const Solution* b = solve_step(plain, steps[k]);
+    ASSERT_EQ(a == nullptr, b == nullptr);
+    if (a == nullptr) continue;
+    EXPECT_EQ(a->certificate.certified, b->certificate.certified) << "step " << k;
+    EXPECT_NEAR(a->certificate.objective, b->certificate.objective, 1e-12 * b->certificate.objective) << "step " << k;
+    EXPECT_EQ(a->stats.data_matrix_products, b->stats.data_matrix_products) << "step " << k;
+  }
 }
 
 TEST(IncrementalSolver, ChecksExactnessOfMeasurementsNotSolvedYetBySolvingThemFirst) {

@@ -64,7 +64,12 @@ class IncrementalSolver {
   // solver does, and keeps the lower F: on all 1296 uncertified maps of
   // M3500c's stream its F is then the batch solver's (at most 9e-15 relative
   // above; from the previous rotations alone up to 8.6e-4 above, at 603 poses).
-  const Solution& refine();
+  // `interrupted`, if given, is asked between the trust regions' inner
+  // iterations (one M product and one preconditioner solve apart; not during
+  // a factorization, nor a saddle's Lanczos run): once it returns true the
+  // refine stops and drops what it computed, and the solution (returned) and
+  // is_refined() stay as they were: a later refine() starts over.
+  const Solution& refine(const std::function<bool()>& interrupted = {});
   bool is_refined() const { return refined_; }
   // Why a map is not certified: whether the SDP relaxation is exact on the
   // graph (cplslam/relaxation_exactness.h, the same verdict and evidence as
@@ -78,9 +83,10 @@ class IncrementalSolver {
   // of time_incremental), against their refine()'s median 12-14 ms, max 41-59
   // ms (it polishes twice there, see refine()). The
   // report's solution is solution(). `interrupted`, if given, is asked
-  // between the eigen-solver's iterations (a few ms apart at M3500c's size;
-  // not during the solves before them): once it returns true the check stops,
-  // report.interrupted (cplslamd passes "a measurement is queued").
+  // between the eigen-solver's iterations (a few ms apart at M3500c's size)
+  // and during the solves before them, as refine() asks it: once it returns
+  // true the check stops, report.interrupted (cplslamd passes "a measurement
+  // is queued"); solves it stopped are dropped, as refine()'s.
   ExactnessReport check_exactness(const std::function<bool()>& interrupted = {});
   // The gradient tolerance (relative, as SolverOptions::grad_tol_rel) the
   // next solve() after a proved solve stops its first pass at: at most
@@ -151,7 +157,10 @@ class IncrementalSolver {
   // Runs the staircase on the whole graph from the previous Y (extended to new
   // poses) with `options`, and keeps its solution and final Y.
   // `refining`: to the batch solver's F (SolveHints::polish_rounded_too).
-  const Solution& solve_warm(const SolverOptions& options, bool refining = false);
+  // Throws SolveInterrupted once `interrupted` (if any) returns true, the
+  // solver as it was before (but for a re-ordering adopted, as solves do).
+  const Solution& solve_warm(const SolverOptions& options, bool refining = false,
+                             const std::function<bool()>* interrupted = nullptr);
 
   SolverOptions options_;
   MeasurementGraph graph_;

@@ -243,10 +243,11 @@ TEST_F(SolverWorkerTest, ARefinedMapThatIsNotCertifiedSaysWhetherTheRelaxationIs
   }
 }
 
-TEST_F(SolverWorkerTest, AnExactnessCheckGivesWayToAQueuedMeasurement) {
-  // As above, but a measurement is queued when the refinement starts: the
-  // check stops before its first iteration, the refined map is published
-  // NOT_CHECKED, and the log says "interrupted".
+TEST_F(SolverWorkerTest, ARefineGivesWayToAQueuedMeasurement) {
+  // The noisy stream's first uncertified map, with a measurement queued when
+  // its refinement starts: the refine's solve stops at once, nothing is
+  // published, the log says so, and the measurement's update then goes on
+  // from the map as it was; the next pause refines.
   const auto s = cplslam::testing::square_loops(12, 4, 0.3, 0.6, false, 6);
   const auto steps = online_messages(s.graph);
   std::size_t step = 0;
@@ -257,7 +258,37 @@ TEST_F(SolverWorkerTest, AnExactnessCheckGivesWayToAQueuedMeasurement) {
   }
   ASSERT_FALSE(maps_.back().certified);
   ASSERT_LT(step, steps.size());
+  const std::size_t published = maps_.size();
   queue_.push(record(steps[step].front()));
+  EXPECT_FALSE(worker_.refine());
+  EXPECT_EQ(maps_.size(), published);
+  const std::string last_line = log_text_.str().substr(log_text_.str().rfind("{\"event\""));
+  EXPECT_NE(last_line.find("\"event\":\"refine_interrupted\""), std::string::npos) << last_line;
+  EXPECT_NE(last_line.find(" ms: a measurement is queued\""), std::string::npos) << last_line;
+  ASSERT_EQ(queue_.size(), 1u);  // still there for the next update
+  ASSERT_TRUE(worker_.update(queue_.take_all(std::chrono::milliseconds(0), std::chrono::microseconds(0))));
+  EXPECT_EQ(maps_.size(), published + 1);
+  EXPECT_FALSE(maps_.back().refined);
+  ASSERT_TRUE(worker_.refine());
+  EXPECT_TRUE(maps_.back().refined);
+  EXPECT_EQ(maps_.size(), published + 2);
+}
+
+TEST_F(SolverWorkerTest, AnExactnessCheckGivesWayToAQueuedMeasurement) {
+  // As above, but the measurement is queued once the refine's solve is done:
+  // the check stops before its first iteration, the refined map is
+  // published NOT_CHECKED, and the log says "interrupted".
+  const auto s = cplslam::testing::square_loops(12, 4, 0.3, 0.6, false, 6);
+  const auto steps = online_messages(s.graph);
+  std::size_t step = 0;
+  while (step < steps.size() && (maps_.empty() || maps_.back().certified)) {
+    std::vector<MeasurementRecord> records;
+    for (const auto& m : steps[step++]) records.push_back(record(m));
+    worker_.update(records);
+  }
+  ASSERT_FALSE(maps_.back().certified);
+  ASSERT_LT(step, steps.size());
+  worker_.set_before_exactness_check([&] { queue_.push(record(steps[step].front())); });
   ASSERT_TRUE(worker_.refine());
   const certified_map_t& refined = maps_.back();
   EXPECT_TRUE(refined.refined);
