@@ -11,6 +11,7 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -75,6 +76,8 @@ Stream:
   --source ID              source id of every message (1)
   --first-sequence N       sequence number of the first measurement (0)
   --order id|file          pose order: ascending id (default) or first appearance
+  --steps N                send only the first N steps of that order (the graph of
+                           its first N poses, as cplslam-solve --first-poses N)
   --drain S                after the last step, wait up to S s for maps (5)
   --wait-refined           drain also until a refined map arrives (cplslamd refines
                            --refine-idle-ms after the stream pauses): --final-map is
@@ -121,7 +124,7 @@ const std::vector<std::string> kValueFlags = {
     "--sigma-r", "--sigma-l", "--tau", "--kappa", "--nu", "--seed", "--grid", "--cell",
     "--landmark-range", "--output", "--ground-truth", "--landmarks-truth", "--odometry-sigma-xy",
     "--odometry-sigma-theta", "--range-sigma", "--yaw-sigma", "--first-pose-id", "--lcm-url", "--rate",
-    "--timeout", "--batch", "--source", "--first-sequence", "--order", "--drain", "--write-log",
+    "--timeout", "--batch", "--source", "--first-sequence", "--order", "--steps", "--drain", "--write-log",
     "--latency", "--final-map", "--channel-pose", "--channel-landmark", "--channel-batch", "--channel-map", "--channel-gaps", "--drop"};
 
 Args parse_args(int argc, char** argv) {
@@ -175,6 +178,14 @@ std::size_t to_count(const std::string& flag, const std::string& v) {
   const long long d = to_int(flag, v);
   if (d < 0) usage_error(flag + " must be >= 0");
   return static_cast<std::size_t>(d);
+}
+
+// Distinct landmarks sighted in `steps` (all of the graph's, unless --steps cut them).
+std::size_t landmarks_seen(const std::vector<Step>& steps) {
+  std::set<LandmarkId> seen;
+  for (const Step& step : steps)
+    for (const auto& m : step.landmarks) seen.insert(m.landmark);
+  return seen.size();
 }
 
 bool ends_with(const std::string& s, const std::string& suffix) {
@@ -296,12 +307,17 @@ int run(int argc, char** argv) {
     else if (*v == "file") order = PoseOrder::ByFirstAppearance;
     else usage_error("--order must be id or file");
   }
-  const std::vector<Step> steps = online_order(graph, order);
+  std::vector<Step> steps = online_order(graph, order);
+  if (auto v = a.get("--steps")) {
+    const std::size_t n = to_count("--steps", *v);
+    if (n == 0) usage_error("--steps must be at least 1");
+    if (n < steps.size()) steps.resize(n);
+  }
   const OrderStats os = stats_of(steps);
   if (!quiet || a.has("--dry-run"))
     std::cerr << "cplslam-replay: " << what << ": " << os.steps << " steps, " << os.odometry
               << " odometry, " << os.loop_closures << " loop closures, " << os.landmark_sightings
-              << " landmark sightings of " << graph.num_landmarks() << " landmarks"
+              << " landmark sightings of " << landmarks_seen(steps) << " landmarks"
               << (os.steps_without_odometry ? ", " + std::to_string(os.steps_without_odometry) +
                                                   " steps without odometry"
                                             : std::string())

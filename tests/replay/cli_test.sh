@@ -38,6 +38,11 @@ check "simulate writes files" test -s "$TMP/t.g2o" -a -s "$TMP/t.tum" -a -s "$TM
 check "TUM has one line per pose" test "$(grep -vc '^#' "$TMP/t.tum")" -eq 300
 "$REPLAY" "$TMP/t.g2o" --dry-run 2>"$TMP/err"
 check "simulated file reads back" grep -q "300 steps" "$TMP/err"
+"$REPLAY" "$TMP/t.g2o" --dry-run --steps 120 2>"$TMP/err"
+check "--steps keeps the first steps" grep -q "t.g2o: 120 steps, 119 odometry, 0 loop closures, 42 landmark sightings of 22 landmarks" "$TMP/err"
+"$REPLAY" "$TMP/t.g2o" --dry-run --steps 0 >/dev/null 2>"$TMP/err"
+check "--steps 0 exits 2" test $? -eq 2
+check "--steps 0 explained" grep -q -- "--steps must be at least 1" "$TMP/err"
 
 "$REPLAY" --simulate tree --n 300 --seed 5 --lcm-url none --write-log "$TMP/t.lcmlog" --quiet 2>"$TMP/err"
 check "log-only stream exits 0" test $? -eq 0
