@@ -23,10 +23,16 @@ void DaemonStats::set_graph(std::int64_t poses, std::int64_t landmarks,
   s_.pending = pending;
 }
 
-void DaemonStats::count_map(bool certified, std::int64_t map_sequence) {
+void DaemonStats::count_map(bool certified, bool not_exact, std::int64_t map_sequence) {
   std::lock_guard<std::mutex> lock(mutex_);
   ++(certified ? s_.maps_certified : s_.maps_uncertified);
+  if (!certified && not_exact) ++s_.maps_not_exact;
   s_.last_map_sequence = map_sequence;
+}
+
+void DaemonStats::count_refine_interrupted() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++s_.refines_interrupted;
 }
 
 void DaemonStats::count_update() {

@@ -23,6 +23,8 @@ struct StatsSnapshot {
   std::int64_t pending = 0;
   std::int64_t maps_certified = 0;
   std::int64_t maps_uncertified = 0;
+  std::int64_t maps_not_exact = 0;  // of maps_uncertified: relaxation_exactness NOT_EXACT
+  std::int64_t refines_interrupted = 0;
   std::int64_t last_map_sequence = -1;
   std::int64_t updates = 0;       // solver updates run (including ones without a new map)
   std::int64_t solve_failures = 0;  // solves that threw (logged, daemon goes on)
@@ -38,7 +40,9 @@ class DaemonStats {
   void count_rejection(const Rejection& rejection);
   void set_graph(std::int64_t poses, std::int64_t landmarks, std::int64_t measurements,
                  std::int64_t pending);
-  void count_map(bool certified, std::int64_t map_sequence);
+  // not_exact: the map says its relaxation is not exact (relaxation_exactness).
+  void count_map(bool certified, bool not_exact, std::int64_t map_sequence);
+  void count_refine_interrupted();
   void count_update();
   void count_solve_failure();
   StatsSnapshot snapshot() const;

@@ -87,6 +87,8 @@ status_t to_status(const StatsSnapshot& s, std::int64_t queue_depth, std::int64_
   st.maps_uncertified = s.maps_uncertified;
   st.last_map_sequence = s.last_map_sequence;
   st.solve_failures = s.solve_failures;
+  st.maps_not_exact = s.maps_not_exact;
+  st.refines_interrupted = s.refines_interrupted;
   return st;
 }
 

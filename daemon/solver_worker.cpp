@@ -41,7 +41,7 @@ std::int64_t SolverWorker::num_measurements() const {
 
 void SolverWorker::publish(const certified_map_t& map) {
   if (publish_) publish_(map);
-  stats_.count_map(map.certified, map.map_sequence);
+  stats_.count_map(map.certified, map.relaxation_exactness == certified_map_t::EXACTNESS_NOT_EXACT, map.map_sequence);
 }
 
 bool SolverWorker::update(std::vector<MeasurementRecord> records) {
@@ -207,6 +207,7 @@ bool SolverWorker::refine() {
     char message[96];
     std::snprintf(message, sizeof message, "after %.1f ms: a measurement is queued", ms_between(t0, t1));
     log_.log_event("refine_interrupted", message);
+    stats_.count_refine_interrupted();
     return false;
   }
   std::int8_t exactness = certified_map_t::EXACTNESS_NOT_CHECKED;

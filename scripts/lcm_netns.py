@@ -92,9 +92,10 @@ def run_lockstep(build_dir, dataset, outdir, timeout_s=30, quiet=True, record_ma
                       quiet=quiet, record_map=record_map)
 
 
-def run_stream(build_dir, dataset, outdir, replay_args, quiet=True, record_map=True):
+def run_stream(build_dir, dataset, outdir, replay_args, quiet=True, record_map=True, daemon_args=()):
     """As run_lockstep, with the replayer's pacing given by `replay_args` (e.g.
-    ["--rate", "100"], or [] for as fast as possible). Also samples the daemon's
+    ["--rate", "100"], or [] for as fast as possible) and cplslamd's flags beyond
+    --lcm-url/--log/--status-period in `daemon_args`. Also samples the daemon's
     peak resident memory (paths["daemon_peak_rss_mb"]) and counts the datagrams the
     namespace's kernel dropped for a full socket buffer (paths["udp_rcvbuf_errors"]; the
     replayer's and the map recorder's sockets count too)."""
@@ -121,7 +122,7 @@ def run_stream(build_dir, dataset, outdir, replay_args, quiet=True, record_map=T
             if recorder is not None and recorder.stdout.readline().strip() != "ready":
                 raise RuntimeError(f"record_last_map.py did not start, see {rerr.name}")
             daemon_proc = subprocess.Popen(ns.exec_prefix() + [daemon, "--lcm-url", URL, "--log", paths["log"],
-                                           "--status-period", "0.5"], stderr=derr)
+                                           "--status-period", "0.5", *daemon_args], stderr=derr)
             time.sleep(0.5)  # let the daemon open its socket
             cmd = ns.exec_prefix() + [replay, dataset, "--lcm-url", URL, *replay_args,
                                       "--latency", paths["latency"], "--final-map", paths["map"]]

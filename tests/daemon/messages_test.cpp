@@ -95,8 +95,10 @@ TEST(Messages, StatusCarriesCountsByReason) {
   r.message = "garbage";
   stats.count_rejection(r);
   stats.set_graph(6, 2, 9, 1);
-  stats.count_map(true, 0);
-  stats.count_map(false, 1);
+  stats.count_map(true, false, 0);
+  stats.count_map(false, false, 1);
+  stats.count_map(false, true, 2);
+  stats.count_refine_interrupted();
   stats.count_solve_failure();
   const status_t st = to_status(stats.snapshot(), 3, 42);
   EXPECT_EQ(st.utime, 42);
@@ -112,8 +114,10 @@ TEST(Messages, StatusCarriesCountsByReason) {
   EXPECT_EQ(st.num_measurements, 9);
   EXPECT_EQ(st.pending, 1);
   EXPECT_EQ(st.maps_certified, 1);
-  EXPECT_EQ(st.maps_uncertified, 1);
-  EXPECT_EQ(st.last_map_sequence, 1);
+  EXPECT_EQ(st.maps_uncertified, 2);
+  EXPECT_EQ(st.maps_not_exact, 1);
+  EXPECT_EQ(st.refines_interrupted, 1);
+  EXPECT_EQ(st.last_map_sequence, 2);
   EXPECT_EQ(st.solve_failures, 1);
 }
 

@@ -223,8 +223,11 @@ TEST_F(SolverWorkerTest, ARefinedMapThatIsNotCertifiedSaysWhetherTheRelaxationIs
     EXPECT_FALSE(maps.back().refined);
     EXPECT_EQ(maps.back().relaxation_exactness, +certified_map_t::EXACTNESS_NOT_CHECKED);  // streamed
     const std::size_t published = maps.size();
+    const std::int64_t not_exact_before = stats_.snapshot().maps_not_exact;
     ASSERT_TRUE(w.refine());
     ASSERT_EQ(maps.size(), published + 1);
+    // (status_t.maps_not_exact counts it: one more only with the check)
+    EXPECT_EQ(stats_.snapshot().maps_not_exact, not_exact_before + (check ? 1 : 0));
     const certified_map_t& refined = maps.back();
     EXPECT_TRUE(refined.refined);
     ASSERT_FALSE(refined.certified);
@@ -266,6 +269,7 @@ TEST_F(SolverWorkerTest, ARefineGivesWayToAQueuedMeasurement) {
   EXPECT_NE(last_line.find("\"event\":\"refine_interrupted\""), std::string::npos) << last_line;
   EXPECT_NE(last_line.find(" ms: a measurement is queued\""), std::string::npos) << last_line;
   ASSERT_EQ(queue_.size(), 1u);  // still there for the next update
+  EXPECT_EQ(stats_.snapshot().refines_interrupted, 1);  // status_t.refines_interrupted
   ASSERT_TRUE(worker_.update(queue_.take_all(std::chrono::milliseconds(0), std::chrono::microseconds(0))));
   EXPECT_EQ(maps_.size(), published + 1);
   EXPECT_FALSE(maps_.back().refined);
