@@ -47,8 +47,8 @@ class SolverWorker {
   // check_exactness), so that the map says why (certified_map_t.
   // relaxation_exactness; the log's "exactness", "exactness_reason",
   // "exactness_ms"). The map is published after the check (on M3500c's
-  // uncertified maps median 24-29 ms, max 42-72 ms, beyond a refine of median
-  // 12-14 ms, see IncrementalSolver::check_exactness). A measurement queued
+  // uncertified maps, each checked, median 12.5 ms, max 40-49 ms, beyond a
+  // refine of median 12-14 ms, see IncrementalSolver::check_exactness). A measurement queued
   // meanwhile stops it between two of its iterations (the log's exactness
   // "interrupted"; the map is then published NOT_CHECKED), so that it waits
   // a few milliseconds at most, not the whole check (as for the refine's

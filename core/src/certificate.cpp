@@ -90,9 +90,11 @@ MinEigenpair CertificateChecker::min_eigenpair(const Eigen::VectorXd& lambda, do
 
 SmallestEigenpairs CertificateChecker::smallest_eigenpairs(const DataMatrix& m, const Eigen::VectorXd& lambda,
                                                            double eta, int count,
-                                                           const std::function<bool()>& interrupted) {
+                                                           const std::function<bool()>& interrupted,
+                                                           const Eigen::MatrixXcd* start) {
   constexpr int kExtraVectors = 8;  // past `count`: the last wanted converges at ratio theta_count / theta_p
   constexpr int kMaxIterations = 500;
+  constexpr int kMinWarmIterations = 2;  // a direction the start lacks: see below
   SmallestEigenpairs out;
   const Eigen::Index n = static_cast<Eigen::Index>(problem_.num_poses);
   const Eigen::Index wanted = std::min<Eigen::Index>(count, n);
@@ -104,6 +106,19 @@ SmallestEigenpairs CertificateChecker::smallest_eigenpairs(const DataMatrix& m, 
   Eigen::MatrixXcd v(n, p);
   for (Eigen::Index j = 0; j < p; ++j)
     for (Eigen::Index i = 0; i < n; ++i) v(i, j) = {normal(random), normal(random)};
+  // A warm start replaces the wanted columns only. The random rest keeps a
+  // component along every eigenvector, which each iteration amplifies by
+  // (theta_p - sigma) / (theta - sigma) against the unwanted ones: huge for
+  // a null direction (sigma = -2 eta) after even one, and at least two run.
+  // (Even from an invariant subspace missing the wanted ones, round-off
+  // along null(S), lifted so, changes the wanted set until all converge:
+  // relaxation_exactness_test.)
+  const bool warm = start != nullptr && start->rows() == n && start->cols() > 0;
+  if (warm) {
+    const Eigen::Index w = std::min<Eigen::Index>(wanted, start->cols());
+    v.leftCols(w) = start->leftCols(w);
+  }
+  const int min_iterations = warm ? kMinWarmIterations : 1;
   // Residuals stop at the round-off of S v (as the staircase's gradient does).
   const double floor = s_product_roundoff(problem_.scale, static_cast<std::size_t>(n));
   Eigen::MatrixXcd sv;
@@ -130,7 +145,7 @@ SmallestEigenpairs CertificateChecker::smallest_eigenpairs(const DataMatrix& m, 
       residuals(j) = (sv.col(j) - theta(j) * v.col(j)).norm();
       done = done && residuals(j) <= std::max(1e-3 * std::max(std::abs(theta(j)), eta), floor);
     }
-    if (done) {
+    if (done && out.iterations >= min_iterations) {
       out.converged = true;
       break;
     }
@@ -138,6 +153,7 @@ SmallestEigenpairs CertificateChecker::smallest_eigenpairs(const DataMatrix& m, 
   out.values = theta.head(wanted);
   out.vectors = v.leftCols(wanted);
   out.residuals = residuals;
+  out.basis = std::move(v);
   return out;
 }
 

@@ -36,6 +36,9 @@ struct SmallestEigenpairs {
   Eigen::VectorXd values;    // increasing
   Eigen::MatrixXcd vectors;  // n x count, orthonormal
   Eigen::VectorXd residuals; // ||S v - value v|| of each
+  // All the iteration's Ritz vectors (n x (count + extra)), increasing: a
+  // start for the next call on a grown graph (rows extended).
+  Eigen::MatrixXcd basis;
   int iterations = 0;
   bool converged = false;
   bool interrupted = false;  // stopped by `interrupted` (not converged)
@@ -63,9 +66,14 @@ class CertificateChecker {
   // distinct eigenvalue, so it would miss dimensions of a null space.
   // `interrupted`, if given, is asked before each iteration (a few
   // milliseconds apart at M3500c's size): once it returns true, the
-  // iteration stops, unconverged.
+  // iteration stops, unconverged. `start` (n rows), if given: its leading
+  // `count` columns start the iteration instead of random vectors (the rest
+  // stay random, so that a direction the start lacks is still found), and
+  // it runs at least kMinWarmIterations (e.g. the last call's basis on a
+  // graph grown by a few poses: IncrementalSolver::check_exactness).
   SmallestEigenpairs smallest_eigenpairs(const DataMatrix& m, const Eigen::VectorXd& lambda, double eta,
-                                         int count, const std::function<bool()>& interrupted = {});
+                                         int count, const std::function<bool()>& interrupted = {},
+                                         const Eigen::MatrixXcd* start = nullptr);
 
  private:
   bool factor_shifted(const Eigen::VectorXd& lambda, double sigma);

@@ -62,6 +62,9 @@ struct IncrementalSolver::WarmStart {
   // The last solve's final Y where `y` is its truncation to r0 columns
   // (empty where it is `y` itself), for check_exactness.
   Eigen::MatrixXcd staircase_y;
+  // The last check_exactness's Ritz vectors of S (rows: the poses then), to
+  // start the next check's eigen-iteration from.
+  Eigen::MatrixXcd exactness_basis;
   double prepare_seconds = 0;       // re-ordering time adopted since the last solve
   std::string prepare_error;        // of the last background re-ordering that failed
 
@@ -320,7 +323,21 @@ ExactnessReport IncrementalSolver::check_exactness(const std::function<bool()>& 
     }
   }
   const Eigen::MatrixXcd& y = warm_->staircase_y.size() > 0 ? warm_->staircase_y : warm_->y;
-  return judge_relaxation_exactness(*solution_, y, *warm_->problem, interrupted);
+  // S's smallest eigenpairs start from the last converged check's, their
+  // rows extended to the poses since as Y's are: the graph grew by a few
+  // poses, so they are near (M3500c's stream: half the time, see the header).
+  Eigen::MatrixXcd start = warm_->exactness_basis;
+  const Eigen::Index n = y.rows(), n_old = start.rows();
+  const bool warm = n_old > 0 && n_old <= n;
+  if (warm) {
+    start.conservativeResize(n, Eigen::NoChange);
+    warm_->compose_new_rows(n_old, &start);
+  }
+  Eigen::MatrixXcd basis;
+  ExactnessReport report =
+      judge_relaxation_exactness(*solution_, y, *warm_->problem, interrupted, warm ? &start : nullptr, &basis);
+  if (basis.size() > 0) warm_->exactness_basis = std::move(basis);  // (an interrupted check keeps the last)
+  return report;
 }
 
 bool IncrementalSolver::reorder_due() const {

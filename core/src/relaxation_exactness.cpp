@@ -78,7 +78,8 @@ Eigen::MatrixXcd hermitian_from(const Eigen::VectorXd& w, Eigen::Index k) {
 // Returns why it stopped short of a unique, positive semidefinite W, or ""
 // when it did not.
 std::string examine(const Eigen::MatrixXcd& y, const ProblemMatrices& problem, double eta,
-                    const std::function<bool()>& interrupted, ExactnessReport* report) {
+                    const std::function<bool()>& interrupted, const Eigen::MatrixXcd* start,
+                    Eigen::MatrixXcd* basis, ExactnessReport* report) {
   const Eigen::Index n = y.rows();
   const DataMatrix data(problem);
   AugmentedSystem system(problem);
@@ -95,7 +96,9 @@ std::string examine(const Eigen::MatrixXcd& y, const ProblemMatrices& problem, d
     return format("S has an eigenvalue of %.3g (units of tr(Lambda)/n or eta), below -eta: (SDP) is not solved",
                   eig.value / unit);
   }
-  const SmallestEigenpairs spectrum = checker.smallest_eigenpairs(data, lambda, eta, kEigenvaluesShown, interrupted);
+  SmallestEigenpairs spectrum = checker.smallest_eigenpairs(data, lambda, eta, kEigenvaluesShown, interrupted, start);
+  report->s_iterations = spectrum.iterations;
+  if (basis != nullptr && spectrum.converged) *basis = std::move(spectrum.basis);
   if (spectrum.interrupted) {
     report->interrupted = true;
     return format("interrupted after %d iterations of the smallest eigenvalues of S", spectrum.iterations);
@@ -163,11 +166,12 @@ ExactnessReport check_relaxation_exactness(const MeasurementGraph& graph, const 
 
 ExactnessReport judge_relaxation_exactness(Solution solution, const Eigen::MatrixXcd& y,
                                            const ProblemMatrices& problem,
-                                           const std::function<bool()>& interrupted) {
+                                           const std::function<bool()>& interrupted,
+                                           const Eigen::MatrixXcd* start, Eigen::MatrixXcd* basis) {
   ExactnessReport report;
   report.solution = std::move(solution);
   const Certificate& c = report.solution.certificate;
-  const std::string stopped = examine(y, problem, c.eta, interrupted, &report);
+  const std::string stopped = examine(y, problem, c.eta, interrupted, start, basis, &report);
 
   if (report.interrupted) {
     report.reason = stopped;  // undecided, whether certified or not

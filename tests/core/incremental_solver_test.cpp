@@ -732,12 +732,49 @@ TEST(IncrementalSolver, ChecksExactnessFromItsOwnRefinedSolveAsTheBatchCheckDoes
     for (std::size_t i = 0; i < batch.optimum_eigenvalues.size(); ++i)
       EXPECT_NEAR(streamed.optimum_eigenvalues[i], batch.optimum_eigenvalues[i],
                   1e-2 * batch.optimum_eigenvalues[0]);
+    // S's eigenvalues too, beyond its null space (below: round-off), though
+    // the streamed check starts its iteration from the previous one's.
+    ASSERT_EQ(streamed.s_eigenvalues.size(), batch.s_eigenvalues.size());
+    for (std::size_t i = static_cast<std::size_t>(batch.null_dimension); i < batch.s_eigenvalues.size(); ++i)
+      EXPECT_NEAR(streamed.s_eigenvalues[i], batch.s_eigenvalues[i], 1e-4 * batch.s_eigenvalues[i]) << i;
     if (streamed.verdict == Exactness::kNotExact) ++not_exact;
   }
   EXPECT_GT(not_exact, 0);  // not vacuous: both kinds of extension and graphs that are not exact
   EXPECT_GT(trivial_certified, 0);
   EXPECT_GT(trivial_uncertified, 0);
   }
+}
+
+TEST(IncrementalSolver, AnExactnessCheckStartsFromTheLastConvergedOnesEigenvectors) {
+  // A 300-pose stream checked at 250 poses and again 10 poses later: the
+  // second check's iteration for S's smallest eigenpairs starts from the
+  // first's Ritz vectors (rows composed for the new poses), to the batch
+  // check's eigenvalues. Checked again on the same graph, after a check
+  // interrupted there, it starts from converged vectors and runs only the
+  // two iterations a start gets (from random vectors, the batch check, more).
+  // (On M3500c's 1296 uncertified maps, each checked: the same verdicts and
+  // eigenvalues to 1e-6, check_exactness median 11.3 ms instead of 23.8.)
+  const auto s = testing::square_loops(100, 3, 0.1, 0.05, false, 3);
+  const std::vector<Step> steps = online_steps(s.graph);
+  ASSERT_EQ(steps.size(), 300u);
+  IncrementalSolver inc;
+  for (std::size_t k = 0; k < 250; ++k) solve_step(inc, steps[k]);
+  ASSERT_FALSE(inc.check_exactness().interrupted);
+  for (std::size_t k = 250; k < 260; ++k) solve_step(inc, steps[k]);
+  const ExactnessReport warm = inc.check_exactness();
+  const ExactnessReport cold = check_relaxation_exactness(inc.graph());
+  EXPECT_EQ(warm.verdict, cold.verdict);
+  EXPECT_EQ(warm.null_dimension, cold.null_dimension);
+  ASSERT_EQ(warm.s_eigenvalues.size(), cold.s_eigenvalues.size());
+  for (std::size_t i = static_cast<std::size_t>(cold.null_dimension); i < cold.s_eigenvalues.size(); ++i)
+    EXPECT_NEAR(warm.s_eigenvalues[i], cold.s_eigenvalues[i], 1e-4 * cold.s_eigenvalues[i]) << i;
+  int asked = 0;
+  ASSERT_TRUE(inc.check_exactness([&] { return ++asked > 1; }).interrupted);  // after one iteration
+  const ExactnessReport again = inc.check_exactness();
+  EXPECT_EQ(again.s_iterations, 2);
+  EXPECT_GT(cold.s_iterations, 2);
+  for (std::size_t i = static_cast<std::size_t>(cold.null_dimension); i < cold.s_eigenvalues.size(); ++i)
+    EXPECT_NEAR(again.s_eigenvalues[i], cold.s_eigenvalues[i], 1e-4 * cold.s_eigenvalues[i]) << i;
 }
 
 TEST(IncrementalSolver, AnExactnessCheckStopsWhenInterrupted) {

@@ -164,6 +164,52 @@ TEST(RelaxationExactness, TheSmallestEigenpairsOfSAreTheDenseOnesAlsoForATwoDime
   EXPECT_NEAR((sparse.vectors.adjoint() * sparse.vectors - Eigen::MatrixXcd::Identity(8, 8)).norm(), 0, 1e-12);
 }
 
+TEST(RelaxationExactness, TheSmallestEigenpairsFromAStartAreTheDenseOnesEvenWhereTheStartLacksThem) {
+  // The same stream. Started from S's eigenvectors 8-15, orthogonal to the
+  // 8 wanted (exact eigenpairs, which pass the residual test), it still
+  // finds the smallest eight; started near them (as from a previous check's,
+  // on a graph that grew), in fewer iterations than from random vectors.
+  // (From eigenvectors 8-23 in all 16 columns, no random ones, it finds them
+  // too, here and on graphs of 300 and 400 poses, in 3-4x the iterations:
+  // the first solve lifts round-off along null(S) by ~1/eta, and the set of
+  // wanted Ritz pairs changes until all converge. The random columns are a
+  // margin beyond that, which this test does not isolate.)
+  const MeasurementGraph g = testing::square_loops(12, 4, 0.3, 0.6, false, 6).graph;
+  const auto n = static_cast<Eigen::Index>(g.num_poses());
+  SolveInternals internals;
+  solve_from(g, SolverOptions{}, SolveHints{}, &internals);
+  const ProblemMatrices& problem = *internals.problem;
+  const DataMatrix m(problem);
+  const Eigen::VectorXd lambda = oblique::multipliers(internals.y, m.apply(internals.y));
+  Eigen::MatrixXcd dense_s = m.dense();
+  dense_s.diagonal() -= lambda.cast<std::complex<double>>();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> dense(dense_s);
+  AugmentedSystem system(problem);
+  CertificateChecker checker(problem, system);
+  const double eta = 1e-6 * lambda.sum() / static_cast<double>(n);
+  ASSERT_TRUE(checker.is_positive_definite(lambda, eta));
+  const SmallestEigenpairs cold = checker.smallest_eigenpairs(m, lambda, eta, 8);
+  ASSERT_TRUE(cold.converged);
+
+  const Eigen::MatrixXcd wrong = dense.eigenvectors().middleCols(8, 8);
+  const SmallestEigenpairs from_wrong = checker.smallest_eigenpairs(m, lambda, eta, 8, {}, &wrong);
+  ASSERT_TRUE(from_wrong.converged);
+  for (int j = 0; j < 8; ++j)
+    EXPECT_NEAR(from_wrong.values(j), dense.eigenvalues()(j), 1e-3 * std::max(std::abs(dense.eigenvalues()(j)), eta))
+        << j;
+
+  Eigen::MatrixXcd near = dense.eigenvectors().leftCols(8) + 1e-3 * Eigen::MatrixXcd::Random(n, 8);
+  const SmallestEigenpairs from_near = checker.smallest_eigenpairs(m, lambda, eta, 8, {}, &near);
+  ASSERT_TRUE(from_near.converged);
+  for (int j = 0; j < 8; ++j)
+    EXPECT_NEAR(from_near.values(j), dense.eigenvalues()(j), 1e-3 * std::max(std::abs(dense.eigenvalues()(j)), eta))
+        << j;
+  EXPECT_GE(from_near.iterations, 2);  // at least two from a start
+  EXPECT_LT(from_near.iterations, cold.iterations);
+  ASSERT_EQ(from_near.basis.cols(), 16);  // the next start: all its Ritz vectors
+  EXPECT_NEAR((from_near.basis.leftCols(8) - from_near.vectors).norm(), 0, 0);
+}
+
 TEST(RelaxationExactness, AGraphOfManyPosesIsCheckedToo) {
   // Past the 4000 poses that the dense version refused: five laps of 1000.
   const auto s = testing::square_loops(1000, 5, 0.02, 0.01, false);

@@ -78,10 +78,13 @@ class IncrementalSolver {
   // solves at the batch tolerance once more only if the map was extended
   // trivially since (or its matrices were replaced by a re-ordering of an
   // older graph). The check itself is S's smallest eigenpairs through one
-  // factorization: on all 1296 uncertified maps of M3500c's stream (599-1911
-  // poses) median 24-29 ms, max 42-72 ms (three runs; CPLSLAM_REFINE_UNCERTIFIED
-  // of time_incremental), against their refine()'s median 12-14 ms, max 41-59
-  // ms (it polishes twice there, see refine()). The
+  // factorization, by a block iteration that starts from the last converged
+  // check's Ritz vectors (rows for the poses since composed as Y's): on all
+  // 1296 uncertified maps of M3500c's stream (599-1911 poses), each checked,
+  // median 12.4-12.5 ms, max 40-49 ms (two runs; CPLSLAM_REFINE_UNCERTIFIED of
+  // time_incremental), 23.8 ms and 48 from random vectors, with the same
+  // verdicts and S's eigenvalues to 1e-6; against their refine()'s median
+  // 12-14 ms, max 41-71 ms (it polishes twice there, see refine()). The
   // report's solution is solution(). `interrupted`, if given, is asked
   // between the eigen-solver's iterations (a few ms apart at M3500c's size)
   // and during the solves before them, as refine() asks it: once it returns

@@ -49,6 +49,7 @@ struct ExactnessReport {
   // tr(Lambda) / n (the certificate's eta is 1e-6 of that unit), or of eta
   // where that is larger (F ~ 0: a tree, or a graph without noise).
   std::vector<double> s_eigenvalues;
+  int s_iterations = 0;       // of the block iteration that found them
   int null_dimension = 0;     // k: eigenvalues of S at most 100 eta below a gap
   double null_gap = 0;        // the next eigenvalue over max(|eigenvalues in null(S)|, eta)
   // sigma_min / sigma_max of W -> diag(U W U^H) on Hermitian k x k matrices
