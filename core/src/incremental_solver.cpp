@@ -62,8 +62,8 @@ struct IncrementalSolver::WarmStart {
   // The last solve's final Y where `y` is its truncation to r0 columns
   // (empty where it is `y` itself), for check_exactness.
   Eigen::MatrixXcd staircase_y;
-  // The last check_exactness's Ritz vectors of S (rows: the poses then), to
-  // start the next check's eigen-iteration from.
+  // The last converged check_exactness's Ritz vectors of S (rows: the poses
+  // then), to start the next check's eigen-iteration from.
   Eigen::MatrixXcd exactness_basis;
   double prepare_seconds = 0;       // re-ordering time adopted since the last solve
   std::string prepare_error;        // of the last background re-ordering that failed
@@ -303,14 +303,15 @@ const Solution& IncrementalSolver::refine(const std::function<bool()>& interrupt
 
 ExactnessReport IncrementalSolver::check_exactness(const std::function<bool()>& interrupted) {
   if (!solution_ || unsolved_ > 0) solve();
-  ExactnessReport stopped;
-  stopped.interrupted = true;
-  stopped.reason = "interrupted during the refining solve";
+  const auto stopped = [this] {  // in a solve, dropped
+    ExactnessReport r;
+    r.interrupted = true;
+    r.reason = "interrupted during the refining solve";
+    r.solution = *solution_;
+    return r;
+  };
   refine(interrupted);
-  if (!refined_) {
-    stopped.solution = *solution_;
-    return stopped;
-  }
+  if (!refined_) return stopped();
   // Solved again where the kept matrices (and Y) are of an older graph: the
   // solution was extended trivially since, or a re-ordering of an older
   // graph was adopted.
@@ -318,8 +319,7 @@ ExactnessReport IncrementalSolver::check_exactness(const std::function<bool()>& 
     try {
       solve_warm(options_, true, &interrupted);
     } catch (const SolveInterrupted&) {
-      stopped.solution = *solution_;
-      return stopped;
+      return stopped();
     }
   }
   const Eigen::MatrixXcd& y = warm_->staircase_y.size() > 0 ? warm_->staircase_y : warm_->y;
