@@ -128,33 +128,48 @@ TEST(RelaxationExactness, UncertifiedPrefixesOfANoisyStreamAreShownNotExact) {
   EXPECT_GT(exact, 0);
 }
 
-TEST(RelaxationExactness, TheSmallestEigenpairsOfSAreTheDenseOnesAlsoForATwoDimensionalNullSpace) {
-  // The whole noisy stream (48 poses, so that 16 vectors do not span C^n):
-  // its optimum has rank two, null(S) is two-dimensional, and both
-  // dimensions must be found.
-  const MeasurementGraph g = testing::square_loops(12, 4, 0.3, 0.6, false, 6).graph;
-  const auto n = static_cast<Eigen::Index>(g.num_poses());
-  ASSERT_GT(n, 32);
-  SolveInternals internals;
-  solve_from(g, SolverOptions{}, SolveHints{}, &internals);
-  const ProblemMatrices& problem = *internals.problem;
-  const DataMatrix m(problem);
-  const Eigen::VectorXd lambda = oblique::multipliers(internals.y, m.apply(internals.y));
-  Eigen::MatrixXcd dense_s = m.dense();
-  dense_s.diagonal() -= lambda.cast<std::complex<double>>();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> dense(dense_s);
+// The whole noisy stream (48 poses, so that 16 vectors do not span C^n),
+// solved in batch: S at its Y, dense, and through the certificate's
+// factorization. Its optimum has rank two: null(S) is two-dimensional.
+class SmallestEigenpairsOfS : public ::testing::Test {
+ protected:
+  static SolveInternals solved(const MeasurementGraph& g) {
+    SolveInternals internals;
+    solve_from(g, SolverOptions{}, SolveHints{}, &internals);
+    return internals;
+  }
+  static Eigen::MatrixXcd dense_s(const DataMatrix& m, const Eigen::VectorXd& lambda) {
+    Eigen::MatrixXcd s = m.dense();
+    s.diagonal() -= lambda.cast<std::complex<double>>();
+    return s;
+  }
+  // Each of the 8 smallest eigenvalues `values` is the dense one.
+  void expect_dense_values(const Eigen::VectorXd& values) const {
+    ASSERT_EQ(values.size(), 8);
+    for (int j = 0; j < 8; ++j)
+      EXPECT_NEAR(values(j), dense.eigenvalues()(j), 1e-3 * std::max(std::abs(dense.eigenvalues()(j)), eta)) << j;
+  }
 
-  AugmentedSystem system(problem);
-  CertificateChecker checker(problem, system);
+  const MeasurementGraph g = testing::square_loops(12, 4, 0.3, 0.6, false, 6).graph;
+  const Eigen::Index n = static_cast<Eigen::Index>(g.num_poses());
+  const SolveInternals internals = solved(g);
+  const ProblemMatrices& problem = *internals.problem;
+  const DataMatrix m{problem};
+  const Eigen::VectorXd lambda = oblique::multipliers(internals.y, m.apply(internals.y));
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> dense{dense_s(m, lambda)};
+  AugmentedSystem system{problem};
+  CertificateChecker checker{problem, system};
   const double eta = 1e-6 * lambda.sum() / static_cast<double>(n);
+};
+
+TEST_F(SmallestEigenpairsOfS, AreTheDenseOnesAlsoForATwoDimensionalNullSpace) {
+  // Both dimensions of null(S) must be found.
+  ASSERT_GT(n, 32);
   ASSERT_TRUE(checker.is_positive_definite(lambda, eta));
   const SmallestEigenpairs sparse = checker.smallest_eigenpairs(m, lambda, eta, 8);
   ASSERT_TRUE(sparse.converged);
-  ASSERT_EQ(sparse.values.size(), 8);
-  for (int j = 0; j < 8; ++j) {
-    EXPECT_NEAR(sparse.values(j), dense.eigenvalues()(j), 1e-3 * std::max(std::abs(dense.eigenvalues()(j)), eta)) << j;
-    EXPECT_LE(sparse.residuals(j), 1e-3 * std::max(std::abs(sparse.values(j)), eta));
-  }
+  expect_dense_values(sparse.values);
+  for (int j = 0; j < 8; ++j) EXPECT_LE(sparse.residuals(j), 1e-3 * std::max(std::abs(sparse.values(j)), eta));
   EXPECT_LT(dense.eigenvalues()(1), 100 * eta);  // the null space, two-dimensional ...
   EXPECT_GT(dense.eigenvalues()(2), 1e4 * eta);
   const Eigen::MatrixXcd u_sparse = sparse.vectors.leftCols(2), u_dense = dense.eigenvectors().leftCols(2);
@@ -164,29 +179,16 @@ TEST(RelaxationExactness, TheSmallestEigenpairsOfSAreTheDenseOnesAlsoForATwoDime
   EXPECT_NEAR((sparse.vectors.adjoint() * sparse.vectors - Eigen::MatrixXcd::Identity(8, 8)).norm(), 0, 1e-12);
 }
 
-TEST(RelaxationExactness, TheSmallestEigenpairsFromAStartAreTheDenseOnesEvenWhereTheStartLacksThem) {
-  // The same stream. Started from S's eigenvectors 8-15, orthogonal to the
-  // 8 wanted (exact eigenpairs, which pass the residual test), it still
-  // finds the smallest eight; started near them (as from a previous check's,
-  // on a graph that grew), in fewer iterations than from random vectors.
+TEST_F(SmallestEigenpairsOfS, FromAStartAreTheDenseOnesEvenWhereTheStartLacksThem) {
+  // Started from S's eigenvectors 8-15, orthogonal to the 8 wanted (exact
+  // eigenpairs, which pass the residual test), it still finds the smallest
+  // eight; started near them (as from a previous check's, on a graph that
+  // grew), in fewer iterations than from random vectors.
   // (From eigenvectors 8-23 in all 16 columns, no random ones, it finds them
   // too, here and on graphs of 300 and 400 poses, in 3-4x the iterations:
   // the first solve lifts round-off along null(S) by ~1/eta, and the set of
   // wanted Ritz pairs changes until all converge. The random columns are a
   // margin beyond that, which this test does not isolate.)
-  const MeasurementGraph g = testing::square_loops(12, 4, 0.3, 0.6, false, 6).graph;
-  const auto n = static_cast<Eigen::Index>(g.num_poses());
-  SolveInternals internals;
-  solve_from(g, SolverOptions{}, SolveHints{}, &internals);
-  const ProblemMatrices& problem = *internals.problem;
-  const DataMatrix m(problem);
-  const Eigen::VectorXd lambda = oblique::multipliers(internals.y, m.apply(internals.y));
-  Eigen::MatrixXcd dense_s = m.dense();
-  dense_s.diagonal() -= lambda.cast<std::complex<double>>();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> dense(dense_s);
-  AugmentedSystem system(problem);
-  CertificateChecker checker(problem, system);
-  const double eta = 1e-6 * lambda.sum() / static_cast<double>(n);
   ASSERT_TRUE(checker.is_positive_definite(lambda, eta));
   const SmallestEigenpairs cold = checker.smallest_eigenpairs(m, lambda, eta, 8);
   ASSERT_TRUE(cold.converged);
@@ -194,16 +196,12 @@ TEST(RelaxationExactness, TheSmallestEigenpairsFromAStartAreTheDenseOnesEvenWher
   const Eigen::MatrixXcd wrong = dense.eigenvectors().middleCols(8, 8);
   const SmallestEigenpairs from_wrong = checker.smallest_eigenpairs(m, lambda, eta, 8, {}, &wrong);
   ASSERT_TRUE(from_wrong.converged);
-  for (int j = 0; j < 8; ++j)
-    EXPECT_NEAR(from_wrong.values(j), dense.eigenvalues()(j), 1e-3 * std::max(std::abs(dense.eigenvalues()(j)), eta))
-        << j;
+  expect_dense_values(from_wrong.values);
 
-  Eigen::MatrixXcd near = dense.eigenvectors().leftCols(8) + 1e-3 * Eigen::MatrixXcd::Random(n, 8);
+  const Eigen::MatrixXcd near = dense.eigenvectors().leftCols(8) + 1e-3 * Eigen::MatrixXcd::Random(n, 8);
   const SmallestEigenpairs from_near = checker.smallest_eigenpairs(m, lambda, eta, 8, {}, &near);
   ASSERT_TRUE(from_near.converged);
-  for (int j = 0; j < 8; ++j)
-    EXPECT_NEAR(from_near.values(j), dense.eigenvalues()(j), 1e-3 * std::max(std::abs(dense.eigenvalues()(j)), eta))
-        << j;
+  expect_dense_values(from_near.values);
   EXPECT_GE(from_near.iterations, 2);  // at least two from a start
   EXPECT_LT(from_near.iterations, cold.iterations);
   ASSERT_EQ(from_near.basis.cols(), 16);  // the next start: all its Ritz vectors

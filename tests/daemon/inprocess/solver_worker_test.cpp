@@ -49,6 +49,21 @@ class SolverWorkerTest : public ::testing::Test {
   // makes a re-ordering due, done while idle in `mode`.
   void stream_with_idle_prepares(SolverWorker::PrepareMode mode);
 
+  // Updates worker_ with `steps` one at a time up to the first map that is
+  // not certified; returns the index of the next step (one is left).
+  template <typename Steps>
+  std::size_t update_to_first_uncertified_map(const Steps& steps) {
+    std::size_t step = 0;
+    while (step < steps.size() && (maps_.empty() || maps_.back().certified)) {
+      std::vector<MeasurementRecord> records;
+      for (const auto& m : steps[step++]) records.push_back(record(m));
+      worker_.update(records);
+    }
+    EXPECT_FALSE(maps_.empty() || maps_.back().certified) << "the stream has no uncertified map";
+    EXPECT_LT(step, steps.size());
+    return step;
+  }
+
   MessageValidator validator_;
   MeasurementQueue queue_;
   DaemonStats stats_;
@@ -253,14 +268,8 @@ TEST_F(SolverWorkerTest, ARefineGivesWayToAQueuedMeasurement) {
   // from the map as it was; the next pause refines.
   const auto s = cplslam::testing::square_loops(12, 4, 0.3, 0.6, false, 6);
   const auto steps = online_messages(s.graph);
-  std::size_t step = 0;
-  while (step < steps.size() && (maps_.empty() || maps_.back().certified)) {
-    std::vector<MeasurementRecord> records;
-    for (const auto& m : steps[step++]) records.push_back(record(m));
-    worker_.update(records);
-  }
-  ASSERT_FALSE(maps_.back().certified);
-  ASSERT_LT(step, steps.size());
+  const std::size_t step = update_to_first_uncertified_map(steps);
+  ASSERT_FALSE(HasFailure());
   const std::size_t published = maps_.size();
   queue_.push(record(steps[step].front()));
   EXPECT_FALSE(worker_.refine());
@@ -284,14 +293,8 @@ TEST_F(SolverWorkerTest, AnExactnessCheckGivesWayToAQueuedMeasurement) {
   // published NOT_CHECKED, and the log says "interrupted".
   const auto s = cplslam::testing::square_loops(12, 4, 0.3, 0.6, false, 6);
   const auto steps = online_messages(s.graph);
-  std::size_t step = 0;
-  while (step < steps.size() && (maps_.empty() || maps_.back().certified)) {
-    std::vector<MeasurementRecord> records;
-    for (const auto& m : steps[step++]) records.push_back(record(m));
-    worker_.update(records);
-  }
-  ASSERT_FALSE(maps_.back().certified);
-  ASSERT_LT(step, steps.size());
+  const std::size_t step = update_to_first_uncertified_map(steps);
+  ASSERT_FALSE(HasFailure());
   worker_.set_before_exactness_check([&] { queue_.push(record(steps[step].front())); });
   ASSERT_TRUE(worker_.refine());
   const certified_map_t& refined = maps_.back();
