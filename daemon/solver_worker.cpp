@@ -205,7 +205,8 @@ bool SolverWorker::refine() {
   const auto t1 = Clock::now();
   if (!solver_.is_refined()) {
     char message[96];
-    std::snprintf(message, sizeof message, "after %.1f ms: a measurement is queued", ms_between(t0, t1));
+    std::snprintf(message, sizeof message, "after %.1f ms: %s", ms_between(t0, t1),
+                  abandon_ ? "the daemon is stopping" : "a measurement is queued");
     log_.log_event("refine_interrupted", message);
     stats_.count_refine_interrupted();
     return false;
