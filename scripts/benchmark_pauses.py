@@ -8,14 +8,15 @@ check_exactness are asked "is a measurement queued?"); what a measurement still 
 for is in wait_ms.
 
 Prints per dataset, refine-idle period and run: streamed maps, end-to-end latency
-p50/p99/max per step (replayer), the streamed updates' wait_ms p99/max (queued until the
+p50/p99/max per step (replayer), the streamed updates' arrival-to-publish p99 (cplslamd's
+latency_newest_ms: the rest of end-to-end is LCM transport and the replayer), the streamed updates' wait_ms p99/max (queued until the
 solver took it), refined maps published, refines interrupted (and the median ms into
 them), the uncertified refined maps' exactness verdicts, and whether the final (refined)
 map is certified at the batch optimum (cplslam-solve --first-poses).
 
 Usage (the venv's Python, for the lcm module):
   build/venv/bin/python scripts/benchmark_pauses.py [--rate 20] [--steps 1000]
-      [--refine-idle-ms 30[,20,...]] [--runs 2] [--exactness-check on|off] [--build-dir build] [NAME ...]
+      [--refine-idle-ms 30[,20,...]] [--threads 2[,1]] [--runs 2] [--exactness-check on|off] [--build-dir build] [NAME ...]
 """
 import argparse
 import collections
@@ -44,6 +45,7 @@ def summarize(paths):
     streamed = [u for u in updates if u.get("measurements", 0) > 0]
     refined = [u for u in updates if u.get("measurements", 0) == 0 and u.get("refined")]
     waits = [u["wait_ms"] for u in streamed if u.get("wait_ms") is not None]
+    inside = [u["latency_newest_ms"] for u in streamed if u.get("latency_newest_ms") is not None]
     latency = [v for _, v in logs.step_latencies_ms(paths["latency"])]
     interrupted = []
     for r in records:
@@ -51,7 +53,7 @@ def summarize(paths):
             m = re.search(r"after ([0-9.]+) ms", r.get("message", ""))
             interrupted.append(float(m.group(1)) if m else float("nan"))
     verdicts = collections.Counter(u.get("exactness", "-") for u in refined if not u["certified"])
-    return {"streamed": len(streamed), "latency": latency, "waits": waits, "refined": len(refined),
+    return {"streamed": len(streamed), "latency": latency, "waits": waits, "inside": inside, "refined": len(refined),
             "interrupted": interrupted, "verdicts": verdicts, "last": updates[-1]}
 
 
@@ -65,6 +67,8 @@ def main():
                     help="cplslamd's --refine-idle-ms, comma-separated to compare (at 20 steps/s, 30 ms "
                          "starts a refine that often runs into the next step)")
     ap.add_argument("--exactness-check", default="on", choices=["on", "off"])
+    ap.add_argument("--threads", default="2",
+                    help="cplslamd's --threads, comma-separated to compare (runs interleaved)")
     ap.add_argument("--runs", type=int, default=2)
     ap.add_argument("names", nargs="*", default=DEFAULT)
     args = ap.parse_args()
@@ -74,7 +78,10 @@ def main():
         idles = [int(w) for w in args.refine_idle_ms.split(",")]
     except ValueError:
         ap.error(f"--refine-idle-ms: '{args.refine_idle_ms}' is not a comma-separated list of integers")
-    print("dataset | refine idle ms | run | streamed maps | p50 ms | p99 ms | max ms | wait p99 ms | "
+    threads = args.threads.split(",")
+    if any(t not in ("1", "2") for t in threads):
+        ap.error(f"--threads: '{args.threads}' is not a comma-separated list of 1 and 2")
+    print("dataset | refine idle ms | threads | run | streamed maps | p50 ms | p99 ms | max ms | arrival-to-publish p99 ms | wait p99 ms | "
           "wait max ms | refined maps | refines interrupted (median ms into them) | uncertified refined: "
           "exactness | final certified | final F = batch")
     for name in args.names:
@@ -86,22 +93,23 @@ def main():
         except (json.JSONDecodeError, KeyError):
             sys.exit(f"benchmark_pauses: cplslam-solve failed on {path}: {solve.stderr.strip()}")
         for idle in idles:
-            for run in range(1, args.runs + 1):
+            for run, thread_count in ((r, t) for r in range(1, args.runs + 1) for t in threads):
                 with tempfile.TemporaryDirectory() as tmp:
                     try:
                         paths = lcm_netns.run_stream(
                             args.build_dir, path, tmp,
                             ["--rate", str(args.rate), "--steps", str(args.steps), "--wait-refined", "--drain", "60"],
                             record_map=False,
-                            daemon_args=["--refine-idle-ms", str(idle), "--exactness-check", args.exactness_check])
+                            daemon_args=["--refine-idle-ms", str(idle), "--exactness-check", args.exactness_check,
+                                         "--threads", thread_count])
                     except lcm_netns.NetnsUnavailable as e:
                         sys.exit(f"benchmark_pauses: {e}")
                     s = summarize(paths)
                 last, ms, waits, stops = s["last"], s["latency"], s["waits"], s["interrupted"]
                 verdicts = ", ".join(f"{k} {v}" for k, v in sorted(s["verdicts"].items())) or "-"
                 print(" | ".join(str(x) for x in [
-                    name, idle, run, s["streamed"], f"{logs.percentile(ms, 0.5):.2f}",
-                    f"{logs.percentile(ms, 0.99):.1f}", f"{max(ms):.1f}", f"{logs.percentile(waits, 0.99):.1f}",
+                    name, idle, thread_count, run, s["streamed"], f"{logs.percentile(ms, 0.5):.2f}",
+                    f"{logs.percentile(ms, 0.99):.1f}", f"{max(ms):.1f}", f"{logs.percentile(s['inside'], 0.99):.1f}", f"{logs.percentile(waits, 0.99):.1f}",
                     f"{max(waits):.1f}", s["refined"],
                     f"{len(stops)} ({statistics.median(stops):.1f})" if stops else "0",
                     verdicts, "yes" if last["certified"] else "NO",
