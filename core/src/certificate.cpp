@@ -151,7 +151,6 @@ SmallestEigenpairs CertificateChecker::smallest_eigenpairs(const DataMatrix& m, 
     }
   }
   out.values = theta.head(wanted);
-  out.vectors = v.leftCols(wanted);
   out.residuals = residuals;
   out.basis = std::move(v);
   return out;

@@ -33,12 +33,14 @@ struct MinEigenpair {
 };
 
 struct SmallestEigenpairs {
-  Eigen::VectorXd values;    // increasing
-  Eigen::MatrixXcd vectors;  // n x count, orthonormal
-  Eigen::VectorXd residuals; // ||S v - value v|| of each
-  // All the iteration's Ritz vectors (n x (count + extra)), increasing: a
-  // start for the next call on a grown graph (rows extended).
+  Eigen::VectorXd values;     // increasing
+  Eigen::VectorXd residuals;  // ||S v - value v|| of each
+  // All the iteration's Ritz vectors (n x (count + extra)), orthonormal, in
+  // increasing order of their values: the first `count` are the eigenvectors,
+  // the whole a start for the next call on a grown graph (rows extended).
   Eigen::MatrixXcd basis;
+  // The eigenvectors: n x count (the basis's first columns).
+  auto vectors() const { return basis.leftCols(values.size()); }
   int iterations = 0;
   bool converged = false;
   bool interrupted = false;  // stopped by `interrupted` (not converged)

@@ -98,7 +98,7 @@ std::string examine(const Eigen::MatrixXcd& y, const ProblemMatrices& problem, d
   }
   SmallestEigenpairs spectrum = checker.smallest_eigenpairs(data, lambda, eta, kEigenvaluesShown, interrupted, start);
   report->s_iterations = spectrum.iterations;
-  if (basis != nullptr && spectrum.converged) *basis = std::move(spectrum.basis);
+  if (basis != nullptr && spectrum.converged) *basis = spectrum.basis;  // (vectors() are its columns: copied)
   if (spectrum.interrupted) {
     report->interrupted = true;
     return format("interrupted after %d iterations of the smallest eigenvalues of S", spectrum.iterations);
@@ -120,7 +120,7 @@ std::string examine(const Eigen::MatrixXcd& y, const ProblemMatrices& problem, d
   if (k == 0 || report->null_gap < kMinNullGap)
     return format("null(S) is not separated from the rest of the spectrum (gap %.3g)", report->null_gap);
 
-  const Eigen::MatrixXcd u = spectrum.vectors.leftCols(k);
+  const Eigen::MatrixXcd u = spectrum.vectors().leftCols(k);
   const Eigen::MatrixXd a = diagonal_map(u);
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd& sv = svd.singularValues();
