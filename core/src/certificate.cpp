@@ -9,6 +9,7 @@
 #include <random>
 
 #include "data_matrix.h"
+#include "solve_interruption.h"
 
 namespace cplslam {
 namespace {
@@ -18,11 +19,12 @@ namespace {
 class ShiftedInverseOp {
  public:
   using Scalar = double;
-  explicit ShiftedInverseOp(const AugmentedSystem& system)
-      : system_(system), n_(static_cast<Eigen::Index>(system.num_poses())) {}
+  ShiftedInverseOp(const AugmentedSystem& system, const std::function<bool()>* interrupted)
+      : system_(system), interrupted_(interrupted), n_(static_cast<Eigen::Index>(system.num_poses())) {}
   Eigen::Index rows() const { return 2 * n_; }
   Eigen::Index cols() const { return 2 * n_; }
   void perform_op(const double* x_in, double* y_out) const {
+    stop_if_interrupted(interrupted_);  // (out of Spectra's compute())
     Eigen::MatrixXcd b(n_, 1);
     for (Eigen::Index k = 0; k < n_; ++k) b(k, 0) = {x_in[k], x_in[n_ + k]};
     const Eigen::MatrixXcd x = system_.solve_rotation_block(b);
@@ -34,6 +36,7 @@ class ShiftedInverseOp {
 
  private:
   const AugmentedSystem& system_;
+  const std::function<bool()>* interrupted_;
   Eigen::Index n_;
 };
 
@@ -55,7 +58,8 @@ bool CertificateChecker::is_positive_definite(const Eigen::VectorXd& lambda, dou
   return factor_shifted(lambda, -eta);
 }
 
-MinEigenpair CertificateChecker::min_eigenpair(const Eigen::VectorXd& lambda, double eta) {
+MinEigenpair CertificateChecker::min_eigenpair(const Eigen::VectorXd& lambda, double eta,
+                                               const std::function<bool()>* interrupted) {
   MinEigenpair out;
   const Eigen::Index n = static_cast<Eigen::Index>(problem_.num_poses);
   // lambda_min(S) >= lambda_min(M) - max(lambda) >= -max(lambda) since M >= 0;
@@ -65,14 +69,16 @@ MinEigenpair CertificateChecker::min_eigenpair(const Eigen::VectorXd& lambda, do
   double sigma = -2 * eta;
   bool ok = false;
   while (sigma > floor_shift) {
+    stop_if_interrupted(interrupted);
     if ((ok = factor_shifted(lambda, sigma))) break;
     sigma *= 4;
   }
   if (!ok) {
+    stop_if_interrupted(interrupted);
     sigma = floor_shift;
     if (!factor_shifted(lambda, sigma)) return out;  // M not PSD numerically
   }
-  ShiftedInverseOp op(system_);
+  ShiftedInverseOp op(system_, interrupted);
   const Eigen::Index ncv = std::min<Eigen::Index>(2 * n, 20);
   Spectra::SymEigsSolver<ShiftedInverseOp> eigs(op, 1, ncv);
   eigs.init();

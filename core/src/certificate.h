@@ -55,8 +55,13 @@ class CertificateChecker {
 
   // Smallest eigenpair of S = M - diag(lambda), assuming it is < -eta (the
   // test above failed). Finds a shift sigma < lambda_min by factorizing
-  // K(sigma), then runs Lanczos on (S - sigma I)^-1.
-  MinEigenpair min_eigenpair(const Eigen::VectorXd& lambda, double eta);
+  // K(sigma), then runs Lanczos on (S - sigma I)^-1. `interrupted` (none:
+  // never) is asked before each factorization and before each product (one
+  // substitution) of the Lanczos run, which takes a median 2.7 ms, up to 12,
+  // in refines of M3500c's uncertified maps: once it returns true,
+  // SolveInterrupted is thrown (solve_interruption.h).
+  MinEigenpair min_eigenpair(const Eigen::VectorXd& lambda, double eta,
+                             const std::function<bool()>* interrupted = nullptr);
 
   // The `count` smallest eigenpairs of S (at most n), assuming S + eta I > 0
   // (is_positive_definite passed): block subspace iteration on

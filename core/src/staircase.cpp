@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "oblique_manifold.h"
-#include "solve_interruption.h"
 
 namespace cplslam {
 namespace {
@@ -100,8 +99,7 @@ StaircaseResult riemannian_staircase(const DataMatrix& m, const Preconditioner& 
       ++refinements;
       continue;
     }
-    stop_if_interrupted(tr.interrupted);  // (the Lanczos run itself is not stopped)
-    const MinEigenpair eig = checker.min_eigenpair(res.lambda, res.eta);
+    const MinEigenpair eig = checker.min_eigenpair(res.lambda, res.eta, tr.interrupted);
     res.time_certify += seconds_since(t0);
     res.lambda_min = eig.value;
     if (!eig.converged) break;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <random>
 
@@ -18,6 +19,7 @@
 #include "problem_matrices.h"
 #include "rounding.h"
 #include "second_thread.h"
+#include "solve_interruption.h"
 #include "solve_pipeline.h"
 #include "staircase.h"
 #include "test_graphs.h"
@@ -220,6 +222,56 @@ TEST(Certificate, FailsAtANonOptimalCriticalPointAndGivesTheEscapeDirection) {
   EXPECT_NEAR(eig.value, expected, 1e-6 * std::abs(expected));
   // The eigenvector is (a phase of) the constant vector: the global optimum.
   EXPECT_NEAR(std::abs(eig.vector.sum()) / std::sqrt(double(n)), 1.0, 1e-6);
+}
+
+// A refine gives way to an arriving measurement also during a saddle's
+// eigenpair: asked before each shift's factorization and each Lanczos
+// product, it stops at any of them with SolveInterrupted, and the checker's
+// next eigenpair is the same as an uninterrupted one.
+TEST(Certificate, ASaddlesEigenpairStopsAtAnyOfItsLanczosProducts) {
+  const int n = 16;
+  const ProblemMatrices p = build_problem_matrices(twisted_ring_graph(n));
+  const Eigen::MatrixXcd y = twisted_ring_saddle(n);
+  const Eigen::VectorXd lambda = oblique::multipliers(y, DataMatrix(p).apply(y));
+  const double eta = certificate_eta(lambda.sum(), n, p.scale, 1e-6);
+  AugmentedSystem system(p);
+  CertificateChecker checker(p, system);
+  int questions = 0;
+  const std::function<bool()> count = [&] { return ++questions < 0; };
+  const MinEigenpair expected = checker.min_eigenpair(lambda, eta, &count);
+  ASSERT_TRUE(expected.converged);
+  ASSERT_GT(questions, 20);  // the Lanczos products (20 basis vectors), not only the factorizations
+  for (const int stop_at : {1, 2, questions / 2, questions}) {
+    SCOPED_TRACE("stopped at question " + std::to_string(stop_at) + " of " + std::to_string(questions));
+    int asked = 0;
+    const std::function<bool()> stop = [&] { return ++asked >= stop_at; };
+    EXPECT_THROW(checker.min_eigenpair(lambda, eta, &stop), SolveInterrupted);
+    EXPECT_EQ(asked, stop_at);
+    const MinEigenpair again = checker.min_eigenpair(lambda, eta);
+    ASSERT_TRUE(again.converged);
+    EXPECT_NEAR(again.value, expected.value, 1e-9 * std::abs(expected.value));
+  }
+}
+
+// The staircase asks the same question during its saddle's eigenpair: from
+// the twisted saddle, most of its questions come from the Lanczos run.
+TEST(Staircase, AsksWhetherItIsInterruptedDuringTheSaddlesLanczosRunToo) {
+  const int n = 16;
+  const MeasurementGraph g = twisted_ring_graph(n);
+  const ProblemMatrices p = build_problem_matrices(g);
+  const DataMatrix m(p);
+  AugmentedSystem system(p);
+  const auto precon = make_preconditioner(p, PreconditionerKind::kAugmented, &system);
+  CertificateChecker checker(p, system);
+  int questions = 0;
+  const std::function<bool()> count = [&] { return ++questions < 0; };
+  StaircaseOptions options;
+  options.max_rank = 1;  // one saddle eigenpair, no escape
+  options.trust_region.interrupted = &count;
+  const StaircaseResult st = riemannian_staircase(m, *precon, checker, twisted_ring_saddle(n), options);
+  ASSERT_FALSE(st.certified);
+  ASSERT_LT(st.lambda_min, -1);  // the eigenpair was computed
+  EXPECT_GT(questions, 20);      // its Lanczos products asked too
 }
 
 // A staircase held at rank one on the twisted saddle cannot escape it; its

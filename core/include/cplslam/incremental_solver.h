@@ -65,8 +65,8 @@ class IncrementalSolver {
   // M3500c's stream its F is then the batch solver's (at most 9e-15 relative
   // above; from the previous rotations alone up to 8.6e-4 above, at 603 poses).
   // `interrupted`, if given, is asked between the trust regions' inner
-  // iterations (one M product and one preconditioner solve apart; not during
-  // a factorization, nor a saddle's Lanczos run): once it returns true the
+  // iterations (one M product and one preconditioner solve apart) and
+  // between a saddle's Lanczos products (not during a factorization): once it returns true the
   // refine stops and drops what it computed, and the solution (returned) and
   // is_refined() stay as they were: a later refine() starts over.
   const Solution& refine(const std::function<bool()>& interrupted = {});
