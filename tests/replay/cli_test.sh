@@ -39,7 +39,11 @@ check "TUM has one line per pose" test "$(grep -vc '^#' "$TMP/t.tum")" -eq 300
 "$REPLAY" "$TMP/t.g2o" --dry-run 2>"$TMP/err"
 check "simulated file reads back" grep -q "300 steps" "$TMP/err"
 "$REPLAY" "$TMP/t.g2o" --dry-run --steps 120 2>"$TMP/err"
-check "--steps keeps the first steps" grep -q "t.g2o: 120 steps, 119 odometry, 0 loop closures, 42 landmark sightings of 22 landmarks" "$TMP/err"
+# The first 120 steps are poses 0-119 (the simulator numbers them in order): counted in
+# the file, not hard-coded, as the sightings depend on the standard library's distributions.
+sightings=$(awk '$1 == "LANDMARK2" && $2 < 120 {n++; seen[$3] = 1} END {print n + 0 " landmark sightings of " length(seen) " landmarks"}' "$TMP/t.g2o")
+check "the file has sightings in its first steps" test "${sightings%% *}" -gt 0
+check "--steps keeps the first steps" grep -q "t.g2o: 120 steps, 119 odometry, 0 loop closures, $sightings" "$TMP/err"
 "$REPLAY" "$TMP/t.g2o" --dry-run --steps 0 >/dev/null 2>"$TMP/err"
 check "--steps 0 exits 2" test $? -eq 2
 check "--steps 0 explained" grep -q -- "--steps must be at least 1" "$TMP/err"
