@@ -7,16 +7,18 @@ often overlaps the next measurement. Both give way to it (IncrementalSolver::ref
 check_exactness are asked "is a measurement queued?"); what a measurement still waits
 for is in wait_ms.
 
-Prints per dataset, refine-idle period and run: streamed maps, end-to-end latency
-p50/p99/max per step (replayer), the streamed updates' arrival-to-publish p99 (cplslamd's
-latency_newest_ms: the rest of end-to-end is LCM transport and the replayer), the streamed updates' wait_ms p99/max (queued until the
-solver took it), refined maps published, refines interrupted (and the median ms into
-them), the uncertified refined maps' exactness verdicts, and whether the final (refined)
-map is certified at the batch optimum (cplslam-solve --first-poses).
+Prints per dataset, refine-idle period, thread count and run: streamed maps, end-to-end
+latency p50/p99/max per step (replayer), the streamed updates' arrival-to-publish p99
+(cplslamd's latency_newest_ms: the rest of end-to-end is LCM transport and the replayer)
+and wait_ms p99/max (queued until the solver took it), refined maps published, refines
+interrupted (and the median ms into them), the uncertified refined maps' exactness
+verdicts, and whether the final (refined) map is certified at the batch optimum
+(cplslam-solve --first-poses).
 
 Usage (the venv's Python, for the lcm module):
   build/venv/bin/python scripts/benchmark_pauses.py [--rate 20] [--steps 1000]
-      [--refine-idle-ms 30[,20,...]] [--threads 2[,1]] [--runs 2] [--exactness-check on|off] [--build-dir build] [NAME ...]
+      [--refine-idle-ms 30[,20,...]] [--threads 2[,1]] [--runs 2] [--exactness-check on|off]
+      [--build-dir build] [NAME ...]
 """
 import argparse
 import collections

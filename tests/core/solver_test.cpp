@@ -253,27 +253,6 @@ TEST(Certificate, ASaddlesEigenpairStopsAtAnyOfItsLanczosProducts) {
   }
 }
 
-// The staircase asks the same question during its saddle's eigenpair: from
-// the twisted saddle, most of its questions come from the Lanczos run.
-TEST(Staircase, AsksWhetherItIsInterruptedDuringTheSaddlesLanczosRunToo) {
-  const int n = 16;
-  const MeasurementGraph g = twisted_ring_graph(n);
-  const ProblemMatrices p = build_problem_matrices(g);
-  const DataMatrix m(p);
-  AugmentedSystem system(p);
-  const auto precon = make_preconditioner(p, PreconditionerKind::kAugmented, &system);
-  CertificateChecker checker(p, system);
-  int questions = 0;
-  const std::function<bool()> count = [&] { return ++questions < 0; };
-  StaircaseOptions options;
-  options.max_rank = 1;  // one saddle eigenpair, no escape
-  options.trust_region.interrupted = &count;
-  const StaircaseResult st = riemannian_staircase(m, *precon, checker, twisted_ring_saddle(n), options);
-  ASSERT_FALSE(st.certified);
-  ASSERT_LT(st.lambda_min, -1);  // the eigenpair was computed
-  EXPECT_GT(questions, 20);      // its Lanczos products asked too
-}
-
 // A staircase held at rank one on the twisted saddle cannot escape it; its
 // tr(Lambda) (24.4) lies far above the optimum (0), so it is no bound: the
 // solution reports only what it proved.
@@ -300,7 +279,8 @@ TEST(Solver, AStaircaseStoppedAtItsMaximumRankReportsOnlyAProvedBound) {
 
 // The staircase run directly on `g` from y0, as solve_from sets it up.
 StaircaseResult run_staircase(const MeasurementGraph& g, const Eigen::MatrixXcd& y0,
-                              int max_rank = StaircaseOptions{}.max_rank) {
+                              int max_rank = StaircaseOptions{}.max_rank,
+                              const std::function<bool()>* interrupted = nullptr) {
   const ProblemMatrices p = build_problem_matrices(g);
   const DataMatrix m(p);
   AugmentedSystem system(p);
@@ -308,7 +288,20 @@ StaircaseResult run_staircase(const MeasurementGraph& g, const Eigen::MatrixXcd&
   CertificateChecker checker(p, system);
   StaircaseOptions options;
   options.max_rank = max_rank;
+  options.trust_region.interrupted = interrupted;
   return riemannian_staircase(m, *precon, checker, y0, options);
+}
+
+// The staircase asks the same question during its saddle's eigenpair: from
+// the twisted saddle, most of its questions come from the Lanczos run.
+TEST(Staircase, AsksWhetherItIsInterruptedDuringTheSaddlesLanczosRunToo) {
+  int questions = 0;
+  const std::function<bool()> count = [&] { return ++questions < 0; };
+  // At most rank one: one saddle eigenpair, no escape.
+  const StaircaseResult st = run_staircase(twisted_ring_graph(16), twisted_ring_saddle(16), 1, &count);
+  ASSERT_FALSE(st.certified);
+  ASSERT_LT(st.lambda_min, -1);  // the eigenpair was computed
+  EXPECT_GT(questions, 20);      // its Lanczos products asked too
 }
 
 TEST(Staircase, EscapesTheTwistedSaddleAndCertifiesTheGlobalOptimum) {
